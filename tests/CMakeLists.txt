@@ -19,3 +19,8 @@ function(sls_add_test name)
 endfunction()
 
 # --- tests are registered below, one block per area ---------------------
+
+# --- projector properties (ALGORITHM.md section 1), both backends --------
+sls_add_test(test_properties SOURCES test_properties.c ARGS reference)
+add_test(NAME test_properties_opencl COMMAND test_properties opencl)
+set_tests_properties(test_properties_opencl PROPERTIES SKIP_RETURN_CODE 77 LABELS opencl)
