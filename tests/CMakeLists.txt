@@ -24,3 +24,8 @@ endfunction()
 sls_add_test(test_properties SOURCES test_properties.c ARGS reference)
 add_test(NAME test_properties_opencl COMMAND test_properties opencl)
 set_tests_properties(test_properties_opencl PROPERTIES SKIP_RETURN_CODE 77 LABELS opencl)
+
+# --- sweep pipeline (issue 3), both backends -----------------------------
+sls_add_test(test_sweep SOURCES test_sweep.c ARGS reference)
+add_test(NAME test_sweep_opencl COMMAND test_sweep opencl)
+set_tests_properties(test_sweep_opencl PROPERTIES SKIP_RETURN_CODE 77 LABELS opencl)
