@@ -10,6 +10,7 @@
  */
 #include "sls_test.h"
 
+#include <sweepls/quality.h>
 #include <sweepls/sweep.h>
 
 static void rotation(const double axis[3], double angle, double R[9])
@@ -33,7 +34,7 @@ static void rigid(int k, int L, const double *p, double *o)
   rotation(axis, g_motion ? 0.0 : 0.8 * f, R);
   if (g_motion) {
     t[0] = t[1] = 0;
-    t[2] = g_motion == 1 ? 3.0 * f : 3.0 * f * f;
+    t[2] = g_motion == 1 ? 0.1 * L * f : 3.0 * f * f;
   }
   for (r = 0; r < 3; r++)
     o[r] = R[3 * r] * p[0] + R[3 * r + 1] * p[1] + R[3 * r + 2] * p[2] + t[r];
@@ -170,6 +171,84 @@ static void test_weights(void)
   g_motion = 0;
 }
 
+/* Boundary correction does its job: the boundary of the inner layers bulges
+ * out on one side (a loop that is no affine image of the caps' loops), and
+ * the inner nodes next to the boundary must follow it.  Figure: for every
+ * quad edge joining a boundary node of the bulging side to an inner node,
+ * the ratio of its
+ * length on layer k to its length on the source cap; we report the mean
+ * |ratio - 1| and the hex quality with and without correction. */
+static void test_correction(sls_test_ctx_t *ctx)
+{
+  int n = 11, L = 8, corr, k;
+  double dev[2] = {0, 0}, fmin[2] = {1, 1}, fmean[2] = {0, 0};
+  sls_volume_t *v;
+  size_t b, q, e;
+  g_motion = 1;
+  v = make_volume(n, L, 0.0, 0, 1.0);
+  g_motion = 0;
+  CHECK(v != NULL, "volume");
+  if (!v)
+    return;
+  for (k = 1; k < L; k++)
+    for (b = 0; b < v->nboundary; b++) {
+      double *p = v->layers + 3 * ((k - 1) * v->nboundary + b);
+      if (p[0] > 0.49) /* the x = +0.5 side bulges out, most at mid-height */
+        p[0] += 0.12 * sin(M_PI * k / L) * cos(M_PI * p[1]);
+    }
+  for (corr = 0; corr < 2; corr++) {
+    sls_sweep_options_t o;
+    sls_sweep_result_t *r = NULL;
+    size_t nedge = 0, h;
+    sls_sweep_options_init(&o);
+    o.correction = corr;
+    CHECK(sls_sweep(&v, 1, &o, ctx->cl, &r) == SLS_OK && r && r->status[0] == SLS_OK, "correction sweep");
+    if (!r)
+      continue;
+    for (k = 1; k < L; k++)
+      for (q = 0; q < v->nquads; q++)
+        for (e = 0; e < 4; e++) {
+          size_t a = v->quads[4 * q + e], c = v->quads[4 * q + (e + 1) % 4];
+          int ba = v->boundary_index[a] != SLS_NOT_BOUNDARY, bc = v->boundary_index[c] != SLS_NOT_BOUNDARY;
+          const double *pa, *pc, *sa, *sc;
+          double l0, l1;
+          if (ba == bc || (ba ? v->source[3 * a] : v->source[3 * c]) < 0.49)
+            continue; /* only the edges that reach the bulging side */
+          pa = r->nodes + 3 * ((size_t)k * v->nnodes + a);
+          pc = r->nodes + 3 * ((size_t)k * v->nnodes + c);
+          sa = v->source + 3 * a;
+          sc = v->source + 3 * c;
+          l0 = sqrt((sa[0] - sc[0]) * (sa[0] - sc[0]) + (sa[1] - sc[1]) * (sa[1] - sc[1]) + (sa[2] - sc[2]) * (sa[2] - sc[2]));
+          l1 = sqrt((pa[0] - pc[0]) * (pa[0] - pc[0]) + (pa[1] - pc[1]) * (pa[1] - pc[1]) + (pa[2] - pc[2]) * (pa[2] - pc[2]));
+          dev[corr] += fabs(l1 / l0 - 1);
+          nedge++;
+        }
+    dev[corr] /= (double)(nedge ? nedge : 1);
+    for (h = 0; h < r->nhexes; h++) {
+      double P[24];
+      int c;
+      for (c = 0; c < 8; c++)
+        memcpy(P + 3 * c, r->nodes + 3 * r->hexes[8 * h + c], 3 * sizeof(double));
+      {
+        double f = sls_hex_fshape(P);
+        fmin[corr] = f < fmin[corr] ? f : fmin[corr];
+        fmean[corr] += f / (double)r->nhexes;
+      }
+    }
+    sls_sweep_result_destroy(r);
+  }
+  printf("correction figure: boundary-adjacent edge |length ratio - 1|: %.4f without, %.4f with correction; "
+         "f_shape min/mean %.4f/%.4f without, %.4f/%.4f with\n",
+         dev[0], dev[1], fmin[0], fmean[0], fmin[1], fmean[1]);
+  /* measured: 0.32 -> 0.17 and min f_shape 0.87 -> 0.95 (inverse squared
+   * distance spreads each residual over the whole loop, so it follows only
+   * part of the bulge); the bounds leave room for rounding, not for a
+   * correction that does nothing */
+  CHECK(dev[1] < 0.65 * dev[0], "correction must make the inner nodes follow the boundary: %.4f vs %.4f", dev[1], dev[0]);
+  CHECK(fmin[1] > fmin[0] + 0.02, "correction must raise min f_shape here: %.4f vs %.4f", fmin[1], fmin[0]);
+  sls_volume_destroy(v);
+}
+
 /* Two volumes in one run, the first with a collapsed (collinear) inner
  * layer boundary: its fit fails, the second comes out right. */
 static void test_bad_volume(sls_test_ctx_t *ctx)
@@ -216,6 +295,7 @@ int main(int argc, char **argv)
   sls_test_init(&ctx, argc, argv);
   test_rigid(&ctx);
   test_weights();
+  test_correction(&ctx);
   test_bad_volume(&ctx);
   sls_test_done(&ctx);
   return sls_test_report(ctx.kind == SLS_TB_OPENCL ? "test_sweep opencl" : "test_sweep reference");
