@@ -1,0 +1,258 @@
+/* sweepls check: run the OpenCL and the reference backends on one batch
+ * and report the largest differences per output field.
+ *
+ * A value v of the OpenCL backend passes against the reference value r when
+ *     |v - r| <= tol * max(|r|, S)
+ * where S is the field's scale in its problem (see README.md, "check"):
+ * the problem's size L = max |coordinate| of its points for lengths (cX, cY,
+ * rms), L * max(1, |A|max) for t and the mapped inner points, |A|max for
+ * A, sigma_1 for sigma and 1 for the unit vectors uX, uY.  The reported
+ * "rel" is |v - r| / max(|r|, S). */
+#include "cli.h"
+
+#include <sweepls/opencl.h>
+
+#include <float.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#define CHECK_TOL_DOUBLE 1e-9
+#define CHECK_TOL_FLOAT 1e-3
+
+enum { F_A, F_T, F_CX, F_CY, F_UX, F_UY, F_SIGMA, F_RMS, F_INNER, F_COUNT };
+static const char *const field_names[F_COUNT] = {"A",  "t",     "cX",  "cY",   "uX",
+                                                 "uY", "sigma", "rms", "inner"};
+
+typedef struct field_stat {
+  size_t count;
+  double max_abs, max_rel;
+  size_t worst; /* problem of max_rel */
+  int seen_worst;
+} field_stat_t;
+
+static void usage(FILE *f)
+{
+  fprintf(f,
+          "usage: sweepls check [--functional H|F|G|H-user] [--tau X] [--precision double|float]\n"
+          "                     [--device I] [--tol X] [BATCH]\n"
+          "\n"
+          "Runs the OpenCL and the reference backends on the same batch ('-' = stdin; left\n"
+          "out = the built-in sample) and prints, for every output field, the largest\n"
+          "absolute and relative difference, and the problems whose status or case differ.\n"
+          "A value passes when |opencl - ref| <= tol * max(|ref|, S), S the field's scale\n"
+          "in its problem (README.md).  Default tol: %g in double, %g in float.\n"
+          "\n"
+          "exit codes: 0 everything within tolerance; 1 some difference exceeds it or a\n"
+          "status or case differs; 2 usage or input error, or no usable OpenCL device.\n",
+          CHECK_TOL_DOUBLE, CHECK_TOL_FLOAT);
+}
+
+static void compare(field_stat_t *fs, size_t p, const double *v, const double *r, size_t n,
+                    double scale, double tol, int *fail)
+{
+  size_t k;
+  double d, rel;
+  if (!(scale > DBL_MIN))
+    scale = DBL_MIN;
+  for (k = 0; k < n; k++) {
+    d = fabs(v[k] - r[k]);
+    if (isnan(d))
+      d = INFINITY;
+    rel = d / fmax(fabs(r[k]), scale);
+    fs->count++;
+    if (d > fs->max_abs)
+      fs->max_abs = d;
+    if (!fs->seen_worst || rel > fs->max_rel) {
+      fs->max_rel = rel;
+      fs->worst = p;
+      fs->seen_worst = 1;
+    }
+    if (!(d <= tol * fmax(fabs(r[k]), scale)))
+      *fail = 1;
+  }
+}
+
+/* max |coordinate| of a problem's points (pairs and inner points). */
+static double problem_size(const sls_batch_view_t *v, size_t p)
+{
+  size_t i, j, i0 = v->pair_ptr[v->loop_ptr[p]], i1 = v->pair_ptr[v->loop_ptr[p + 1]];
+  double s = 0;
+  for (i = i0; i < i1; i++)
+    for (j = 0; j < 3; j++)
+      s = fmax(s, fmax(fabs(v->x[3 * i + j]), fabs(v->y[3 * i + j])));
+  for (i = v->inner_ptr[p]; i < v->inner_ptr[p + 1]; i++)
+    for (j = 0; j < 3; j++)
+      s = fmax(s, fabs(v->z[3 * i + j]));
+  return s > 0 ? s : 1.0;
+}
+
+static const char *functional_name(sls_functional_t f)
+{
+  switch (f) {
+  case SLS_FUNCTIONAL_F: return "F";
+  case SLS_FUNCTIONAL_G: return "G";
+  case SLS_FUNCTIONAL_H_USER: return "H-user";
+  default: return "H";
+  }
+}
+
+int sls_cli_check(int argc, char **argv)
+{
+  sls_cli_proj_t p;
+  sls_cli_engine_t eng;
+  sls_batch_t *b = NULL;
+  sls_batch_view_t v;
+  sls_result_t *rc_res = NULL, *rr_res = NULL;
+  double *mc = NULL, *mr = NULL, tol = -1, amax, len;
+  const char *path = NULL, *val;
+  field_stat_t fs[F_COUNT];
+  int fail[F_COUNT];
+  int i, m, rc = SLS_CLI_EXIT_USAGE, have_eng = 0, have_path = 0, any_fail = 0, is_float;
+  size_t ninner, q, k, status_mis = 0, case_mis = 0, compared = 0, first_mis = 0;
+  sls_status_t st;
+
+  memset(&eng, 0, sizeof eng);
+  memset(fs, 0, sizeof fs);
+  memset(fail, 0, sizeof fail);
+  sls_cli_proj_init(&p);
+  p.backend = SLS_CLI_BACKEND_OPENCL;
+  for (i = 1; i < argc; i++) {
+    if (sls_cli_is_help(argv[i])) {
+      usage(stdout);
+      rc = SLS_CLI_EXIT_OK;
+      goto cleanup;
+    }
+    m = sls_cli_proj_option(argc, argv, &i,
+                            SLS_CLI_OPT_FUNCTIONAL | SLS_CLI_OPT_TAU | SLS_CLI_OPT_PRECISION |
+                              SLS_CLI_OPT_DEVICE,
+                            &p);
+    if (m < 0)
+      goto cleanup;
+    if (m > 0)
+      continue;
+    if ((m = sls_cli_opt(argc, argv, &i, "--tol", NULL, &val)) != 0) {
+      char *end;
+      if (m < 0)
+        goto cleanup;
+      tol = strtod(val, &end);
+      if (end == val || *end || !(tol > 0) || !isfinite(tol)) {
+        sls_cli_error("--tol: expected a positive number, got '%s'", val);
+        goto cleanup;
+      }
+      continue;
+    }
+    if (argv[i][0] == '-' && argv[i][1] != '\0') {
+      sls_cli_error("check: unknown option '%s' (see 'sweepls check --help')", argv[i]);
+      goto cleanup;
+    }
+    if (have_path) {
+      sls_cli_error("check: one BATCH only, got '%s' and '%s'", path, argv[i]);
+      goto cleanup;
+    }
+    path = argv[i];
+    have_path = 1;
+  }
+
+  if (sls_cli_load_batch(path, &p, &b))
+    goto cleanup;
+  v = sls_batch_view(b);
+  ninner = sls_batch_view_ninner(&v);
+  rc_res = calloc(v.nproblems ? v.nproblems : 1, sizeof *rc_res);
+  rr_res = calloc(v.nproblems ? v.nproblems : 1, sizeof *rr_res);
+  mc = calloc(ninner ? 3 * ninner : 1, sizeof *mc);
+  mr = calloc(ninner ? 3 * ninner : 1, sizeof *mr);
+  if (!rc_res || !rr_res || !mc || !mr) {
+    sls_cli_error("out of memory for %zu problems", v.nproblems);
+    goto cleanup;
+  }
+  if (sls_cli_engine_open(&eng, &p))
+    goto cleanup;
+  have_eng = 1;
+  is_float = p.opt.precision == SLS_PRECISION_FLOAT || !sls_opencl_has_fp64(eng.cl);
+  if (tol < 0)
+    tol = is_float ? CHECK_TOL_FLOAT : CHECK_TOL_DOUBLE;
+  st = sls_cli_engine_project(&eng, &p, &v, rc_res, mc);
+  if (st != SLS_OK) {
+    sls_cli_error("opencl backend: %s", sls_status_string(st));
+    goto cleanup;
+  }
+  st = sls_project_reference(&v, &p.opt, rr_res, mr);
+  if (st != SLS_OK) {
+    sls_cli_error("reference backend: %s", sls_status_string(st));
+    goto cleanup;
+  }
+
+  for (k = 0; k < v.nproblems; k++) {
+    const sls_result_t *a = &rc_res[k], *r = &rr_res[k];
+    if (a->status != r->status) {
+      if (!status_mis++ && !case_mis)
+        first_mis = k;
+      continue;
+    }
+    if (a->status != SLS_OK)
+      continue;
+    if (a->kase != r->kase) {
+      if (!case_mis++ && !status_mis)
+        first_mis = k;
+      continue;
+    }
+    compared++;
+    len = problem_size(&v, k);
+    amax = 0;
+    for (i = 0; i < 9; i++)
+      amax = fmax(amax, fabs(r->A[i]));
+    compare(&fs[F_A], k, a->A, r->A, 9, amax, tol, &fail[F_A]);
+    compare(&fs[F_T], k, a->t, r->t, 3, len * fmax(1.0, amax), tol, &fail[F_T]);
+    compare(&fs[F_CX], k, a->cX, r->cX, 3, len, tol, &fail[F_CX]);
+    compare(&fs[F_CY], k, a->cY, r->cY, 3, len, tol, &fail[F_CY]);
+    if (r->kase != SLS_CASE_F && r->kase != SLS_CASE_G) {
+      compare(&fs[F_UX], k, a->uX, r->uX, 3, 1.0, tol, &fail[F_UX]);
+      compare(&fs[F_UY], k, a->uY, r->uY, 3, 1.0, tol, &fail[F_UY]);
+    }
+    compare(&fs[F_SIGMA], k, a->sigma, r->sigma, 3, r->sigma[0], tol, &fail[F_SIGMA]);
+    compare(&fs[F_RMS], k, &a->rms, &r->rms, 1, len, tol, &fail[F_RMS]);
+    q = v.inner_ptr[k + 1] - v.inner_ptr[k];
+    if (q)
+      compare(&fs[F_INNER], k, mc + 3 * v.inner_ptr[k], mr + 3 * v.inner_ptr[k], 3 * q,
+              len * fmax(1.0, amax), tol, &fail[F_INNER]);
+  }
+
+  printf("sweepls check: %zu problems, functional %s, tau %g; opencl on '%s' (%s) against the "
+         "reference (double)\n",
+         v.nproblems, functional_name(p.opt.functional), p.opt.tau,
+         sls_opencl_device_name(eng.cl), is_float ? "float" : "double");
+  printf("pass when |opencl - ref| <= tol * max(|ref|, S), tol = %g; rel = |opencl - ref| / "
+         "max(|ref|, S)\n",
+         tol);
+  printf("%-6s %10s %12s %12s  %-8s %s\n", "field", "values", "max_abs", "max_rel", "verdict",
+         "worst problem");
+  for (i = 0; i < F_COUNT; i++) {
+    any_fail |= fail[i];
+    printf("%-6s %10zu %12.3e %12.3e  %-8s %s\n", field_names[i], fs[i].count, fs[i].max_abs,
+           fs[i].max_rel, fail[i] ? "FAIL" : "ok",
+           fs[i].seen_worst && fs[i].max_rel > 0 ? sls_batch_name(b, fs[i].worst) : "-");
+  }
+  printf("problems compared: %zu (both ok, same case)\n", compared);
+  printf("status mismatches: %zu\n", status_mis);
+  printf("case mismatches: %zu\n", case_mis);
+  if (status_mis || case_mis) {
+    any_fail = 1;
+    printf("first mismatch: problem '%s': opencl %s/%s, reference %s/%s\n",
+           sls_batch_name(b, first_mis), sls_status_string(rc_res[first_mis].status),
+           sls_case_string(rc_res[first_mis].kase), sls_status_string(rr_res[first_mis].status),
+           sls_case_string(rr_res[first_mis].kase));
+  }
+  printf("result: %s\n", any_fail ? "FAIL" : "PASS");
+  rc = any_fail ? SLS_CLI_EXIT_FAILED : SLS_CLI_EXIT_OK;
+
+cleanup:
+  if (have_eng)
+    sls_cli_engine_close(&eng);
+  free(rc_res);
+  free(rr_res);
+  free(mc);
+  free(mr);
+  sls_batch_destroy(b);
+  return rc;
+}
