@@ -21,6 +21,12 @@ int sls_cli_project(int argc, char **argv);
 int sls_cli_check(int argc, char **argv);
 int sls_cli_devices(int argc, char **argv);
 int sls_cli_sample(int argc, char **argv);
+int sls_cli_sweep(int argc, char **argv);
+int sls_cli_quality(int argc, char **argv);
+int sls_cli_gen(int argc, char **argv);
+/* check on a volume file (cmd_sweep.c): both backends, node and quality diffs */
+int sls_cli_check_volume(int argc, char **argv);
+int sls_cli_file_is_volume(const char *path);
 
 /* ---- built-in sample batch (cli_sample.c) -------------------------- */
 extern const char sls_cli_sample_batch[];

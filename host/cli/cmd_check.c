@@ -154,6 +154,12 @@ int sls_cli_check(int argc, char **argv)
     have_path = 1;
   }
 
+  if (sls_cli_file_is_volume(path)) {
+    if (tol > 0)
+      sls_cli_warning("--tol applies to batches; a volume check uses its own tolerances");
+    rc = sls_cli_check_volume(argc, argv);
+    goto cleanup;
+  }
   if (sls_cli_load_batch(path, &p, &b))
     goto cleanup;
   v = sls_batch_view(b);
