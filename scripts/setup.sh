@@ -1,8 +1,9 @@
 #!/bin/sh
 # Installs the Debian packages sweepls needs, only those that are missing.
 # Needs root (or sudo) only when something is missing.
+# Arguments name extra packages (test.sh adds the cross-check tools).
 set -eu
-PKGS="pocl-opencl-icd ocl-icd-opencl-dev opencl-headers clinfo cmake gcc libc6-dev make"
+PKGS="pocl-opencl-icd ocl-icd-opencl-dev opencl-headers clinfo cmake gcc libc6-dev make $*"
 if ! command -v dpkg >/dev/null 2>&1; then
   echo "setup: no dpkg (not Debian?): not installing anything; needs $PKGS or equivalents" >&2
   exit 0

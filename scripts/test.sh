@@ -6,7 +6,9 @@ set -eu
 ROOT=$(cd "$(dirname "$0")/.." && pwd)
 BUILD=${SWEEPLS_BUILD_DIR:-$ROOT/build}
 JOBS=${SWEEPLS_JOBS:-$(nproc 2>/dev/null || echo 2)}
-"$ROOT/scripts/setup.sh"
+# The tests also cross-check against other programs: meshio, VTK's
+# vtkMeshQuality (Verdict) and gmsh read what sweepls writes.
+"$ROOT/scripts/setup.sh" python3-numpy python3-meshio python3-vtk9 gmsh
 "$ROOT/scripts/build.sh"
 if [ "${CI:-}" = "true" ]; then
   ndev=$(clinfo -l 2>/dev/null | grep -c 'Device #' || true)

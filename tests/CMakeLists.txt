@@ -29,3 +29,36 @@ set_tests_properties(test_properties_opencl PROPERTIES SKIP_RETURN_CODE 77 LABEL
 sls_add_test(test_sweep SOURCES test_sweep.c ARGS reference)
 add_test(NAME test_sweep_opencl COMMAND test_sweep opencl)
 set_tests_properties(test_sweep_opencl PROPERTIES SKIP_RETURN_CODE 77 LABELS opencl)
+
+# --- batch format, JSON Lines writer, CLI --------------------------------
+sls_add_test(test_batch_io SOURCES test_batch_io.c TIMEOUT 60)
+sls_add_test(test_jsonl SOURCES test_jsonl.c TIMEOUT 60)
+add_executable(jsonl_lint jsonl_lint.c)
+add_test(NAME test_cli
+  COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_cli.sh $<TARGET_FILE:sweepls_cli>
+          $<TARGET_FILE:jsonl_lint> ${CMAKE_CURRENT_SOURCE_DIR}/data ${CMAKE_CURRENT_BINARY_DIR}/cli_work)
+set_tests_properties(test_cli PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120 LABELS cli)
+add_test(NAME test_cli_opencl
+  COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_cli_opencl.sh $<TARGET_FILE:sweepls_cli>
+          $<TARGET_FILE:jsonl_lint> ${CMAKE_CURRENT_SOURCE_DIR}/data ${CMAKE_CURRENT_BINARY_DIR}/cli_work_opencl)
+set_tests_properties(test_cli_opencl PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300 LABELS "cli;opencl")
+
+# --- OpenCL backend against the reference (issue 2, item 5) ---------------
+sls_add_test(test_opencl_vs_reference SOURCES test_opencl_vs_reference.c sls_testgen.c
+             LABELS opencl TIMEOUT 600)
+
+# --- volumes, generators, hex quality, mesh files (issue 3 groundwork) ---
+sls_add_test(test_quality SOURCES test_quality.c TIMEOUT 60)
+sls_add_test(test_quality_cl SOURCES test_quality_cl.c LABELS opencl TIMEOUT 300)
+sls_add_test(test_volume SOURCES test_volume.c TIMEOUT 60)
+sls_add_test(test_gen SOURCES test_gen.c TIMEOUT 120)
+sls_add_test(test_mesh_io SOURCES test_mesh_io.c TIMEOUT 60)
+add_executable(mesh_export mesh_export.c)
+target_include_directories(mesh_export PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+target_link_libraries(mesh_export PRIVATE sweepls_static)
+foreach(chk meshio vtk gmsh)
+  add_test(NAME test_mesh_${chk}
+    COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/mesh_crosscheck.py ${chk}
+            $<TARGET_FILE:mesh_export> ${CMAKE_CURRENT_BINARY_DIR}/mesh_${chk}_work)
+  set_tests_properties(test_mesh_${chk} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120 LABELS python)
+endforeach()

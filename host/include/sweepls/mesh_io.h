@@ -1,0 +1,55 @@
+/* In-memory hexahedral meshes and their files.
+ *
+ * Writers (format from the extension, every one written under a temporary
+ * name in the same folder and renamed on success, doubles with %.17g):
+ *   .vtk  legacy ASCII, version 4.2, classic CELLS / CELL_TYPES (12), so
+ *         that gmsh reads it too; cell data f_shape and shape when present.
+ *   .vtu  VTK XML UnstructuredGrid, ASCII, with the same cell data.
+ *   .msh  gmsh 4.1 ASCII: one volume entity, type-5 hexes, node and element
+ *         tags 1..n; f_shape and shape as $ElementData when present.
+ * Readers (hex cells only; other cells are skipped and counted in the log):
+ *   .vtk  legacy ASCII UNSTRUCTURED_GRID: both the classic CELLS layout and
+ *         the 5.x OFFSETS / CONNECTIVITY layout; other sections are skipped.
+ *   .msh  gmsh 4.1 and 2.2 ASCII; elements of type 5.
+ * Memory grows with the data actually read, never from a header's counts.
+ * Errors name the file and line.  The node order is VTK_HEXAHEDRON's,
+ * which is gmsh's type 5 too.
+ */
+#ifndef SWEEPLS_MESH_IO_H
+#define SWEEPLS_MESH_IO_H
+
+#include <sweepls/sweepls.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+typedef struct sls_hexmesh {
+  size_t nnodes;
+  double *nodes;   /* [3 * nnodes] */
+  size_t nhex;
+  size_t *hex;     /* [8 * nhex], 0-based */
+  double *f_shape; /* [nhex] or NULL */
+  double *shape;   /* [nhex] or NULL */
+} sls_hexmesh_t;
+
+/* Arrays for nnodes nodes and nhex hexes (zeroed); with_quality also
+ * allocates f_shape and shape. */
+sls_status_t sls_hexmesh_new(size_t nnodes, size_t nhex, int with_quality, sls_hexmesh_t **out);
+void sls_hexmesh_destroy(sls_hexmesh_t *m);
+
+/* By extension (.vtk, .vtu, .msh); SLS_ERR_UNSUPPORTED for another one. */
+sls_status_t sls_hexmesh_write(const char *path, const sls_hexmesh_t *m, sls_log_fn log, void *log_user);
+sls_status_t sls_hexmesh_write_vtk(const char *path, const sls_hexmesh_t *m, sls_log_fn log, void *log_user);
+sls_status_t sls_hexmesh_write_vtu(const char *path, const sls_hexmesh_t *m, sls_log_fn log, void *log_user);
+sls_status_t sls_hexmesh_write_msh(const char *path, const sls_hexmesh_t *m, sls_log_fn log, void *log_user);
+
+/* By extension (.vtk, .msh).  The mesh read has no cell data. */
+sls_status_t sls_hexmesh_read(const char *path, sls_log_fn log, void *log_user, sls_hexmesh_t **out);
+sls_status_t sls_hexmesh_read_vtk(const char *path, sls_log_fn log, void *log_user, sls_hexmesh_t **out);
+sls_status_t sls_hexmesh_read_msh(const char *path, sls_log_fn log, void *log_user, sls_hexmesh_t **out);
+
+#ifdef __cplusplus
+}
+#endif
+#endif

@@ -1,0 +1,119 @@
+/* Sweep volumes (ALGORITHM.md section 2): the source cap (a quad mesh),
+ * the target cap (same connectivity), the number of element layers and the
+ * cap's boundary nodes on every inner layer; the boundary loops derived
+ * from the quads; the `sweepls-volume 1` text format.
+ *
+ * File format (one or more volumes one after another in a file; '#' starts
+ * a comment that runs to the end of the line; blank lines are ignored):
+ *
+ *   sweepls-volume 1 [NAME]  # NAME: optional, one word
+ *   nodes N                  # N lines: x y z of the source cap nodes
+ *   quads F                  # F lines: i j k l, 0-based node indices,
+ *                            #   consistently oriented
+ *   target                   # N lines: x y z of the target cap nodes,
+ *                            #   same numbering
+ *   layers L                 # L >= 1 element layers; L-1 "layer" blocks follow
+ *   layer                    # B lines: x y z of the cap's boundary nodes on
+ *                            #   this layer, in increasing order of their
+ *                            #   source-cap node index (layers 1 .. L-1)
+ *   end
+ *
+ * Topology (sls_volume_analyse): an edge used by one quad is a boundary
+ * edge, by two quads (in opposite directions) an inner edge; any other use
+ * is an error.  Boundary edges, oriented as their quad runs them, are walked
+ * into closed loops.  Each loop's pseudo-area (sum of x_i x x_{i+1}) is
+ * projected on the cap's vector area (sum of the quads' vector areas): the
+ * outer loop has the largest |projection| and runs the quads' way
+ * (positive); every hole runs the other way (negative).  This is the
+ * convention of ALGORITHM.md 1 (outer counter-clockwise, holes clockwise,
+ * seen from the side the normal points to), so the loops can go to the
+ * projector as they are.  The same test on the target cap (with the same
+ * loops) must classify the loops the same way, else the target does not fit
+ * its boundary.
+ *
+ * Errors are logged as "FILE:LINE: message" (or "NAME: ..." naming the
+ * node, quad or edge for volumes not read from a file) and returned as
+ * SLS_ERR_PARSE (format) or SLS_ERR_INVALID_ARGUMENT (topology/geometry of
+ * a volume built in memory; the reader returns SLS_ERR_PARSE for both).
+ */
+#ifndef SWEEPLS_VOLUME_H
+#define SWEEPLS_VOLUME_H
+
+#include <stdio.h>
+
+#include <sweepls/sweepls.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* boundary_index[] entry of a node that is not on the boundary */
+#define SLS_NOT_BOUNDARY ((size_t)-1)
+
+typedef struct sls_volume {
+  char *name;        /* never NULL after _new; owned */
+  size_t nnodes;     /* N: nodes of a cap */
+  size_t nquads;     /* F */
+  size_t nlayers;    /* L >= 1 element layers (L+1 node layers, 0 = source, L = target) */
+  double *source;    /* [3N] */
+  size_t *quads;     /* [4F], 0-based */
+  double *target;    /* [3N] */
+  /* Inner layers' boundary nodes: layer k (1 <= k <= L-1), boundary node b
+   * (position in boundary[]) at layers[3 * ((k - 1) * nboundary + b)].
+   * NULL until sls_volume_analyse, which allocates it (zeroed) if needed. */
+  double *layers;
+
+  /* ---- topology, filled by sls_volume_analyse ---- */
+  size_t nboundary;       /* B */
+  size_t *boundary;       /* [B] source node indices, increasing */
+  size_t *boundary_index; /* [N] position in boundary[] or SLS_NOT_BOUNDARY */
+  size_t nloops;          /* 1 outer + holes */
+  size_t *loop_ptr;       /* [nloops + 1]: loop l is loop_nodes[loop_ptr[l] .. loop_ptr[l+1]-1] */
+  size_t *loop_nodes;     /* [B] node indices in loop order, outer loop first */
+  size_t ninner;          /* N - B */
+  size_t *inner;          /* [N - B] node indices, increasing */
+} sls_volume_t;
+
+/* A volume with room for N nodes, F quads, L layers (arrays zeroed;
+ * layers and topology come with sls_volume_analyse). name may be NULL. */
+sls_status_t sls_volume_new(const char *name, size_t nnodes, size_t nquads, size_t nlayers,
+                            sls_volume_t **out);
+void sls_volume_destroy(sls_volume_t *v);
+/* Destroys count volumes and the array (from the reader or a generator). */
+void sls_volume_list_destroy(sls_volume_t **vols, size_t count);
+
+/* Derive the boundary, loops and inner nodes from quads + source, check the
+ * target (finite, same loop classification), and allocate layers when NULL.
+ * Errors: a quad index out of range or repeated in a quad, an edge used by
+ * more than two quads or twice the same way, a node no quad uses, a
+ * boundary node on two loops or a boundary that does not close, a cap with
+ * no orientation, a hole running like the outer loop, non-finite
+ * coordinates, L < 1. */
+sls_status_t sls_volume_analyse(sls_volume_t *v, sls_log_fn log, void *log_user);
+
+/* Checks the layers' boundary positions are finite (after filling them). */
+sls_status_t sls_volume_check_layers(const sls_volume_t *v, sls_log_fn log, void *log_user);
+
+/* Position of boundary node b (index into boundary[]) on node layer k,
+ * 0 <= k <= L (0: source, L: target).  NULL when out of range. */
+const double *sls_volume_boundary_position(const sls_volume_t *v, size_t k, size_t b);
+
+/* Read every volume of a file (analysed and checked).  *vols is a new
+ * array of *count volumes (free with sls_volume_list_destroy).  A file
+ * with no volume is an error. */
+sls_status_t sls_volume_read_file(const char *path, sls_log_fn log, void *log_user,
+                                  sls_volume_t ***vols, size_t *count);
+/* The same from a stream; name is used in messages ("FILE:LINE: ..."). */
+sls_status_t sls_volume_read_stream(FILE *f, const char *name, sls_log_fn log, void *log_user,
+                                    sls_volume_t ***vols, size_t *count);
+
+/* Write one volume (analysed) in the format above, doubles with %.17g. */
+sls_status_t sls_volume_write(FILE *f, const sls_volume_t *v);
+/* Write count volumes to path, under a temp name renamed on success. */
+sls_status_t sls_volume_write_file(const char *path, sls_volume_t *const *vols, size_t count,
+                                   sls_log_fn log, void *log_user);
+
+#ifdef __cplusplus
+}
+#endif
+#endif

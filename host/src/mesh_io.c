@@ -1,0 +1,860 @@
+/* Hex mesh files: .vtk (legacy ASCII), .vtu (XML ASCII), .msh (gmsh). */
+#include <sweepls/mesh_io.h>
+
+#include <math.h>
+#include <stdint.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "sls_io.h"
+
+sls_status_t sls_hexmesh_new(size_t nnodes, size_t nhex, int with_quality, sls_hexmesh_t **out)
+{
+  sls_hexmesh_t *m;
+  if (!out)
+    return SLS_ERR_INVALID_ARGUMENT;
+  *out = NULL;
+  if (nnodes > SIZE_MAX / 24 || nhex > SIZE_MAX / 64)
+    return SLS_ERR_NO_MEMORY;
+  m = calloc(1, sizeof *m);
+  if (!m)
+    return SLS_ERR_NO_MEMORY;
+  m->nnodes = nnodes;
+  m->nhex = nhex;
+  m->nodes = calloc(3 * (nnodes ? nnodes : 1), sizeof(double));
+  m->hex = calloc(8 * (nhex ? nhex : 1), sizeof(size_t));
+  if (with_quality) {
+    m->f_shape = calloc(nhex ? nhex : 1, sizeof(double));
+    m->shape = calloc(nhex ? nhex : 1, sizeof(double));
+  }
+  if (!m->nodes || !m->hex || (with_quality && (!m->f_shape || !m->shape))) {
+    sls_hexmesh_destroy(m);
+    return SLS_ERR_NO_MEMORY;
+  }
+  *out = m;
+  return SLS_OK;
+}
+
+void sls_hexmesh_destroy(sls_hexmesh_t *m)
+{
+  if (!m)
+    return;
+  free(m->nodes);
+  free(m->hex);
+  free(m->f_shape);
+  free(m->shape);
+  free(m);
+}
+
+static sls_status_t check_mesh(const sls_hexmesh_t *m, const char *path, sls_log_fn log, void *user)
+{
+  size_t i;
+  if (!m || !path || (m->nnodes && !m->nodes) || (m->nhex && !m->hex))
+    return SLS_ERR_INVALID_ARGUMENT;
+  for (i = 0; i < 8 * m->nhex; i++)
+    if (m->hex[i] >= m->nnodes) {
+      sls_io_logf(log, user, SLS_LOG_ERROR, "%s: hex %zu uses node %zu of %zu; nothing written", path, i / 8,
+                  m->hex[i], m->nnodes);
+      return SLS_ERR_INVALID_ARGUMENT;
+    }
+  return SLS_OK;
+}
+
+/* ---- writers ------------------------------------------------------- */
+
+static void vtk_scalars(FILE *f, const char *name, const double *a, size_t n)
+{
+  size_t i;
+  fprintf(f, "SCALARS %s double 1\nLOOKUP_TABLE default\n", name);
+  for (i = 0; i < n; i++)
+    fprintf(f, "%.17g\n", a[i]);
+}
+
+sls_status_t sls_hexmesh_write_vtk(const char *path, const sls_hexmesh_t *m, sls_log_fn log, void *log_user)
+{
+  sls_atomic_file_t a;
+  sls_status_t st = check_mesh(m, path, log, log_user);
+  size_t i;
+  FILE *f;
+  if (st != SLS_OK)
+    return st;
+  if ((st = sls_atomic_open(&a, path, log, log_user)) != SLS_OK)
+    return st;
+  f = a.f;
+  fprintf(f, "# vtk DataFile Version 4.2\nsweepls hexahedral mesh\nASCII\nDATASET UNSTRUCTURED_GRID\n");
+  fprintf(f, "POINTS %zu double\n", m->nnodes);
+  for (i = 0; i < m->nnodes; i++)
+    fprintf(f, "%.17g %.17g %.17g\n", m->nodes[3 * i], m->nodes[3 * i + 1], m->nodes[3 * i + 2]);
+  fprintf(f, "CELLS %zu %zu\n", m->nhex, 9 * m->nhex);
+  for (i = 0; i < m->nhex; i++) {
+    const size_t *h = m->hex + 8 * i;
+    fprintf(f, "8 %zu %zu %zu %zu %zu %zu %zu %zu\n", h[0], h[1], h[2], h[3], h[4], h[5], h[6], h[7]);
+  }
+  fprintf(f, "CELL_TYPES %zu\n", m->nhex);
+  for (i = 0; i < m->nhex; i++)
+    fputs("12\n", f);
+  if (m->f_shape || m->shape) {
+    fprintf(f, "CELL_DATA %zu\n", m->nhex);
+    if (m->f_shape)
+      vtk_scalars(f, "f_shape", m->f_shape, m->nhex);
+    if (m->shape)
+      vtk_scalars(f, "shape", m->shape, m->nhex);
+  }
+  return sls_atomic_close(&a, 1, log, log_user);
+}
+
+static void vtu_array(FILE *f, const char *name, const double *a, size_t n)
+{
+  size_t i;
+  fprintf(f, "        <DataArray type=\"Float64\" Name=\"%s\" format=\"ascii\">\n", name);
+  for (i = 0; i < n; i++)
+    fprintf(f, "%.17g\n", a[i]);
+  fputs("        </DataArray>\n", f);
+}
+
+sls_status_t sls_hexmesh_write_vtu(const char *path, const sls_hexmesh_t *m, sls_log_fn log, void *log_user)
+{
+  sls_atomic_file_t a;
+  sls_status_t st = check_mesh(m, path, log, log_user);
+  size_t i;
+  FILE *f;
+  if (st != SLS_OK)
+    return st;
+  if ((st = sls_atomic_open(&a, path, log, log_user)) != SLS_OK)
+    return st;
+  f = a.f;
+  fputs("<?xml version=\"1.0\"?>\n"
+        "<VTKFile type=\"UnstructuredGrid\" version=\"1.0\" byte_order=\"LittleEndian\" header_type=\"UInt64\">\n"
+        "  <UnstructuredGrid>\n", f);
+  fprintf(f, "    <Piece NumberOfPoints=\"%zu\" NumberOfCells=\"%zu\">\n", m->nnodes, m->nhex);
+  fputs("      <Points>\n        <DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"ascii\">\n", f);
+  for (i = 0; i < m->nnodes; i++)
+    fprintf(f, "%.17g %.17g %.17g\n", m->nodes[3 * i], m->nodes[3 * i + 1], m->nodes[3 * i + 2]);
+  fputs("        </DataArray>\n      </Points>\n      <Cells>\n"
+        "        <DataArray type=\"Int64\" Name=\"connectivity\" format=\"ascii\">\n", f);
+  for (i = 0; i < m->nhex; i++) {
+    const size_t *h = m->hex + 8 * i;
+    fprintf(f, "%zu %zu %zu %zu %zu %zu %zu %zu\n", h[0], h[1], h[2], h[3], h[4], h[5], h[6], h[7]);
+  }
+  fputs("        </DataArray>\n        <DataArray type=\"Int64\" Name=\"offsets\" format=\"ascii\">\n", f);
+  for (i = 0; i < m->nhex; i++)
+    fprintf(f, "%zu\n", 8 * (i + 1));
+  fputs("        </DataArray>\n        <DataArray type=\"UInt8\" Name=\"types\" format=\"ascii\">\n", f);
+  for (i = 0; i < m->nhex; i++)
+    fputs("12\n", f);
+  fputs("        </DataArray>\n      </Cells>\n", f);
+  if (m->f_shape || m->shape) {
+    fprintf(f, "      <CellData Scalars=\"%s\">\n", m->f_shape ? "f_shape" : "shape");
+    if (m->f_shape)
+      vtu_array(f, "f_shape", m->f_shape, m->nhex);
+    if (m->shape)
+      vtu_array(f, "shape", m->shape, m->nhex);
+    fputs("      </CellData>\n", f);
+  }
+  fputs("    </Piece>\n  </UnstructuredGrid>\n</VTKFile>\n", f);
+  return sls_atomic_close(&a, 1, log, log_user);
+}
+
+static void msh_data(FILE *f, const char *name, const double *a, size_t n)
+{
+  size_t i;
+  fprintf(f, "$ElementData\n1\n\"%s\"\n1\n0\n3\n0\n1\n%zu\n", name, n);
+  for (i = 0; i < n; i++)
+    fprintf(f, "%zu %.17g\n", i + 1, a[i]);
+  fputs("$EndElementData\n", f);
+}
+
+sls_status_t sls_hexmesh_write_msh(const char *path, const sls_hexmesh_t *m, sls_log_fn log, void *log_user)
+{
+  sls_atomic_file_t a;
+  sls_status_t st = check_mesh(m, path, log, log_user);
+  double lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0};
+  size_t i;
+  FILE *f;
+  if (st != SLS_OK)
+    return st;
+  for (i = 0; i < 3 * m->nnodes; i++) {
+    if (i < 3 || m->nodes[i] < lo[i % 3])
+      lo[i % 3] = m->nodes[i];
+    if (i < 3 || m->nodes[i] > hi[i % 3])
+      hi[i % 3] = m->nodes[i];
+  }
+  if ((st = sls_atomic_open(&a, path, log, log_user)) != SLS_OK)
+    return st;
+  f = a.f;
+  fputs("$MeshFormat\n4.1 0 8\n$EndMeshFormat\n", f);
+  fprintf(f, "$Entities\n0 0 0 1\n1 %.17g %.17g %.17g %.17g %.17g %.17g 0 0\n$EndEntities\n", lo[0], lo[1],
+          lo[2], hi[0], hi[1], hi[2]);
+  fprintf(f, "$Nodes\n1 %zu %zu %zu\n3 1 0 %zu\n", m->nnodes, m->nnodes ? (size_t)1 : (size_t)0, m->nnodes,
+          m->nnodes);
+  for (i = 0; i < m->nnodes; i++)
+    fprintf(f, "%zu\n", i + 1);
+  for (i = 0; i < m->nnodes; i++)
+    fprintf(f, "%.17g %.17g %.17g\n", m->nodes[3 * i], m->nodes[3 * i + 1], m->nodes[3 * i + 2]);
+  fputs("$EndNodes\n", f);
+  fprintf(f, "$Elements\n1 %zu %zu %zu\n3 1 5 %zu\n", m->nhex, m->nhex ? (size_t)1 : (size_t)0, m->nhex,
+          m->nhex);
+  for (i = 0; i < m->nhex; i++) {
+    const size_t *h = m->hex + 8 * i;
+    fprintf(f, "%zu %zu %zu %zu %zu %zu %zu %zu %zu\n", i + 1, h[0] + 1, h[1] + 1, h[2] + 1, h[3] + 1,
+            h[4] + 1, h[5] + 1, h[6] + 1, h[7] + 1);
+  }
+  fputs("$EndElements\n", f);
+  if (m->f_shape)
+    msh_data(f, "f_shape", m->f_shape, m->nhex);
+  if (m->shape)
+    msh_data(f, "shape", m->shape, m->nhex);
+  return sls_atomic_close(&a, 1, log, log_user);
+}
+
+sls_status_t sls_hexmesh_write(const char *path, const sls_hexmesh_t *m, sls_log_fn log, void *log_user)
+{
+  char ext[16];
+  if (!path)
+    return SLS_ERR_INVALID_ARGUMENT;
+  sls_path_ext(path, ext, sizeof ext);
+  if (!strcmp(ext, ".vtk"))
+    return sls_hexmesh_write_vtk(path, m, log, log_user);
+  if (!strcmp(ext, ".vtu"))
+    return sls_hexmesh_write_vtu(path, m, log, log_user);
+  if (!strcmp(ext, ".msh"))
+    return sls_hexmesh_write_msh(path, m, log, log_user);
+  sls_io_logf(log, log_user, SLS_LOG_ERROR, "%s: unknown mesh format '%s' (use .vtk, .vtu or .msh)", path, ext);
+  return SLS_ERR_UNSUPPORTED;
+}
+
+/* ---- readers ------------------------------------------------------- */
+
+typedef struct mreader {
+  sls_reader_t r;
+  sls_log_fn log;
+  void *user;
+  /* growing result */
+  double *nodes;
+  size_t nn, cap_n;
+  size_t *hex;
+  size_t nh, cap_h;
+  size_t *hex_line; /* line of each hex (msh: to report unknown node tags) */
+  size_t cap_hl;
+  size_t skipped;   /* cells that are not hexes */
+} mreader_t;
+
+#define RERR(R, ...)                                                                                \
+  do {                                                                                              \
+    char m_[768];                                                                                   \
+    snprintf(m_, sizeof m_, __VA_ARGS__);                                                           \
+    sls_io_logf((R)->log, (R)->user, SLS_LOG_ERROR, "%s:%zu: %s", (R)->r.name, (R)->r.line, m_);    \
+  } while (0)
+
+static sls_status_t tok_size(mreader_t *m, const char *what, size_t *out)
+{
+  char *t = sls_reader_token(&m->r);
+  if (!t) {
+    RERR(m, "end of file where %s was expected", what);
+    return SLS_ERR_PARSE;
+  }
+  if (!sls_parse_size(t, out)) {
+    RERR(m, "'%s' is not a valid %s", t, what);
+    return SLS_ERR_PARSE;
+  }
+  return SLS_OK;
+}
+
+static sls_status_t tok_double(mreader_t *m, const char *what, double *out)
+{
+  char *t = sls_reader_token(&m->r);
+  if (!t) {
+    RERR(m, "end of file where %s was expected", what);
+    return SLS_ERR_PARSE;
+  }
+  if (!sls_parse_double(t, out) || !isfinite(*out)) {
+    RERR(m, "'%s' is not a valid %s", t, what);
+    return SLS_ERR_PARSE;
+  }
+  return SLS_OK;
+}
+
+static sls_status_t add_node(mreader_t *m, const double p[3])
+{
+  if (sls_grow((void **)&m->nodes, &m->cap_n, 3 * (m->nn + 1), sizeof(double)))
+    return SLS_ERR_NO_MEMORY;
+  memcpy(m->nodes + 3 * m->nn, p, 3 * sizeof(double));
+  m->nn++;
+  return SLS_OK;
+}
+
+static sls_status_t add_hex(mreader_t *m, const size_t h[8])
+{
+  if (sls_grow((void **)&m->hex, &m->cap_h, 8 * (m->nh + 1), sizeof(size_t)) ||
+      sls_grow((void **)&m->hex_line, &m->cap_hl, m->nh + 1, sizeof(size_t)))
+    return SLS_ERR_NO_MEMORY;
+  memcpy(m->hex + 8 * m->nh, h, 8 * sizeof(size_t));
+  m->hex_line[m->nh] = m->r.line;
+  m->nh++;
+  return SLS_OK;
+}
+
+static sls_status_t finish(mreader_t *m, sls_hexmesh_t **out)
+{
+  sls_hexmesh_t *h = calloc(1, sizeof *h);
+  if (!h)
+    return SLS_ERR_NO_MEMORY;
+  h->nnodes = m->nn;
+  h->nhex = m->nh;
+  h->nodes = m->nodes ? m->nodes : calloc(3, sizeof(double));
+  h->hex = m->hex ? m->hex : calloc(8, sizeof(size_t));
+  m->nodes = NULL;
+  m->hex = NULL;
+  if (!h->nodes || !h->hex) {
+    sls_hexmesh_destroy(h);
+    return SLS_ERR_NO_MEMORY;
+  }
+  if (m->skipped)
+    sls_io_logf(m->log, m->user, SLS_LOG_INFO, "%s: skipped %zu cells that are not hexahedra", m->r.name,
+                m->skipped);
+  *out = h;
+  return SLS_OK;
+}
+
+static void mreader_free(mreader_t *m)
+{
+  sls_reader_free(&m->r);
+  free(m->nodes);
+  free(m->hex);
+  free(m->hex_line);
+}
+
+static int tok_is(const char *t, const char *k) { return t && !strcmp(t, k); }
+
+/* Skip a legacy VTK FIELD block: "FIELD name n", then n arrays
+ * "name ncomp ntuples type" with ncomp*ntuples values. */
+static sls_status_t vtk_skip_field(mreader_t *m)
+{
+  size_t n, i, nc, nt, k;
+  sls_status_t st;
+  if (!sls_reader_token(&m->r))
+    return SLS_ERR_PARSE;
+  if ((st = tok_size(m, "FIELD array count", &n)) != SLS_OK)
+    return st;
+  for (i = 0; i < n; i++) {
+    if (!sls_reader_token(&m->r)) {
+      RERR(m, "end of file inside FIELD");
+      return SLS_ERR_PARSE;
+    }
+    if ((st = tok_size(m, "component count", &nc)) != SLS_OK || (st = tok_size(m, "tuple count", &nt)) != SLS_OK)
+      return st;
+    if (!sls_reader_token(&m->r)) {
+      RERR(m, "end of file inside FIELD");
+      return SLS_ERR_PARSE;
+    }
+    for (k = 0; k < nc * nt; k++)
+      if (!sls_reader_token(&m->r)) {
+        RERR(m, "end of file inside FIELD");
+        return SLS_ERR_PARSE;
+      }
+  }
+  return SLS_OK;
+}
+
+sls_status_t sls_hexmesh_read_vtk(const char *path, sls_log_fn log, void *log_user, sls_hexmesh_t **out)
+{
+  sls_status_t st = SLS_OK;
+  mreader_t m;
+  FILE *f = NULL;
+  size_t *off = NULL, *conn = NULL, noff = 0, cap_off = 0, nconn = 0, cap_conn = 0, ncells = 0, i, k;
+  int have_points = 0, have_cells = 0, have_types = 0;
+  char *t, *pending = NULL; /* a keyword read ahead (after an empty CELLS block) */
+
+  if (!path || !out)
+    return SLS_ERR_INVALID_ARGUMENT;
+  *out = NULL;
+  memset(&m, 0, sizeof m);
+  f = fopen(path, "rb");
+  if (!f) {
+    sls_io_logf(log, log_user, SLS_LOG_ERROR, "%s: cannot open", path);
+    return SLS_ERR_IO;
+  }
+  sls_reader_init(&m.r, f, path);
+  m.log = log;
+  m.user = log_user;
+  if (!sls_reader_line(&m.r) || strncmp(m.r.buf, "# vtk DataFile Version", 22) != 0) {
+    RERR(&m, "not a legacy VTK file (no '# vtk DataFile Version' header)");
+    st = SLS_ERR_PARSE;
+    goto cleanup;
+  }
+  if (!sls_reader_line(&m.r)) { /* title */
+    RERR(&m, "end of file after the header");
+    st = SLS_ERR_PARSE;
+    goto cleanup;
+  }
+  sls_reader_skip_line(&m.r);
+  t = sls_reader_token(&m.r);
+  if (!tok_is(t, "ASCII")) {
+    RERR(&m, "only ASCII legacy VTK is read (found '%s')", t ? t : "end of file");
+    st = t ? SLS_ERR_UNSUPPORTED : SLS_ERR_PARSE;
+    goto cleanup;
+  }
+  t = sls_reader_token(&m.r);
+  if (!tok_is(t, "DATASET") || !tok_is(sls_reader_token(&m.r), "UNSTRUCTURED_GRID")) {
+    RERR(&m, "expected 'DATASET UNSTRUCTURED_GRID'");
+    st = SLS_ERR_PARSE;
+    goto cleanup;
+  }
+  while (!(have_points && have_cells && have_types) &&
+         (t = pending ? pending : sls_reader_token(&m.r)) != NULL) {
+    pending = NULL;
+    if (tok_is(t, "POINTS")) {
+      size_t n;
+      if ((st = tok_size(&m, "point count", &n)) != SLS_OK)
+        goto cleanup;
+      sls_reader_token(&m.r); /* data type: read as double whatever it is */
+      for (i = 0; i < n; i++) {
+        double p[3];
+        for (k = 0; k < 3; k++)
+          if ((st = tok_double(&m, "point coordinate", &p[k])) != SLS_OK)
+            goto cleanup;
+        if ((st = add_node(&m, p)) != SLS_OK)
+          goto cleanup;
+      }
+      have_points = 1;
+    } else if (tok_is(t, "CELLS")) {
+      size_t a, b;
+      if ((st = tok_size(&m, "cell count", &a)) != SLS_OK || (st = tok_size(&m, "cell size", &b)) != SLS_OK)
+        goto cleanup;
+      t = sls_reader_token(&m.r);
+      if (tok_is(t, "OFFSETS")) { /* VTK 5.x: a offsets, then b connectivity entries */
+        sls_reader_token(&m.r);    /* type */
+        for (i = 0; i < a; i++) {
+          if (sls_grow((void **)&off, &cap_off, i + 1, sizeof *off)) {
+            st = SLS_ERR_NO_MEMORY;
+            goto cleanup;
+          }
+          if ((st = tok_size(&m, "offset", &off[i])) != SLS_OK)
+            goto cleanup;
+          if (i > 0 && off[i] < off[i - 1]) {
+            RERR(&m, "offsets decrease");
+            st = SLS_ERR_PARSE;
+            goto cleanup;
+          }
+        }
+        noff = a;
+        t = sls_reader_token(&m.r);
+        if (!tok_is(t, "CONNECTIVITY")) {
+          RERR(&m, "expected CONNECTIVITY after the offsets, got '%s'", t ? t : "end of file");
+          st = SLS_ERR_PARSE;
+          goto cleanup;
+        }
+        sls_reader_token(&m.r);
+        for (i = 0; i < b; i++) {
+          if (sls_grow((void **)&conn, &cap_conn, i + 1, sizeof *conn)) {
+            st = SLS_ERR_NO_MEMORY;
+            goto cleanup;
+          }
+          if ((st = tok_size(&m, "point index", &conn[i])) != SLS_OK)
+            goto cleanup;
+        }
+        nconn = b;
+        if (noff == 0 || off[0] != 0 || off[noff - 1] != nconn) {
+          RERR(&m, "offsets do not match the connectivity (%zu entries)", nconn);
+          st = SLS_ERR_PARSE;
+          goto cleanup;
+        }
+        ncells = noff - 1;
+      } else { /* classic: a cells, "k i1 .. ik" each, the first token already read */
+        if (a == 0)
+          pending = t;
+        for (i = 0; i < a; i++) {
+          size_t kk;
+          if (i > 0)
+            t = sls_reader_token(&m.r);
+          if (!t || !sls_parse_size(t, &kk)) {
+            RERR(&m, "cell %zu: expected a point count, got '%s'", i, t ? t : "end of file");
+            st = SLS_ERR_PARSE;
+            goto cleanup;
+          }
+          if (sls_grow((void **)&off, &cap_off, i + 2, sizeof *off)) {
+            st = SLS_ERR_NO_MEMORY;
+            goto cleanup;
+          }
+          off[i] = nconn;
+          for (k = 0; k < kk; k++) { /* grown per index read, never from the count */
+            if (sls_grow((void **)&conn, &cap_conn, nconn + 1, sizeof *conn)) {
+              st = SLS_ERR_NO_MEMORY;
+              goto cleanup;
+            }
+            if ((st = tok_size(&m, "point index", &conn[nconn++])) != SLS_OK)
+              goto cleanup;
+          }
+        }
+        if (sls_grow((void **)&off, &cap_off, a + 1, sizeof *off)) {
+          st = SLS_ERR_NO_MEMORY;
+          goto cleanup;
+        }
+        off[a] = nconn;
+        noff = a + 1;
+        ncells = a;
+      }
+      have_cells = 1;
+    } else if (tok_is(t, "CELL_TYPES")) {
+      size_t n;
+      if (!have_cells || !have_points) {
+        RERR(&m, "CELL_TYPES before POINTS and CELLS");
+        st = SLS_ERR_PARSE;
+        goto cleanup;
+      }
+      if ((st = tok_size(&m, "cell count", &n)) != SLS_OK)
+        goto cleanup;
+      if (n != ncells) {
+        RERR(&m, "CELL_TYPES has %zu cells, CELLS %zu", n, ncells);
+        st = SLS_ERR_PARSE;
+        goto cleanup;
+      }
+      for (i = 0; i < n; i++) {
+        size_t type, h[8], len = off[i + 1] - off[i];
+        if ((st = tok_size(&m, "cell type", &type)) != SLS_OK)
+          goto cleanup;
+        if ((type != 12 && type != 11) || len != 8) {
+          m.skipped++;
+          continue;
+        }
+        for (k = 0; k < 8; k++) {
+          h[k] = conn[off[i] + k];
+          if (h[k] >= m.nn) {
+            RERR(&m, "cell %zu uses point %zu, but there are %zu points", i, h[k], m.nn);
+            st = SLS_ERR_PARSE;
+            goto cleanup;
+          }
+        }
+        if (type == 11) { /* voxel: swap to hexahedron order */
+          size_t s;
+          s = h[2], h[2] = h[3], h[3] = s;
+          s = h[6], h[6] = h[7], h[7] = s;
+        }
+        if ((st = add_hex(&m, h)) != SLS_OK)
+          goto cleanup;
+      }
+      have_types = 1;
+    } else if (tok_is(t, "FIELD")) {
+      if ((st = vtk_skip_field(&m)) != SLS_OK)
+        goto cleanup;
+    } else if (tok_is(t, "METADATA")) { /* runs to the next blank line */
+      sls_reader_skip_line(&m.r);
+      while (sls_reader_line(&m.r)) {
+        char *s = m.r.buf;
+        while (*s == ' ' || *s == '\t')
+          s++;
+        if (!*s)
+          break;
+      }
+      sls_reader_skip_line(&m.r);
+    } else if (tok_is(t, "POINT_DATA") || tok_is(t, "CELL_DATA")) {
+      if (!have_cells || !have_points) {
+        RERR(&m, "%s before POINTS and CELLS", t);
+        st = SLS_ERR_PARSE;
+        goto cleanup;
+      }
+      break; /* attributes are not read */
+    } else {
+      RERR(&m, "unexpected '%s' in an unstructured grid", t);
+      st = SLS_ERR_PARSE;
+      goto cleanup;
+    }
+  }
+  if (m.r.oom) {
+    st = SLS_ERR_NO_MEMORY;
+    goto cleanup;
+  }
+  if (!have_points || !have_cells || !have_types) {
+    RERR(&m, "end of file: missing %s", !have_points ? "POINTS" : !have_cells ? "CELLS" : "CELL_TYPES");
+    st = SLS_ERR_PARSE;
+    goto cleanup;
+  }
+  st = finish(&m, out);
+cleanup:
+  free(off);
+  free(conn);
+  mreader_free(&m);
+  fclose(f);
+  return st;
+}
+
+typedef struct tagidx {
+  long long tag;
+  size_t idx;
+} tagidx_t;
+
+static int cmp_tag(const void *a, const void *b)
+{
+  long long x = ((const tagidx_t *)a)->tag, y = ((const tagidx_t *)b)->tag;
+  return x < y ? -1 : x > y;
+}
+
+/* Skip a $Section up to its $EndSection. */
+static sls_status_t msh_skip_section(mreader_t *m, const char *name)
+{
+  char end[128];
+  char *t;
+  size_t start = m->r.line;
+  snprintf(end, sizeof end, "$End%s", name + 1);
+  while ((t = sls_reader_token(&m->r)) != NULL)
+    if (!strcmp(t, end))
+      return SLS_OK;
+  RERR(m, "end of file: section %s (line %zu) has no %s", name, start, end);
+  return SLS_ERR_PARSE;
+}
+
+static sls_status_t msh_expect(mreader_t *m, const char *what)
+{
+  char *t = sls_reader_token(&m->r);
+  if (!tok_is(t, what)) {
+    RERR(m, "expected %s, got '%s'", what, t ? t : "end of file");
+    return SLS_ERR_PARSE;
+  }
+  return SLS_OK;
+}
+
+sls_status_t sls_hexmesh_read_msh(const char *path, sls_log_fn log, void *log_user, sls_hexmesh_t **out)
+{
+  sls_status_t st = SLS_OK;
+  mreader_t m;
+  FILE *f = NULL;
+  tagidx_t *tags = NULL;
+  size_t ntags = 0, cap_tags = 0, i, k, j;
+  long long *etags = NULL; /* node tags of hexes, resolved at the end */
+  size_t cap_et = 0, net = 0;
+  int v4 = 0, have_nodes = 0, have_elems = 0;
+  double version = 0;
+  char *t;
+
+  if (!path || !out)
+    return SLS_ERR_INVALID_ARGUMENT;
+  *out = NULL;
+  memset(&m, 0, sizeof m);
+  f = fopen(path, "rb");
+  if (!f) {
+    sls_io_logf(log, log_user, SLS_LOG_ERROR, "%s: cannot open", path);
+    return SLS_ERR_IO;
+  }
+  sls_reader_init(&m.r, f, path);
+  m.log = log;
+  m.user = log_user;
+  if ((st = msh_expect(&m, "$MeshFormat")) != SLS_OK)
+    goto cleanup;
+  {
+    size_t ft;
+    if ((st = tok_double(&m, "format version", &version)) != SLS_OK || (st = tok_size(&m, "file type", &ft)) != SLS_OK)
+      goto cleanup;
+    if (ft != 0) {
+      RERR(&m, "binary .msh files are not read");
+      st = SLS_ERR_UNSUPPORTED;
+      goto cleanup;
+    }
+    if (!(version >= 2.0 && version < 3.0) && !(version >= 4.1 && version < 5.0)) {
+      RERR(&m, "gmsh format %g is not read (4.1 and 2.2 are)", version);
+      st = SLS_ERR_UNSUPPORTED;
+      goto cleanup;
+    }
+    v4 = version >= 4.0;
+    sls_reader_skip_line(&m.r);
+    if ((st = msh_expect(&m, "$EndMeshFormat")) != SLS_OK)
+      goto cleanup;
+  }
+  while ((t = sls_reader_token(&m.r)) != NULL) {
+    if (tok_is(t, "$Nodes")) {
+      size_t nblocks = 1, nb, n;
+      if (v4) {
+        size_t dummy;
+        if ((st = tok_size(&m, "entity block count", &nblocks)) != SLS_OK ||
+            (st = tok_size(&m, "node count", &dummy)) != SLS_OK)
+          goto cleanup;
+        sls_reader_skip_line(&m.r); /* min and max tags */
+      }
+      for (nb = 0; nb < nblocks; nb++) {
+        size_t param = 0, start;
+        if (v4) {
+          size_t dim, etag;
+          if ((st = tok_size(&m, "entity dimension", &dim)) != SLS_OK ||
+              (st = tok_size(&m, "entity tag", &etag)) != SLS_OK ||
+              (st = tok_size(&m, "parametric flag", &param)) != SLS_OK ||
+              (st = tok_size(&m, "node count", &n)) != SLS_OK)
+            goto cleanup;
+          start = ntags;
+          for (i = 0; i < n; i++) {
+            long long tg;
+            t = sls_reader_token(&m.r);
+            if (!t || !sls_parse_long(t, &tg)) {
+              RERR(&m, "expected a node tag, got '%s'", t ? t : "end of file");
+              st = SLS_ERR_PARSE;
+              goto cleanup;
+            }
+            if (sls_grow((void **)&tags, &cap_tags, ntags + 1, sizeof *tags)) {
+              st = SLS_ERR_NO_MEMORY;
+              goto cleanup;
+            }
+            tags[ntags].tag = tg;
+            tags[ntags].idx = m.nn + (ntags - start);
+            ntags++;
+          }
+          for (i = 0; i < n; i++) {
+            double p[3];
+            for (k = 0; k < 3; k++)
+              if ((st = tok_double(&m, "node coordinate", &p[k])) != SLS_OK)
+                goto cleanup;
+            sls_reader_skip_line(&m.r); /* parametric coordinates, if any */
+            if ((st = add_node(&m, p)) != SLS_OK)
+              goto cleanup;
+          }
+        } else {
+          if ((st = tok_size(&m, "node count", &n)) != SLS_OK)
+            goto cleanup;
+          for (i = 0; i < n; i++) {
+            long long tg;
+            double p[3];
+            t = sls_reader_token(&m.r);
+            if (!t || !sls_parse_long(t, &tg)) {
+              RERR(&m, "expected a node tag, got '%s'", t ? t : "end of file");
+              st = SLS_ERR_PARSE;
+              goto cleanup;
+            }
+            for (k = 0; k < 3; k++)
+              if ((st = tok_double(&m, "node coordinate", &p[k])) != SLS_OK)
+                goto cleanup;
+            if (sls_grow((void **)&tags, &cap_tags, ntags + 1, sizeof *tags)) {
+              st = SLS_ERR_NO_MEMORY;
+              goto cleanup;
+            }
+            tags[ntags].tag = tg;
+            tags[ntags].idx = m.nn;
+            ntags++;
+            if ((st = add_node(&m, p)) != SLS_OK)
+              goto cleanup;
+          }
+        }
+      }
+      if ((st = msh_expect(&m, "$EndNodes")) != SLS_OK)
+        goto cleanup;
+      have_nodes = 1;
+    } else if (tok_is(t, "$Elements")) {
+      size_t nblocks = 1, nb, n, type = 0;
+      if (v4) {
+        size_t dummy;
+        if ((st = tok_size(&m, "entity block count", &nblocks)) != SLS_OK ||
+            (st = tok_size(&m, "element count", &dummy)) != SLS_OK)
+          goto cleanup;
+        sls_reader_skip_line(&m.r);
+      }
+      for (nb = 0; nb < nblocks; nb++) {
+        if (v4) {
+          size_t dim, etag;
+          if ((st = tok_size(&m, "entity dimension", &dim)) != SLS_OK ||
+              (st = tok_size(&m, "entity tag", &etag)) != SLS_OK ||
+              (st = tok_size(&m, "element type", &type)) != SLS_OK ||
+              (st = tok_size(&m, "element count", &n)) != SLS_OK)
+            goto cleanup;
+        } else if ((st = tok_size(&m, "element count", &n)) != SLS_OK)
+          goto cleanup;
+        for (i = 0; i < n; i++) {
+          size_t h[8] = {0}, etag;
+          if ((st = tok_size(&m, "element tag", &etag)) != SLS_OK)
+            goto cleanup;
+          if (!v4) {
+            size_t nt;
+            if ((st = tok_size(&m, "element type", &type)) != SLS_OK || (st = tok_size(&m, "tag count", &nt)) != SLS_OK)
+              goto cleanup;
+            if (type == 5)
+              for (k = 0; k < nt; k++)
+                if (!sls_reader_token(&m.r)) {
+                  RERR(&m, "end of file in an element");
+                  st = SLS_ERR_PARSE;
+                  goto cleanup;
+                }
+          }
+          if (type != 5) {
+            m.skipped++;
+            sls_reader_skip_line(&m.r);
+            continue;
+          }
+          if (sls_grow((void **)&etags, &cap_et, net + 8, sizeof *etags)) {
+            st = SLS_ERR_NO_MEMORY;
+            goto cleanup;
+          }
+          for (k = 0; k < 8; k++) {
+            t = sls_reader_token(&m.r);
+            if (!t || !sls_parse_long(t, &etags[net + k])) {
+              RERR(&m, "element %zu: expected a node tag, got '%s'", etag, t ? t : "end of file");
+              st = SLS_ERR_PARSE;
+              goto cleanup;
+            }
+          }
+          net += 8;
+          if ((st = add_hex(&m, h)) != SLS_OK)
+            goto cleanup;
+          sls_reader_skip_line(&m.r);
+        }
+      }
+      if ((st = msh_expect(&m, "$EndElements")) != SLS_OK)
+        goto cleanup;
+      have_elems = 1;
+    } else if (t[0] == '$') {
+      if ((st = msh_skip_section(&m, t)) != SLS_OK)
+        goto cleanup;
+    } else {
+      RERR(&m, "unexpected '%s' between sections", t);
+      st = SLS_ERR_PARSE;
+      goto cleanup;
+    }
+  }
+  if (m.r.oom) {
+    st = SLS_ERR_NO_MEMORY;
+    goto cleanup;
+  }
+  if (!have_nodes || !have_elems) {
+    RERR(&m, "end of file: no %s section", have_nodes ? "$Elements" : "$Nodes");
+    st = SLS_ERR_PARSE;
+    goto cleanup;
+  }
+  /* node tags -> indices */
+  if (ntags)
+    qsort(tags, ntags, sizeof *tags, cmp_tag);
+  for (i = 1; i < ntags; i++)
+    if (tags[i].tag == tags[i - 1].tag) {
+      sls_io_logf(log, log_user, SLS_LOG_ERROR, "%s: node tag %lld appears twice", path, tags[i].tag);
+      st = SLS_ERR_PARSE;
+      goto cleanup;
+    }
+  for (j = 0; j < m.nh; j++)
+    for (k = 0; k < 8; k++) {
+      tagidx_t key, *hit;
+      key.tag = etags[8 * j + k];
+      key.idx = 0;
+      hit = ntags ? bsearch(&key, tags, ntags, sizeof *tags, cmp_tag) : NULL;
+      if (!hit) {
+        sls_io_logf(log, log_user, SLS_LOG_ERROR, "%s:%zu: element uses node tag %lld, which no node has", path,
+                    m.hex_line[j], key.tag);
+        st = SLS_ERR_PARSE;
+        goto cleanup;
+      }
+      m.hex[8 * j + k] = hit->idx;
+    }
+  st = finish(&m, out);
+cleanup:
+  free(tags);
+  free(etags);
+  mreader_free(&m);
+  fclose(f);
+  return st;
+}
+
+sls_status_t sls_hexmesh_read(const char *path, sls_log_fn log, void *log_user, sls_hexmesh_t **out)
+{
+  char ext[16];
+  if (!path)
+    return SLS_ERR_INVALID_ARGUMENT;
+  sls_path_ext(path, ext, sizeof ext);
+  if (!strcmp(ext, ".vtk"))
+    return sls_hexmesh_read_vtk(path, log, log_user, out);
+  if (!strcmp(ext, ".msh"))
+    return sls_hexmesh_read_msh(path, log, log_user, out);
+  sls_io_logf(log, log_user, SLS_LOG_ERROR, "%s: unknown mesh format '%s' (read: .vtk, .msh)", path, ext);
+  return SLS_ERR_UNSUPPORTED;
+}

@@ -1,0 +1,950 @@
+/* OpenCL backend: context handling, kernel build cache, chunked projection.
+ *
+ * One program per precision (common, linalg3, moments, solve, apply).  A
+ * batch is cut into chunks of whole problems whose device buffers fit the
+ * memory budget; each chunk runs in four launches (moments, solve,
+ * residual, apply) whatever the number of problems.  Device indices inside a
+ * chunk are 32-bit offsets relative to the chunk's first problem, loop,
+ * pair and inner point.
+ *
+ * Double: the caller's x, y, z arrays are written to the device as they are.
+ * Float: the host subtracts a per-problem shift in double before rounding
+ * (x and z by the problem's first x point, y by its first y point; G uses the
+ * x shift for both because it is not invariant under separate translations)
+ * and adds it back in double afterwards, so large offsets with small
+ * features survive single precision. */
+#define _POSIX_C_SOURCE 200112L
+#include <sweepls/opencl.h>
+#include <sweepls/sweepls.h>
+
+#include "sls_kernels.h"
+
+#include <ctype.h>
+#include <float.h>
+#include <math.h>
+#include <stdarg.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+static double pf_now(void){struct timespec t; clock_gettime(CLOCK_MONOTONIC,&t); return t.tv_sec+1e-9*t.tv_nsec;}
+static double pf_acc[8];
+#define PF(i) do { clFinish(cl->queue); double t_ = pf_now(); pf_acc[i] += t_ - pf_last; pf_last = t_; } while (0)
+
+/* Mirrors of the record layouts in kernels/moments.cl. */
+#define SLS_MOM_STRIDE 32
+#define SLS_MAP_STRIDE 28
+
+/* one solve kernel per functional (in the order of sls_functional_t), so
+ * that the functional is a compile-time constant inside it */
+enum { K_MOMENTS, K_SOLVE_H, K_SOLVE_F, K_SOLVE_G, K_SOLVE_HU, K_RESIDUAL, K_APPLY, K_COUNT };
+static const char *const kernel_names[K_COUNT] = {"sls_moments", "sls_solve_h", "sls_solve_f",
+                                                  "sls_solve_g", "sls_solve_hu", "sls_residual",
+                                                  "sls_apply"};
+
+enum {
+  B_PROB_LOOP, B_LOOP_PAIR, B_PROB_INNER, B_OWNER, B_X, B_Y, B_Z, B_U,
+  B_MOM, B_MAP, B_STATUS, B_CASE, B_OUT, B_COUNT
+};
+
+typedef struct sls_cl_program {
+  int built;       /* 1 once built */
+  int is_double;   /* the precision actually built */
+  cl_program prog;
+  cl_kernel k[K_COUNT];
+} sls_cl_program_t;
+
+struct sls_opencl {
+  cl_context ctx;
+  cl_device_id dev;
+  cl_command_queue queue;
+  sls_log_fn log;
+  void *log_user;
+  int has_fp64;
+  int warned_fp64;
+  char name[256];
+  unsigned long long global_mem, max_alloc;
+  sls_cl_program_t prog[2]; /* [0] float, [1] double (or float when no fp64) */
+  /* device buffers, reused across chunks and calls; capacities in bytes */
+  cl_mem buf[B_COUNT];
+  size_t cap[B_COUNT];
+};
+
+static void cl_logf(const sls_opencl_t *cl, sls_log_level_t level, const char *fmt, ...)
+{
+  char msg[1024];
+  va_list ap;
+  if (!cl || !cl->log)
+    return;
+  va_start(ap, fmt);
+  vsnprintf(msg, sizeof msg, fmt, ap);
+  va_end(ap);
+  cl->log(cl->log_user, level, msg);
+}
+
+static sls_status_t map_mem_error(cl_int err)
+{
+  if (err == CL_MEM_OBJECT_ALLOCATION_FAILURE || err == CL_OUT_OF_RESOURCES ||
+      err == CL_INVALID_BUFFER_SIZE)
+    return SLS_ERR_DEVICE_MEMORY;
+  if (err == CL_OUT_OF_HOST_MEMORY)
+    return SLS_ERR_NO_MEMORY;
+  return SLS_ERR_OPENCL;
+}
+
+static void query_device(sls_opencl_t *cl)
+{
+  char ext[8192];
+  cl_ulong v;
+  size_t n = 0;
+  cl->name[0] = '\0';
+  if (clGetDeviceInfo(cl->dev, CL_DEVICE_NAME, sizeof cl->name - 1, cl->name, NULL) != CL_SUCCESS)
+    strcpy(cl->name, "unknown");
+  cl->name[sizeof cl->name - 1] = '\0';
+  cl->has_fp64 = 0;
+  if (clGetDeviceInfo(cl->dev, CL_DEVICE_EXTENSIONS, sizeof ext - 1, ext, &n) == CL_SUCCESS) {
+    ext[n < sizeof ext ? n : sizeof ext - 1] = '\0';
+    cl->has_fp64 = strstr(ext, "cl_khr_fp64") != NULL;
+  }
+  cl->global_mem = 0;
+  cl->max_alloc = 0;
+  if (clGetDeviceInfo(cl->dev, CL_DEVICE_GLOBAL_MEM_SIZE, sizeof v, &v, NULL) == CL_SUCCESS)
+    cl->global_mem = v;
+  if (clGetDeviceInfo(cl->dev, CL_DEVICE_MAX_MEM_ALLOC_SIZE, sizeof v, &v, NULL) == CL_SUCCESS)
+    cl->max_alloc = v;
+}
+
+sls_status_t sls_opencl_new(cl_context ctx, cl_device_id dev, cl_command_queue queue,
+                            sls_log_fn log, void *log_user, sls_opencl_t **out)
+{
+  sls_opencl_t *cl;
+  if (!out)
+    return SLS_ERR_INVALID_ARGUMENT;
+  *out = NULL;
+  if (!ctx || !dev || !queue)
+    return SLS_ERR_INVALID_ARGUMENT;
+  cl = calloc(1, sizeof *cl);
+  if (!cl)
+    return SLS_ERR_NO_MEMORY;
+  if (clRetainContext(ctx) != CL_SUCCESS) {
+    free(cl);
+    return SLS_ERR_OPENCL;
+  }
+  cl->ctx = ctx;
+  if (clRetainCommandQueue(queue) != CL_SUCCESS) {
+    clReleaseContext(ctx);
+    free(cl);
+    return SLS_ERR_OPENCL;
+  }
+  cl->queue = queue;
+  cl->dev = dev;
+  cl->log = log;
+  cl->log_user = log_user;
+  query_device(cl);
+  *out = cl;
+  return SLS_OK;
+}
+
+/* Enumerate every device of every platform, in a fixed order; fn is called
+ * for each with its global index.  Returns the number of devices (0 when
+ * there is no platform). */
+typedef int (*dev_visit_fn)(void *user, int index, int pidx, cl_platform_id plat,
+                            cl_device_id dev);
+
+static size_t for_each_device(dev_visit_fn fn, void *user)
+{
+  cl_uint np = 0, p, nd, d;
+  cl_platform_id *plats = NULL;
+  cl_device_id *devs = NULL;
+  size_t count = 0;
+  if (clGetPlatformIDs(0, NULL, &np) != CL_SUCCESS || np == 0)
+    return 0;
+  plats = malloc(np * sizeof *plats);
+  if (!plats || clGetPlatformIDs(np, plats, NULL) != CL_SUCCESS)
+    goto cleanup;
+  for (p = 0; p < np; p++) {
+    nd = 0;
+    if (clGetDeviceIDs(plats[p], CL_DEVICE_TYPE_ALL, 0, NULL, &nd) != CL_SUCCESS || nd == 0)
+      continue;
+    free(devs);
+    devs = malloc(nd * sizeof *devs);
+    if (!devs || clGetDeviceIDs(plats[p], CL_DEVICE_TYPE_ALL, nd, devs, NULL) != CL_SUCCESS)
+      continue;
+    for (d = 0; d < nd; d++) {
+      if (fn && fn(user, (int)count, (int)p, plats[p], devs[d]))
+        goto cleanup_count;
+      count++;
+    }
+  }
+  goto cleanup;
+cleanup_count:
+  count++;
+cleanup:
+  free(plats);
+  free(devs);
+  return count;
+}
+
+typedef struct list_ctx {
+  sls_device_info_t *out;
+  size_t cap;
+} list_ctx_t;
+
+static int list_visit(void *user, int index, int pidx, cl_platform_id plat, cl_device_id dev)
+{
+  list_ctx_t *lc = user;
+  sls_device_info_t *di;
+  cl_device_type type = 0;
+  cl_ulong v = 0;
+  char ext[8192];
+  size_t n = 0;
+  if ((size_t)index >= lc->cap)
+    return 0;
+  di = &lc->out[index];
+  memset(di, 0, sizeof *di);
+  di->index = index;
+  di->platform_index = pidx;
+  clGetPlatformInfo(plat, CL_PLATFORM_NAME, sizeof di->platform_name - 1, di->platform_name, NULL);
+  clGetDeviceInfo(dev, CL_DEVICE_NAME, sizeof di->device_name - 1, di->device_name, NULL);
+  if (clGetDeviceInfo(dev, CL_DEVICE_TYPE, sizeof type, &type, NULL) == CL_SUCCESS)
+    di->is_gpu = (type & CL_DEVICE_TYPE_GPU) != 0;
+  if (clGetDeviceInfo(dev, CL_DEVICE_EXTENSIONS, sizeof ext - 1, ext, &n) == CL_SUCCESS) {
+    ext[n < sizeof ext ? n : sizeof ext - 1] = '\0';
+    di->has_fp64 = strstr(ext, "cl_khr_fp64") != NULL;
+  }
+  if (clGetDeviceInfo(dev, CL_DEVICE_GLOBAL_MEM_SIZE, sizeof v, &v, NULL) == CL_SUCCESS)
+    di->global_mem_bytes = v;
+  if (clGetDeviceInfo(dev, CL_DEVICE_MAX_MEM_ALLOC_SIZE, sizeof v, &v, NULL) == CL_SUCCESS)
+    di->max_alloc_bytes = v;
+  return 0;
+}
+
+sls_status_t sls_opencl_list_devices(sls_device_info_t *out, size_t cap, size_t *count)
+{
+  list_ctx_t lc;
+  size_t n;
+  if (!count || (cap && !out))
+    return SLS_ERR_INVALID_ARGUMENT;
+  lc.out = out;
+  lc.cap = cap;
+  n = for_each_device(list_visit, &lc);
+  *count = n;
+  return n ? SLS_OK : SLS_ERR_NO_PLATFORM;
+}
+
+typedef struct pick_ctx {
+  int want;      /* index wanted, or -1 for first GPU */
+  int found;
+  cl_platform_id plat;
+  cl_device_id dev;
+  cl_platform_id first_plat;
+  cl_device_id first_dev;
+} pick_ctx_t;
+
+static int pick_visit(void *user, int index, int pidx, cl_platform_id plat, cl_device_id dev)
+{
+  pick_ctx_t *pc = user;
+  cl_device_type type = 0;
+  (void)pidx;
+  if (index == 0) {
+    pc->first_plat = plat;
+    pc->first_dev = dev;
+  }
+  if (pc->want >= 0) {
+    if (index == pc->want) {
+      pc->found = 1;
+      pc->plat = plat;
+      pc->dev = dev;
+      return 1;
+    }
+    return 0;
+  }
+  if (clGetDeviceInfo(dev, CL_DEVICE_TYPE, sizeof type, &type, NULL) == CL_SUCCESS &&
+      (type & CL_DEVICE_TYPE_GPU)) {
+    pc->found = 1;
+    pc->plat = plat;
+    pc->dev = dev;
+    return 1;
+  }
+  return 0;
+}
+
+sls_status_t sls_opencl_new_auto(int device_index, sls_log_fn log, void *log_user,
+                                 sls_opencl_t **out)
+{
+  pick_ctx_t pc;
+  size_t n;
+  cl_context ctx = NULL;
+  cl_command_queue q = NULL;
+  cl_int err = CL_SUCCESS;
+  cl_context_properties props[3];
+  sls_status_t st = SLS_OK;
+  sls_opencl_t tmp;
+
+  if (!out)
+    return SLS_ERR_INVALID_ARGUMENT;
+  *out = NULL;
+  memset(&tmp, 0, sizeof tmp);
+  tmp.log = log;
+  tmp.log_user = log_user;
+  memset(&pc, 0, sizeof pc);
+  pc.want = device_index < 0 ? -1 : device_index;
+  n = for_each_device(pick_visit, &pc);
+  if (n == 0) {
+    cl_logf(&tmp, SLS_LOG_ERROR, "no OpenCL platform or device found");
+    return SLS_ERR_NO_PLATFORM;
+  }
+  if (!pc.found) {
+    if (device_index >= 0) {
+      cl_logf(&tmp, SLS_LOG_ERROR, "OpenCL device index %d does not exist (%zu device(s))",
+              device_index, n);
+      return SLS_ERR_INVALID_ARGUMENT;
+    }
+    pc.plat = pc.first_plat;
+    pc.dev = pc.first_dev;
+  }
+  props[0] = CL_CONTEXT_PLATFORM;
+  props[1] = (cl_context_properties)pc.plat;
+  props[2] = 0;
+  ctx = clCreateContext(props, 1, &pc.dev, NULL, NULL, &err);
+  if (!ctx || err != CL_SUCCESS) {
+    cl_logf(&tmp, SLS_LOG_ERROR, "clCreateContext failed (%d)", (int)err);
+    st = SLS_ERR_OPENCL;
+    goto cleanup;
+  }
+  q = clCreateCommandQueue(ctx, pc.dev, 0, &err);
+  if (!q || err != CL_SUCCESS) {
+    cl_logf(&tmp, SLS_LOG_ERROR, "clCreateCommandQueue failed (%d)", (int)err);
+    st = SLS_ERR_OPENCL;
+    goto cleanup;
+  }
+  st = sls_opencl_new(ctx, pc.dev, q, log, log_user, out);
+cleanup:
+  /* sls_opencl_new retained what it keeps */
+  if (q)
+    clReleaseCommandQueue(q);
+  if (ctx)
+    clReleaseContext(ctx);
+  return st;
+}
+
+static void release_program(sls_cl_program_t *p)
+{
+  int k;
+  for (k = 0; k < K_COUNT; k++)
+    if (p->k[k])
+      clReleaseKernel(p->k[k]);
+  if (p->prog)
+    clReleaseProgram(p->prog);
+  memset(p, 0, sizeof *p);
+}
+
+void sls_opencl_destroy(sls_opencl_t *cl)
+{
+  int i;
+  if (!cl)
+    return;
+  for (i = 0; i < 2; i++)
+    release_program(&cl->prog[i]);
+  for (i = 0; i < B_COUNT; i++)
+    if (cl->buf[i])
+      clReleaseMemObject(cl->buf[i]);
+  if (cl->queue)
+    clReleaseCommandQueue(cl->queue);
+  if (cl->ctx)
+    clReleaseContext(cl->ctx);
+  free(cl);
+}
+
+int sls_opencl_has_fp64(const sls_opencl_t *cl) { return cl ? cl->has_fp64 : 0; }
+const char *sls_opencl_device_name(const sls_opencl_t *cl) { return cl ? cl->name : ""; }
+cl_context sls_opencl_context(const sls_opencl_t *cl) { return cl ? cl->ctx : NULL; }
+cl_command_queue sls_opencl_queue(const sls_opencl_t *cl) { return cl ? cl->queue : NULL; }
+cl_device_id sls_opencl_device(const sls_opencl_t *cl) { return cl ? cl->dev : NULL; }
+
+/* Build (or fetch from the cache) the program for a precision; *is_double
+ * tells which one it really is. */
+static sls_status_t get_program(sls_opencl_t *cl, sls_precision_t precision,
+                                sls_cl_program_t **outp)
+{
+  static const char *const files[] = {"common.cl", "linalg3.cl", "moments.cl", "solve.cl",
+                                      "apply.cl", NULL};
+  int want_double = precision == SLS_PRECISION_DOUBLE;
+  int slot;
+  sls_cl_program_t *p;
+  char *src = NULL, *blog = NULL;
+  const char *missing = NULL;
+  char opts[1024];
+  cl_int err;
+  sls_status_t st = SLS_OK;
+  int k;
+
+  if (want_double && !cl->has_fp64) {
+    if (!cl->warned_fp64) {
+      cl_logf(cl, SLS_LOG_WARNING,
+              "device '%s' has no cl_khr_fp64: running in single precision instead of double",
+              cl->name);
+      cl->warned_fp64 = 1;
+    }
+    want_double = 0;
+  }
+  slot = want_double;
+  p = &cl->prog[slot];
+  *outp = p;
+  if (p->built)
+    return SLS_OK;
+
+  src = sls_kernels_concat(files, &missing);
+  if (!src) {
+    cl_logf(cl, SLS_LOG_ERROR, "kernel source %s not found", missing ? missing : "(memory)");
+    return missing ? SLS_ERR_BUILD : SLS_ERR_NO_MEMORY;
+  }
+  snprintf(opts, sizeof opts,
+           "%s -DSLS_ST_OK=%d -DSLS_ST_TOO_FEW_POINTS=%d -DSLS_ST_BAD_VALUE=%d "
+           "-DSLS_ST_DEGENERATE=%d -DSLS_ST_NO_PSEUDO_NORMAL=%d -DSLS_ST_NO_ORIENTATION=%d "
+           "-DSLS_ST_SINGULAR=%d -DSLS_CASE_NONE=%d -DSLS_CASE_3A=%d -DSLS_CASE_3B=%d "
+           "-DSLS_CASE_3C=%d -DSLS_CASE_F=%d -DSLS_CASE_G=%d -DSLS_CASE_H_USER=%d "
+           "-DSLS_FN_H=%d -DSLS_FN_F=%d -DSLS_FN_G=%d -DSLS_FN_H_USER=%d -DSLS_ORIENT_MIN=%.17g",
+           want_double ? "-DSLS_DOUBLE=1" : "", SLS_OK, SLS_TOO_FEW_POINTS, SLS_BAD_VALUE,
+           SLS_DEGENERATE, SLS_NO_PSEUDO_NORMAL, SLS_NO_ORIENTATION, SLS_SINGULAR, SLS_CASE_NONE,
+           SLS_CASE_3A, SLS_CASE_3B, SLS_CASE_3C, SLS_CASE_F, SLS_CASE_G, SLS_CASE_H_USER,
+           SLS_FUNCTIONAL_H, SLS_FUNCTIONAL_F, SLS_FUNCTIONAL_G, SLS_FUNCTIONAL_H_USER,
+           SLS_ORIENTATION_MIN);
+  {
+    const char *s = src;
+    p->prog = clCreateProgramWithSource(cl->ctx, 1, &s, NULL, &err);
+  }
+  if (!p->prog || err != CL_SUCCESS) {
+    cl_logf(cl, SLS_LOG_ERROR, "clCreateProgramWithSource failed (%d)", (int)err);
+    st = SLS_ERR_BUILD;
+    goto cleanup;
+  }
+  err = clBuildProgram(p->prog, 1, &cl->dev, opts, NULL, NULL);
+  if (err != CL_SUCCESS) {
+    size_t n = 0;
+    if (clGetProgramBuildInfo(p->prog, cl->dev, CL_PROGRAM_BUILD_LOG, 0, NULL, &n) == CL_SUCCESS &&
+        n > 0 && (blog = malloc(n + 1)) != NULL &&
+        clGetProgramBuildInfo(p->prog, cl->dev, CL_PROGRAM_BUILD_LOG, n, blog, NULL) == CL_SUCCESS) {
+      blog[n] = '\0';
+      cl_logf(cl, SLS_LOG_ERROR, "kernel build failed (%d) for %s:", (int)err,
+              want_double ? "double" : "float");
+      if (cl->log)
+        cl->log(cl->log_user, SLS_LOG_ERROR, blog);
+    } else {
+      cl_logf(cl, SLS_LOG_ERROR, "kernel build failed (%d), no build log", (int)err);
+    }
+    st = SLS_ERR_BUILD;
+    goto cleanup;
+  }
+  for (k = 0; k < K_COUNT; k++) {
+    p->k[k] = clCreateKernel(p->prog, kernel_names[k], &err);
+    if (!p->k[k] || err != CL_SUCCESS) {
+      cl_logf(cl, SLS_LOG_ERROR, "clCreateKernel(%s) failed (%d)", kernel_names[k], (int)err);
+      st = SLS_ERR_BUILD;
+      goto cleanup;
+    }
+  }
+  p->is_double = want_double;
+  p->built = 1;
+cleanup:
+  if (st != SLS_OK)
+    release_program(p);
+  free(src);
+  free(blog);
+  return st;
+}
+
+sls_status_t sls_opencl_build(sls_opencl_t *cl, sls_precision_t precision)
+{
+  sls_cl_program_t *p;
+  if (!cl)
+    return SLS_ERR_INVALID_ARGUMENT;
+  return get_program(cl, precision, &p);
+}
+
+/* ------------------------------------------------------------------ */
+/* Memory budget and chunking                                          */
+
+static unsigned long long parse_bytes(const char *s, int *ok)
+{
+  char *end = NULL;
+  double v;
+  *ok = 0;
+  if (!s)
+    return 0;
+  v = strtod(s, &end);
+  if (end == s || !(v >= 0))
+    return 0;
+  while (*end && isspace((unsigned char)*end))
+    end++;
+  switch (*end) {
+  case 'k': case 'K': v *= 1024.0; end++; break;
+  case 'm': case 'M': v *= 1024.0 * 1024.0; end++; break;
+  case 'g': case 'G': v *= 1024.0 * 1024.0 * 1024.0; end++; break;
+  default: break;
+  }
+  if (*end == 'B' || *end == 'b')
+    end++;
+  if (*end != '\0' || v > 1.8e19)
+    return 0;
+  *ok = 1;
+  return (unsigned long long)v;
+}
+
+typedef struct chunk_sizes {
+  size_t np, nl, npairs, ninner;
+} chunk_sizes_t;
+
+static size_t chunk_bytes(const chunk_sizes_t *c, size_t rs)
+{
+  return (c->np + 1) * 4 * 2 + (c->nl + 1) * 4 + c->ninner * 4 /* offsets, owner */
+         + c->npairs * 6 * rs + c->ninner * 6 * rs        /* x, y; z, out */
+         + c->np * (6 + SLS_MOM_STRIDE + SLS_MAP_STRIDE) * rs + c->np * 8;
+}
+
+/* Largest element counts a chunk may have so that every 32-bit index the
+ * kernels form (3 * pair, 3 * inner, ...) stays below 2^32. */
+#define SLS_MAX_IDX ((size_t)0xFFFFFFFFu / 64u)
+
+static sls_status_t ensure_buffer(sls_opencl_t *cl, int which, size_t bytes)
+{
+  cl_int err = CL_SUCCESS;
+  if (bytes == 0)
+    bytes = 64;
+  if (cl->buf[which] && cl->cap[which] >= bytes)
+    return SLS_OK;
+  if (cl->buf[which])
+    clReleaseMemObject(cl->buf[which]);
+  cl->buf[which] = NULL;
+  cl->cap[which] = 0;
+  cl->buf[which] = clCreateBuffer(cl->ctx, CL_MEM_READ_WRITE, bytes, NULL, &err);
+  if (!cl->buf[which] || err != CL_SUCCESS) {
+    cl->buf[which] = NULL;
+    cl_logf(cl, SLS_LOG_ERROR, "clCreateBuffer(%zu bytes) failed (%d)", bytes, (int)err);
+    return map_mem_error(err);
+  }
+  cl->cap[which] = bytes;
+  return SLS_OK;
+}
+
+static size_t pad16(size_t n) { return (n + 15) / 16 * 16; }
+
+#define CL_TRY(call, what)                                                                         \
+  do {                                                                                             \
+    cl_int err_ = (call);                                                                          \
+    if (err_ != CL_SUCCESS) {                                                                      \
+      cl_logf(cl, SLS_LOG_ERROR, "%s failed (%d)", what, (int)err_);                               \
+      st = map_mem_error(err_);                                                                    \
+      goto cleanup;                                                                                \
+    }                                                                                              \
+  } while (0)
+
+sls_status_t sls_project_opencl(sls_opencl_t *cl, const sls_batch_view_t *b,
+                                const sls_options_t *opt, sls_result_t *results, double *mapped)
+{
+  sls_options_t defaults;
+  sls_cl_program_t *prog = NULL;
+  sls_status_t st = SLS_OK;
+  size_t rs, budget, P, p0, maxnp = 0, maxnl = 0, maxpairs = 0, maxinner = 0;
+  size_t *chunk_end = NULL, nchunks = 0, capchunks = 0, c;
+  cl_uint *h_pl = NULL, *h_lp = NULL, *h_pi = NULL, *h_own = NULL;
+  float *h_x = NULL, *h_y = NULL, *h_z = NULL, *h_u = NULL;
+  double *h_shift = NULL;
+  void *h_mom = NULL, *h_map = NULL, *h_out = NULL;
+  int *h_status = NULL, *h_case = NULL;
+  double tau;
+  int isd;
+  cl_int fn;
+
+  if (!opt) {
+    sls_options_init(&defaults);
+    opt = &defaults;
+  }
+  if (!cl)
+    return SLS_ERR_INVALID_ARGUMENT;
+  st = sls_batch_view_validate(b);
+  if (st != SLS_OK)
+    return st;
+  P = b->nproblems;
+  if ((!results && P) || !(opt->tau >= 0) ||
+      (opt->functional == SLS_FUNCTIONAL_H_USER && !b->u && P) || (int)opt->functional < 0 ||
+      opt->functional > SLS_FUNCTIONAL_H_USER)
+    return SLS_ERR_INVALID_ARGUMENT;
+  if (P == 0)
+    return SLS_OK;
+  st = get_program(cl, opt->precision, &prog);
+  if (st != SLS_OK)
+    return st;
+  isd = prog->is_double;
+  rs = isd ? sizeof(double) : sizeof(float);
+  {
+    /* the rank threshold of the precision that really runs */
+    sls_options_t o2 = *opt;
+    o2.precision = isd ? SLS_PRECISION_DOUBLE : SLS_PRECISION_FLOAT;
+    tau = sls_options_effective_tau(&o2);
+  }
+  fn = (cl_int)opt->functional;
+
+  /* budget = min(global/2, max single allocation, option cap, env cap) */
+  {
+    unsigned long long bud = cl->global_mem ? cl->global_mem / 2 : (1ull << 30);
+    const char *env = getenv("SWEEPLS_DEVICE_MEM_CAP");
+    if (cl->max_alloc && cl->max_alloc < bud)
+      bud = cl->max_alloc;
+    if (opt->device_mem_cap && opt->device_mem_cap < bud)
+      bud = opt->device_mem_cap;
+    if (env && *env) {
+      int ok;
+      unsigned long long v = parse_bytes(env, &ok);
+      if (!ok)
+        cl_logf(cl, SLS_LOG_WARNING, "SWEEPLS_DEVICE_MEM_CAP='%s' is not a byte count; ignored",
+                env);
+      else if (v < bud)
+        bud = v;
+    }
+    budget = bud > (unsigned long long)SIZE_MAX ? SIZE_MAX : (size_t)bud;
+  }
+
+  /* plan the chunks: greedy runs of whole problems */
+  p0 = 0;
+  while (p0 < P) {
+    chunk_sizes_t cs = {0, 0, 0, 0};
+    size_t p = p0;
+    while (p < P) {
+      chunk_sizes_t t = cs;
+      size_t nl = b->loop_ptr[p + 1] - b->loop_ptr[p];
+      t.np++;
+      t.nl += nl;
+      t.npairs += b->pair_ptr[b->loop_ptr[p + 1]] - b->pair_ptr[b->loop_ptr[p]];
+      t.ninner += b->inner_ptr[p + 1] - b->inner_ptr[p];
+      if (chunk_bytes(&t, rs) > budget || t.np > SLS_MAX_IDX || t.nl > SLS_MAX_IDX ||
+          t.npairs > SLS_MAX_IDX || t.ninner > SLS_MAX_IDX)
+        break;
+      cs = t;
+      p++;
+    }
+    if (p == p0) {
+      cl_logf(cl, SLS_LOG_ERROR,
+              "problem %zu does not fit the device memory budget of %zu bytes on its own", p0,
+              budget);
+      st = SLS_ERR_DEVICE_MEMORY;
+      goto cleanup;
+    }
+    if (nchunks == capchunks) {
+      size_t nc = capchunks ? 2 * capchunks : 16;
+      size_t *t = realloc(chunk_end, nc * sizeof *t);
+      if (!t) {
+        st = SLS_ERR_NO_MEMORY;
+        goto cleanup;
+      }
+      chunk_end = t;
+      capchunks = nc;
+    }
+    chunk_end[nchunks++] = p;
+    if (cs.np > maxnp) maxnp = cs.np;
+    if (cs.nl > maxnl) maxnl = cs.nl;
+    if (cs.npairs > maxpairs) maxpairs = cs.npairs;
+    if (cs.ninner > maxinner) maxinner = cs.ninner;
+    p0 = p;
+  }
+  if (nchunks > 1)
+    cl_logf(cl, SLS_LOG_DEBUG, "batch of %zu problems split into %zu chunks (budget %zu bytes)", P,
+            nchunks, budget);
+
+  /* device buffers at the largest chunk's sizes, host staging likewise */
+  if ((st = ensure_buffer(cl, B_PROB_LOOP, (maxnp + 1) * 4)) != SLS_OK ||
+      (st = ensure_buffer(cl, B_PROB_INNER, (maxnp + 1) * 4)) != SLS_OK ||
+      (st = ensure_buffer(cl, B_LOOP_PAIR, (maxnl + 1) * 4)) != SLS_OK ||
+      (st = ensure_buffer(cl, B_OWNER, maxinner * 4)) != SLS_OK ||
+      (st = ensure_buffer(cl, B_X, maxpairs * 3 * rs)) != SLS_OK ||
+      (st = ensure_buffer(cl, B_Y, maxpairs * 3 * rs)) != SLS_OK ||
+      (st = ensure_buffer(cl, B_Z, maxinner * 3 * rs)) != SLS_OK ||
+      (st = ensure_buffer(cl, B_OUT, maxinner * 3 * rs)) != SLS_OK ||
+      /* the solve kernel runs unguarded over the padded range */
+      (st = ensure_buffer(cl, B_U, pad16(maxnp) * 6 * rs)) != SLS_OK ||
+      (st = ensure_buffer(cl, B_MOM, pad16(maxnp) * SLS_MOM_STRIDE * rs)) != SLS_OK ||
+      (st = ensure_buffer(cl, B_MAP, pad16(maxnp) * SLS_MAP_STRIDE * rs)) != SLS_OK ||
+      (st = ensure_buffer(cl, B_STATUS, pad16(maxnp) * sizeof(cl_int))) != SLS_OK ||
+      (st = ensure_buffer(cl, B_CASE, pad16(maxnp) * sizeof(cl_int))) != SLS_OK)
+    goto cleanup;
+  h_pl = malloc((maxnp + 1) * sizeof *h_pl);
+  h_pi = malloc((maxnp + 1) * sizeof *h_pi);
+  h_lp = malloc((maxnl + 1) * sizeof *h_lp);
+  h_own = malloc((maxinner + 1) * sizeof *h_own);
+  h_mom = malloc(maxnp * SLS_MOM_STRIDE * rs + 1);
+  h_map = malloc(maxnp * SLS_MAP_STRIDE * rs + 1);
+  h_status = malloc(maxnp * sizeof *h_status + 1);
+  h_case = malloc(maxnp * sizeof *h_case + 1);
+  if (!h_pl || !h_pi || !h_lp || !h_own || !h_mom || !h_map || !h_status || !h_case) {
+    st = SLS_ERR_NO_MEMORY;
+    goto cleanup;
+  }
+  if (!isd) {
+    h_x = malloc(maxpairs * 3 * sizeof(float) + 1);
+    h_y = malloc(maxpairs * 3 * sizeof(float) + 1);
+    h_z = malloc(maxinner * 3 * sizeof(float) + 1);
+    h_u = malloc(maxnp * 6 * sizeof(float) + 1);
+    h_shift = malloc(maxnp * 6 * sizeof(double) + 1);
+    if (!h_x || !h_y || !h_z || !h_u || !h_shift) {
+      st = SLS_ERR_NO_MEMORY;
+      goto cleanup;
+    }
+  }
+  if (!isd || !mapped) {
+    h_out = malloc(maxinner * 3 * rs + 1);
+    if (!h_out) {
+      st = SLS_ERR_NO_MEMORY;
+      goto cleanup;
+    }
+  }
+
+  double pf_last = pf_now();
+  p0 = 0;
+  for (c = 0; c < nchunks; c++) {
+    const size_t pe = chunk_end[c], np = pe - p0;
+    const size_t lb = b->loop_ptr[p0], le = b->loop_ptr[pe];
+    const size_t ib = b->pair_ptr[lb], ie = b->pair_ptr[le];
+    const size_t zb = b->inner_ptr[p0], ze = b->inner_ptr[pe];
+    const size_t nl = le - lb, npairs = ie - ib, ninner = ze - zb;
+    cl_uint u_np = (cl_uint)np, u_ninner = (cl_uint)ninner;
+    size_t p, i, l, gsz;
+
+    for (p = 0; p <= np; p++) {
+      h_pl[p] = (cl_uint)(b->loop_ptr[p0 + p] - lb);
+      h_pi[p] = (cl_uint)(b->inner_ptr[p0 + p] - zb);
+    }
+    for (l = 0; l <= nl; l++)
+      h_lp[l] = (cl_uint)(b->pair_ptr[lb + l] - ib);
+    for (p = 0; p < np; p++)
+      for (i = h_pi[p]; i < h_pi[p + 1]; i++)
+        h_own[i] = (cl_uint)p;
+
+    CL_TRY(clEnqueueWriteBuffer(cl->queue, cl->buf[B_PROB_LOOP], CL_FALSE, 0, (np + 1) * 4, h_pl,
+                                0, NULL, NULL), "write problem offsets");
+    CL_TRY(clEnqueueWriteBuffer(cl->queue, cl->buf[B_PROB_INNER], CL_FALSE, 0, (np + 1) * 4, h_pi,
+                                0, NULL, NULL), "write inner offsets");
+    CL_TRY(clEnqueueWriteBuffer(cl->queue, cl->buf[B_LOOP_PAIR], CL_FALSE, 0, (nl + 1) * 4, h_lp,
+                                0, NULL, NULL), "write loop offsets");
+    if (ninner)
+      CL_TRY(clEnqueueWriteBuffer(cl->queue, cl->buf[B_OWNER], CL_FALSE, 0, ninner * 4, h_own, 0,
+                                  NULL, NULL), "write owners");
+
+    if (isd) {
+      if (npairs) {
+        CL_TRY(clEnqueueWriteBuffer(cl->queue, cl->buf[B_X], CL_FALSE, 0, npairs * 3 * rs,
+                                    b->x + 3 * ib, 0, NULL, NULL), "write x");
+        CL_TRY(clEnqueueWriteBuffer(cl->queue, cl->buf[B_Y], CL_FALSE, 0, npairs * 3 * rs,
+                                    b->y + 3 * ib, 0, NULL, NULL), "write y");
+      }
+      if (ninner)
+        CL_TRY(clEnqueueWriteBuffer(cl->queue, cl->buf[B_Z], CL_FALSE, 0, ninner * 3 * rs,
+                                    b->z + 3 * zb, 0, NULL, NULL), "write z");
+      if (fn == SLS_FUNCTIONAL_H_USER)
+        CL_TRY(clEnqueueWriteBuffer(cl->queue, cl->buf[B_U], CL_FALSE, 0, np * 6 * rs,
+                                    b->u + 6 * p0, 0, NULL, NULL), "write u");
+    } else {
+      for (p = 0; p < np; p++) {
+        const size_t q0 = ib + h_lp[h_pl[p]], q1 = ib + h_lp[h_pl[p + 1]];
+        double *sh = h_shift + 6 * p;
+        int a;
+        for (a = 0; a < 6; a++)
+          sh[a] = 0;
+        if (q1 > q0)
+          for (a = 0; a < 3; a++) {
+            sh[a] = b->x[3 * q0 + a];
+            sh[3 + a] = fn == SLS_FUNCTIONAL_G ? b->x[3 * q0 + a] : b->y[3 * q0 + a];
+          }
+        for (i = q0; i < q1; i++)
+          for (a = 0; a < 3; a++) {
+            h_x[3 * (i - ib) + a] = (float)(b->x[3 * i + a] - sh[a]);
+            h_y[3 * (i - ib) + a] = (float)(b->y[3 * i + a] - sh[3 + a]);
+          }
+        for (i = b->inner_ptr[p0 + p]; i < b->inner_ptr[p0 + p + 1]; i++)
+          for (a = 0; a < 3; a++)
+            h_z[3 * (i - zb) + a] = (float)(b->z[3 * i + a] - sh[a]);
+        if (fn == SLS_FUNCTIONAL_H_USER)
+          for (a = 0; a < 6; a++)
+            h_u[6 * p + a] = (float)b->u[6 * (p0 + p) + a];
+      }
+      if (npairs) {
+        CL_TRY(clEnqueueWriteBuffer(cl->queue, cl->buf[B_X], CL_FALSE, 0, npairs * 3 * rs, h_x, 0,
+                                    NULL, NULL), "write x");
+        CL_TRY(clEnqueueWriteBuffer(cl->queue, cl->buf[B_Y], CL_FALSE, 0, npairs * 3 * rs, h_y, 0,
+                                    NULL, NULL), "write y");
+      }
+      if (ninner)
+        CL_TRY(clEnqueueWriteBuffer(cl->queue, cl->buf[B_Z], CL_FALSE, 0, ninner * 3 * rs, h_z, 0,
+                                    NULL, NULL), "write z");
+      if (fn == SLS_FUNCTIONAL_H_USER)
+        CL_TRY(clEnqueueWriteBuffer(cl->queue, cl->buf[B_U], CL_FALSE, 0, np * 6 * rs, h_u, 0,
+                                    NULL, NULL), "write u");
+    }
+
+    PF(0);
+    /* moments */
+    {
+      cl_kernel k = prog->k[K_MOMENTS];
+      CL_TRY(clSetKernelArg(k, 0, sizeof u_np, &u_np), "set arg");
+      CL_TRY(clSetKernelArg(k, 1, sizeof(cl_mem), &cl->buf[B_PROB_LOOP]), "set arg");
+      CL_TRY(clSetKernelArg(k, 2, sizeof(cl_mem), &cl->buf[B_LOOP_PAIR]), "set arg");
+      CL_TRY(clSetKernelArg(k, 3, sizeof(cl_mem), &cl->buf[B_PROB_INNER]), "set arg");
+      CL_TRY(clSetKernelArg(k, 4, sizeof(cl_mem), &cl->buf[B_X]), "set arg");
+      CL_TRY(clSetKernelArg(k, 5, sizeof(cl_mem), &cl->buf[B_Y]), "set arg");
+      CL_TRY(clSetKernelArg(k, 6, sizeof(cl_mem), &cl->buf[B_Z]), "set arg");
+      CL_TRY(clSetKernelArg(k, 7, sizeof(cl_mem), &cl->buf[B_MOM]), "set arg");
+      CL_TRY(clSetKernelArg(k, 8, sizeof(cl_mem), &cl->buf[B_STATUS]), "set arg");
+      gsz = pad16(np);
+      CL_TRY(clEnqueueNDRangeKernel(cl->queue, k, 1, NULL, &gsz, NULL, 0, NULL, NULL),
+             "launch sls_moments");
+    }
+    PF(1);
+    /* solve */
+    {
+      cl_kernel k = prog->k[K_SOLVE_H + fn];
+      double tau_d = tau;
+      float tau_f = (float)tau;
+      CL_TRY(clSetKernelArg(k, 0, sizeof u_np, &u_np), "set arg");
+      if (isd)
+        CL_TRY(clSetKernelArg(k, 1, sizeof tau_d, &tau_d), "set arg");
+      else
+        CL_TRY(clSetKernelArg(k, 1, sizeof tau_f, &tau_f), "set arg");
+      CL_TRY(clSetKernelArg(k, 2, sizeof(cl_mem), &cl->buf[B_MOM]), "set arg");
+      CL_TRY(clSetKernelArg(k, 3, sizeof(cl_mem), &cl->buf[B_U]), "set arg");
+      CL_TRY(clSetKernelArg(k, 4, sizeof(cl_mem), &cl->buf[B_STATUS]), "set arg");
+      CL_TRY(clSetKernelArg(k, 5, sizeof(cl_mem), &cl->buf[B_CASE]), "set arg");
+      CL_TRY(clSetKernelArg(k, 6, sizeof(cl_mem), &cl->buf[B_MAP]), "set arg");
+      gsz = pad16(np);
+      { size_t lsz = getenv("LSZ") ? (size_t)atoi(getenv("LSZ")) : 16; gsz = (np + lsz - 1) / lsz * lsz;
+      CL_TRY(clEnqueueNDRangeKernel(cl->queue, k, 1, NULL, &gsz, &lsz, 0, NULL, NULL),
+             "launch sls_solve"); }
+    }
+    PF(2);
+    /* residual */
+    {
+      cl_kernel k = prog->k[K_RESIDUAL];
+      CL_TRY(clSetKernelArg(k, 0, sizeof u_np, &u_np), "set arg");
+      CL_TRY(clSetKernelArg(k, 1, sizeof(cl_mem), &cl->buf[B_PROB_LOOP]), "set arg");
+      CL_TRY(clSetKernelArg(k, 2, sizeof(cl_mem), &cl->buf[B_LOOP_PAIR]), "set arg");
+      CL_TRY(clSetKernelArg(k, 3, sizeof(cl_mem), &cl->buf[B_X]), "set arg");
+      CL_TRY(clSetKernelArg(k, 4, sizeof(cl_mem), &cl->buf[B_Y]), "set arg");
+      CL_TRY(clSetKernelArg(k, 5, sizeof(cl_mem), &cl->buf[B_STATUS]), "set arg");
+      CL_TRY(clSetKernelArg(k, 6, sizeof(cl_mem), &cl->buf[B_MAP]), "set arg");
+      gsz = pad16(np);
+      CL_TRY(clEnqueueNDRangeKernel(cl->queue, k, 1, NULL, &gsz, NULL, 0, NULL, NULL),
+             "launch sls_residual");
+    }
+    PF(3);
+    /* apply */
+    if (ninner) {
+      cl_kernel k = prog->k[K_APPLY];
+      CL_TRY(clSetKernelArg(k, 0, sizeof u_ninner, &u_ninner), "set arg");
+      CL_TRY(clSetKernelArg(k, 1, sizeof(cl_mem), &cl->buf[B_OWNER]), "set arg");
+      CL_TRY(clSetKernelArg(k, 2, sizeof(cl_mem), &cl->buf[B_Z]), "set arg");
+      CL_TRY(clSetKernelArg(k, 3, sizeof(cl_mem), &cl->buf[B_STATUS]), "set arg");
+      CL_TRY(clSetKernelArg(k, 4, sizeof(cl_mem), &cl->buf[B_MAP]), "set arg");
+      CL_TRY(clSetKernelArg(k, 5, sizeof(cl_mem), &cl->buf[B_OUT]), "set arg");
+      gsz = pad16(ninner);
+      CL_TRY(clEnqueueNDRangeKernel(cl->queue, k, 1, NULL, &gsz, NULL, 0, NULL, NULL),
+             "launch sls_apply");
+    }
+
+    PF(4);
+    /* read back; the last read is blocking, and the queue is in order, so
+     * after it every write of this chunk has completed too and the host
+     * staging can be reused */
+    CL_TRY(clEnqueueReadBuffer(cl->queue, cl->buf[B_MOM], CL_FALSE, 0, np * SLS_MOM_STRIDE * rs,
+                               h_mom, 0, NULL, NULL), "read moments");
+    CL_TRY(clEnqueueReadBuffer(cl->queue, cl->buf[B_MAP], CL_FALSE, 0, np * SLS_MAP_STRIDE * rs,
+                               h_map, 0, NULL, NULL), "read maps");
+    CL_TRY(clEnqueueReadBuffer(cl->queue, cl->buf[B_CASE], CL_FALSE, 0, np * sizeof(cl_int),
+                               h_case, 0, NULL, NULL), "read cases");
+    if (ninner) {
+      void *dst = (isd && mapped) ? (void *)(mapped + 3 * zb) : h_out;
+      CL_TRY(clEnqueueReadBuffer(cl->queue, cl->buf[B_OUT], CL_FALSE, 0, ninner * 3 * rs, dst, 0,
+                                 NULL, NULL), "read mapped points");
+    }
+    CL_TRY(clEnqueueReadBuffer(cl->queue, cl->buf[B_STATUS], CL_TRUE, 0, np * sizeof(cl_int),
+                               h_status, 0, NULL, NULL), "read statuses");
+
+    for (p = 0; p < np; p++) {
+      sls_result_t *r = &results[p0 + p];
+      double mom[SLS_MOM_STRIDE], mp[SLS_MAP_STRIDE], sx[3] = {0, 0, 0}, sy[3] = {0, 0, 0};
+      int a, k;
+      if (isd) {
+        memcpy(mom, (double *)h_mom + SLS_MOM_STRIDE * p, sizeof mom);
+        memcpy(mp, (double *)h_map + SLS_MAP_STRIDE * p, sizeof mp);
+      } else {
+        const float *fm = (const float *)h_mom + SLS_MOM_STRIDE * p;
+        const float *fp = (const float *)h_map + SLS_MAP_STRIDE * p;
+        for (k = 0; k < SLS_MOM_STRIDE; k++)
+          mom[k] = fm[k];
+        for (k = 0; k < SLS_MAP_STRIDE; k++)
+          mp[k] = fp[k];
+        for (a = 0; a < 3; a++) {
+          sx[a] = h_shift[6 * p + a];
+          sy[a] = h_shift[6 * p + 3 + a];
+        }
+      }
+      memset(r, 0, sizeof *r);
+      r->status = (sls_status_t)h_status[p];
+      r->kase = (sls_case_t)h_case[p];
+      if (r->status != SLS_OK)
+        continue;
+      for (k = 0; k < 9; k++)
+        r->A[k] = mp[k];
+      for (a = 0; a < 3; a++) {
+        /* sy is the frame of q (the y shift, or the x shift for G) */
+        r->cX[a] = mom[a] + sx[a];
+        r->cY[a] = mom[3 + a] + sy[a];
+        /* H-user: the caller's vectors as given, not their device rounding */
+        r->uX[a] = fn == SLS_FUNCTIONAL_H_USER ? b->u[6 * (p0 + p) + a] : mp[15 + a];
+        r->uY[a] = fn == SLS_FUNCTIONAL_H_USER ? b->u[6 * (p0 + p) + 3 + a] : mp[18 + a];
+        r->sigma[a] = mp[21 + a];
+      }
+      {
+        /* t = q - A p, in double on the host from the unshifted p, q */
+        double pp[3], qq[3];
+        for (a = 0; a < 3; a++) {
+          pp[a] = mp[9 + a] + sx[a];
+          qq[a] = mp[12 + a] + sy[a];
+        }
+        for (a = 0; a < 3; a++)
+          r->t[a] = qq[a] - (r->A[3 * a] * pp[0] + r->A[3 * a + 1] * pp[1] + r->A[3 * a + 2] * pp[2]);
+      }
+      r->rms = mp[24];
+    }
+    if (ninner && mapped && !isd) {
+      const float *fo = (const float *)h_out;
+      for (p = 0; p < np; p++) {
+        const double *sh = h_shift + 6 * p;
+        for (i = h_pi[p]; i < h_pi[p + 1]; i++) {
+          int a;
+          for (a = 0; a < 3; a++)
+            mapped[3 * (zb + i) + a] = (double)fo[3 * i + a] + sh[3 + a];
+        }
+      }
+    }
+    PF(5);
+    p0 = pe;
+  }
+  fprintf(stderr, "prof: host-in %.4f moments %.4f solve %.4f residual %.4f apply %.4f read+host-out %.4f\n", pf_acc[0], pf_acc[1], pf_acc[2], pf_acc[3], pf_acc[4], pf_acc[5]); memset(pf_acc, 0, sizeof pf_acc);
+
+cleanup:
+  free(chunk_end);
+  free(h_pl);
+  free(h_pi);
+  free(h_lp);
+  free(h_own);
+  free(h_x);
+  free(h_y);
+  free(h_z);
+  free(h_u);
+  free(h_shift);
+  free(h_mom);
+  free(h_map);
+  free(h_out);
+  free(h_status);
+  free(h_case);
+  return st;
+}
