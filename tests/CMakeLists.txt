@@ -62,3 +62,8 @@ foreach(chk meshio vtk gmsh)
             $<TARGET_FILE:mesh_export> ${CMAKE_CURRENT_BINARY_DIR}/mesh_${chk}_work)
   set_tests_properties(test_mesh_${chk} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120 LABELS python)
 endforeach()
+
+# --- sweeps of the built-in volumes (issue 3), both backends --------------
+sls_add_test(test_sweep_gen SOURCES test_sweep_gen.c ARGS reference)
+add_test(NAME test_sweep_gen_opencl COMMAND test_sweep_gen opencl)
+set_tests_properties(test_sweep_gen_opencl PROPERTIES SKIP_RETURN_CODE 77 LABELS opencl)
