@@ -11,7 +11,7 @@
 #define M_PI 3.14159265358979323846
 #endif
 
-enum { G_PAPER1, G_PAPER2, G_TWIST, G_HOLES };
+enum { G_PAPER1, G_PAPER2, G_TWIST, G_HOLES, G_ROTATED };
 
 typedef struct shape {
   int kind;
@@ -26,7 +26,7 @@ typedef struct shape {
   double offset[3];    /* placement (bulk) */
 } shape_t;
 
-static const char *const gen_names[] = {"paper1", "paper2", "twist", "holes", "bulk", NULL};
+static const char *const gen_names[] = {"paper1", "paper2", "twist", "holes", "bulk", "rotated", NULL};
 
 void sls_gen_params_init(sls_gen_params_t *p)
 {
@@ -83,6 +83,13 @@ static void position(const shape_t *s, int k, double u, double v, int on_side_u1
     int i;
     for (i = 0; i < 3; i++)
       out[i] = P[i] + ur * e1[i] + vr * e2[i] + w * T[i];
+    break;
+  }
+  case G_ROTATED: { /* the unit square turned about the axis x = -1, z = 0 (along y) */
+    double a = s->theta * t, r = u + 1.0;
+    out[0] = -1.0 + r * cos(a);
+    out[1] = v;
+    out[2] = -r * sin(a);
     break;
   }
   default: { /* G_HOLES: linking sides ruled, (1-t) S + t T */
@@ -237,6 +244,13 @@ static void make_shape(shape_t *s, int kind, int res, int L, double f)
     s->omega = M_PI / 4.0 * f;
     s->s1 = 1.0 - 0.3 * f;
     break;
+  case G_ROTATED: /* the benchmark's volume: what gmsh extrudes by rotation */
+    s->nx = s->ny = res;
+    s->u0 = s->v0 = 0.0;
+    s->u1 = s->v1 = 1.0;
+    s->h = 1.0 / res;
+    s->theta = M_PI / 2.0;
+    break;
   default: /* G_HOLES */
     res = 5 * ((res + 4) / 5);
     s->nx = s->ny = res;
@@ -279,13 +293,15 @@ sls_status_t sls_gen(const char *name, const sls_gen_params_t *p, sls_log_fn log
     kind = G_HOLES;
   else if (!strcmp(name, "bulk"))
     bulk = 1;
+  else if (!strcmp(name, "rotated"))
+    kind = G_ROTATED;
   else {
     sls_io_logf(log, log_user, SLS_LOG_ERROR,
-                "unknown volume '%s' (known: paper1, paper2, twist, holes, bulk)", name);
+                "unknown volume '%s' (known: paper1, paper2, twist, holes, bulk, rotated)", name);
     return SLS_ERR_INVALID_ARGUMENT;
   }
-  res = p->res ? p->res : (bulk ? 20 : kind == G_PAPER2 ? 16 : 10);
-  L = p->layers ? p->layers : (bulk ? 25 : kind == G_PAPER2 ? 16 : 10);
+  res = p->res ? p->res : (bulk ? 20 : kind == G_PAPER2 ? 16 : kind == G_ROTATED ? 100 : 10);
+  L = p->layers ? p->layers : (bulk ? 25 : kind == G_PAPER2 ? 16 : kind == G_ROTATED ? 100 : 10);
   K = bulk ? (p->count ? p->count : 10) : 1;
   if (res < 2 || L < 1 || K < 1 || res > 10000 || L > 100000 ||
       (double)(res + 1) * (1.5 * res + 1) * (L + 1) * K > 1e8) {

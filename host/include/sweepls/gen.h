@@ -25,6 +25,10 @@
  *           holes cut out; both caps bulge by 0.3*(1-u^2)(1-v^2) (so the
  *           holes' loops are lifted off the outer loop's plane), the target
  *           tilted and turned by 15 degrees about the sweep axis.
+ *   rotated the benchmark's volume (issue 5): the unit square [0,1]^2 at z = 0
+ *           turned by 90 degrees about the line x = -1, z = 0, through L
+ *           layers (defaults res 100, layers 100: 1 M hexes), as gmsh's
+ *           Extrude {{0,1,0}, {-1,0,0}, angle} makes it (bench/peers/).
  *   bulk    count volumes cycling through the four above with varied
  *           amplitudes, placed side by side along x; with the defaults
  *           (res 20, layers 25) about 11,000 hexes each, so count 100 gives
@@ -46,8 +50,8 @@ extern "C" {
 #endif
 
 typedef struct sls_gen_params {
-  int layers;  /* element layers L; 0 = the generator's default (10; paper2 16; bulk 25) */
-  int res;     /* cells across the cap; 0 = default (10; paper2 16; bulk 20) */
+  int layers;  /* element layers L; 0 = the generator's default (10; paper2 16; bulk 25; rotated 100) */
+  int res;     /* cells across the cap; 0 = default (10; paper2 16; bulk 20; rotated 100) */
   int count;   /* bulk only: number of volumes; 0 = 10 */
   unsigned seed; /* bulk only: variation of the amplitudes */
 } sls_gen_params_t;
