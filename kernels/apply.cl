@@ -6,7 +6,7 @@
 /* sqrt(sum |y_i - phi(x_i)|^2 / m) from the points themselves: the
  * expansion through the moments would cancel catastrophically when the fit
  * is good. */
-__kernel void sls_residual(const uint nprob, __global const uint *prob_loop,
+__kernel void sls_residual(const uint nprob, const uint stride, __global const uint *prob_loop,
                            __global const uint *loop_pair, __global const real_t *x,
                            __global const real_t *y, __global const int *status,
                            __global real_t *map)
@@ -17,17 +17,17 @@ __kernel void sls_residual(const uint nprob, __global const uint *prob_loop,
   real_t sum = 0;
   if (p >= nprob)
     return;
-  R = map + (size_t)SLS_MAP_STRIDE * p;
+  R = map + p;
   if (status[p] != SLS_ST_OK) {
-    R[24] = 0;
+    R[(size_t)24 * stride] = 0;
     return;
   }
   {
-    const real_t A00 = R[0], A01 = R[1], A02 = R[2];
-    const real_t A10 = R[3], A11 = R[4], A12 = R[5];
-    const real_t A20 = R[6], A21 = R[7], A22 = R[8];
-    const real_t p0 = R[9], p1 = R[10], p2 = R[11];
-    const real_t q0 = R[12], q1 = R[13], q2 = R[14];
+    const real_t A00 = R[(size_t)0 * stride], A01 = R[(size_t)1 * stride], A02 = R[(size_t)2 * stride];
+    const real_t A10 = R[(size_t)3 * stride], A11 = R[(size_t)4 * stride], A12 = R[(size_t)5 * stride];
+    const real_t A20 = R[(size_t)6 * stride], A21 = R[(size_t)7 * stride], A22 = R[(size_t)8 * stride];
+    const real_t p0 = R[(size_t)9 * stride], p1 = R[(size_t)10 * stride], p2 = R[(size_t)11 * stride];
+    const real_t q0 = R[(size_t)12 * stride], q1 = R[(size_t)13 * stride], q2 = R[(size_t)14 * stride];
     ib = loop_pair[prob_loop[p]];
     ie = loop_pair[prob_loop[p + 1]];
     for (i = ib; i < ie; i++) {
@@ -37,14 +37,14 @@ __kernel void sls_residual(const uint nprob, __global const uint *prob_loop,
       const real_t e2 = (y[3 * i + 2] - q2) - (A20 * h0 + A21 * h1 + A22 * h2);
       sum += e0 * e0 + e1 * e1 + e2 * e2;
     }
-    R[24] = ie > ib ? sqrt(sum / (real_t)(ie - ib)) : (real_t)0;
+    R[(size_t)24 * stride] = ie > ib ? sqrt(sum / (real_t)(ie - ib)) : (real_t)0;
   }
 }
 
 /* One work-item per inner point (owner = its problem), so the work is
  * balanced and vectorises whatever the per-problem counts are.  Points of a
  * problem without a map become NaN. */
-__kernel void sls_apply(const uint ninner, __global const uint *owner, __global const real_t *z,
+__kernel void sls_apply(const uint ninner, const uint stride, __global const uint *owner, __global const real_t *z,
                         __global const int *status, __global const real_t *map,
                         __global real_t *out)
 {
@@ -55,13 +55,13 @@ __kernel void sls_apply(const uint ninner, __global const uint *owner, __global 
   if (j >= ninner)
     return;
   p = owner[j];
-  R = map + (size_t)SLS_MAP_STRIDE * p;
-  h0 = z[3 * j] - R[9];
-  h1 = z[3 * j + 1] - R[10];
-  h2 = z[3 * j + 2] - R[11];
-  o0 = R[0] * h0 + R[1] * h1 + R[2] * h2 + R[12];
-  o1 = R[3] * h0 + R[4] * h1 + R[5] * h2 + R[13];
-  o2 = R[6] * h0 + R[7] * h1 + R[8] * h2 + R[14];
+  R = map + p;
+  h0 = z[3 * j] - R[(size_t)9 * stride];
+  h1 = z[3 * j + 1] - R[(size_t)10 * stride];
+  h2 = z[3 * j + 2] - R[(size_t)11 * stride];
+  o0 = R[(size_t)0 * stride] * h0 + R[(size_t)1 * stride] * h1 + R[(size_t)2 * stride] * h2 + R[(size_t)12 * stride];
+  o1 = R[(size_t)3 * stride] * h0 + R[(size_t)4 * stride] * h1 + R[(size_t)5 * stride] * h2 + R[(size_t)13 * stride];
+  o2 = R[(size_t)6 * stride] * h0 + R[(size_t)7 * stride] * h1 + R[(size_t)8 * stride] * h2 + R[(size_t)14 * stride];
   if (status[p] != SLS_ST_OK) {
     o0 = (real_t)NAN;
     o1 = (real_t)NAN;

@@ -11,6 +11,11 @@
  */
 
 
+/* |x| as a maximum: LLVM 15's loop vectoriser (PoCL 3.1) rejects some
+ * kernels that call fabs ("instruction return type cannot be vectorized"),
+ * and one such call keeps the whole kernel scalar. */
+#define SLS_ABS(x) fmax((x), -(x))
+
 #ifdef SLS_DOUBLE
 #define SLS_EPS DBL_EPSILON
 #else
@@ -27,7 +32,7 @@
   do {                                                                                          \
     real_t jr_d = (aqq) - (app);                                                                \
     real_t jr_h = sqrt(jr_d * jr_d + (real_t)4 * (apq) * (apq));                                \
-    real_t jr_den = fabs(jr_d) + jr_h;                                                          \
+    real_t jr_den = SLS_ABS(jr_d) + jr_h;                                                          \
     real_t jr_sg = jr_d >= (real_t)0 ? (real_t)1 : (real_t)-1;                                  \
     real_t jr_t = jr_den > (real_t)0 ? (real_t)2 * (apq) * jr_sg / jr_den : (real_t)0;          \
     real_t jr_c = (real_t)1 / sqrt(jr_t * jr_t + (real_t)1);                                    \
@@ -95,11 +100,12 @@
  * (m00 .. m22, upper triangle, any expressions): eigenvalues l0 >= l1 >= l2
  * and eigenvectors as columns of V.  The matrix is scaled by its trace first
  * (the sum of its eigenvalues), so that squares inside the rotations stay far
- * from overflow in float whatever the coordinate scale. */
+ * from overflow in float whatever the coordinate scale (a semi-definite
+ * matrix has a non-negative diagonal, so its trace needs no absolute values). */
 #define SLS_EIGSYM3(m00, m01, m02, m11, m12, m22, l0, l1, l2, v00, v01, v02, v10, v11, v12,   \
                     v20, v21, v22)                                                              \
   do {                                                                                          \
-    real_t es_tr = fabs(m00) + fabs(m11) + fabs(m22);                                           \
+    real_t es_tr = (m00) + (m11) + (m22);                                                       \
     real_t es_sc = es_tr > (real_t)0 ? (real_t)1 / es_tr : (real_t)1;                           \
     real_t es_a00 = (m00) * es_sc, es_a01 = (m01) * es_sc, es_a02 = (m02) * es_sc;              \
     real_t es_a11 = (m11) * es_sc, es_a12 = (m12) * es_sc, es_a22 = (m22) * es_sc;              \
@@ -126,7 +132,7 @@
     real_t cr_be = (c0q) * (c0q) + (c1q) * (c1q) + (c2q) * (c2q);                               \
     real_t cr_ga = (c0p) * (c0q) + (c1p) * (c1q) + (c2p) * (c2q);                               \
     real_t cr_d = cr_be - cr_al;                                                                \
-    real_t cr_den = fabs(cr_d) + sqrt(cr_d * cr_d + (real_t)4 * cr_ga * cr_ga);                 \
+    real_t cr_den = SLS_ABS(cr_d) + sqrt(cr_d * cr_d + (real_t)4 * cr_ga * cr_ga);                 \
     real_t cr_sg = cr_d >= (real_t)0 ? (real_t)1 : (real_t)-1;                                  \
     real_t cr_t = cr_den > (real_t)0 ? (real_t)2 * cr_ga * cr_sg / cr_den : (real_t)0;          \
     real_t cr_c = (real_t)1 / sqrt(cr_t * cr_t + (real_t)1);                                    \
@@ -141,8 +147,9 @@
   } while (0)
 
 /* SVD of a general 3x3 matrix A = U diag(s) V^T, s0 >= s1 >= s2 >= 0.
- * V comes from the Jacobi eigenvectors of A^T A (A scaled by its largest
- * entry first), but the singular values are the norms of the columns of A V
+ * V comes from the Jacobi eigenvectors of A^T A (A scaled by its Frobenius
+ * norm first; a max-abs scaling would be safer against overflow, but a chain
+ * of fmax/fabs keeps LLVM 15 from vectorising the kernel), but the singular values are the norms of the columns of A V
  * rather than square roots of eigenvalues: that keeps the small ones
  * accurate to rounding relative to s0 (sqrt(eps) otherwise).  The eigen
  * route leaves A V columns non-orthogonal by about eps s0^2 / s_k; two
@@ -155,10 +162,9 @@
 #define SLS_SVD3(a00, a01, a02, a10, a11, a12, a20, a21, a22, s0, s1, s2, u00, u01, u02, u10,  \
                  u11, u12, u20, u21, u22, v00, v01, v02, v10, v11, v12, v20, v21, v22)          \
   do {                                                                                          \
-    real_t sv_mx = fmax(fmax(fmax(fabs(a00), fabs(a01)), fmax(fabs(a02), fabs(a10))),           \
-                        fmax(fmax(fabs(a11), fabs(a12)), fmax(fmax(fabs(a20), fabs(a21)),      \
-                                                              fabs(a22))));                     \
-    real_t sv_f = sv_mx > (real_t)0 ? (real_t)1 / sv_mx : (real_t)1;                            \
+    real_t sv_fr = (a00) * (a00) + (a01) * (a01) + (a02) * (a02) + (a10) * (a10) +              \
+                   (a11) * (a11) + (a12) * (a12) + (a20) * (a20) + (a21) * (a21) + (a22) * (a22);  \
+    real_t sv_f = sv_fr > (real_t)0 ? (real_t)1 / sqrt(sv_fr) : (real_t)1;                      \
     real_t sv_b00 = (a00) * sv_f, sv_b01 = (a01) * sv_f, sv_b02 = (a02) * sv_f;                 \
     real_t sv_b10 = (a10) * sv_f, sv_b11 = (a11) * sv_f, sv_b12 = (a12) * sv_f;                 \
     real_t sv_b20 = (a20) * sv_f, sv_b21 = (a21) * sv_f, sv_b22 = (a22) * sv_f;                 \
@@ -190,14 +196,12 @@
     s0 = sqrt(sv_c00 * sv_c00 + sv_c10 * sv_c10 + sv_c20 * sv_c20);                             \
     s1 = sqrt(sv_c01 * sv_c01 + sv_c11 * sv_c11 + sv_c21 * sv_c21);                             \
     s2 = sqrt(sv_c02 * sv_c02 + sv_c12 * sv_c12 + sv_c22 * sv_c22);                             \
-    /* the eigen order is the singular order up to rounding; re-sort on the                   \
-     * column norms so that s is exactly descending */                                          \
-    SLS_SORT_PAIR2(s0, s1, v00, v10, v20, v01, v11, v21, sv_c00, sv_c10, sv_c20, sv_c01,        \
-                   sv_c11, sv_c21);                                                             \
-    SLS_SORT_PAIR2(s1, s2, v01, v11, v21, v02, v12, v22, sv_c01, sv_c11, sv_c21, sv_c02,        \
-                   sv_c12, sv_c22);                                                             \
-    SLS_SORT_PAIR2(s0, s1, v00, v10, v20, v01, v11, v21, sv_c00, sv_c10, sv_c20, sv_c01,        \
-                   sv_c11, sv_c21);                                                             \
+    /* The eigen order is the singular order up to rounding (the rotations   \
+     * above are small-angle ones and keep the columns' roles), so ties that    \
+     * rounding put out of order are clamped rather than re-sorted: a select   \
+     * network here gets SLP-vectorised and then stops the loop vectoriser.  */ \
+    s1 = fmin(s1, s0);                                                                          \
+    s2 = fmin(s2, s1);                                                                          \
     /* U column 0 */                                                                            \
     sv_n = s0 > (real_t)0 ? (real_t)1 / s0 : (real_t)0;                                         \
     u00 = s0 > (real_t)0 ? sv_c00 * sv_n : (real_t)1;                                           \
@@ -211,8 +215,8 @@
     sv_c21 -= sv_d * u20;                                                                       \
     {                                                                                           \
       int sv_ok = s1 > (real_t)64 * SLS_EPS * s0;                                               \
-      int sv_ax = fabs(u00) <= fabs(u10) && fabs(u00) <= fabs(u20);                             \
-      int sv_ay = !sv_ax && fabs(u10) <= fabs(u20);                                             \
+      int sv_ax = SLS_ABS(u00) <= SLS_ABS(u10) && SLS_ABS(u00) <= SLS_ABS(u20);                             \
+      int sv_ay = !sv_ax && SLS_ABS(u10) <= SLS_ABS(u20);                                             \
       int sv_az = !sv_ax && !sv_ay;                                                             \
       /* perpendicular = u0 x e_axis */                                                         \
       real_t sv_p0 = sv_ay ? -u20 : (sv_az ? u10 : (real_t)0);                                  \
@@ -240,36 +244,37 @@
     (void)sv_l2;                                                                                \
   } while (0)
 
-/* Standalone batched 3x3 SVD (for the bench and for tests): n row-major
- * matrices in a; singular values (3 per matrix, descending), U and V
- * (row-major, 9 per matrix) out. */
+/* Standalone batched 3x3 SVD (for the bench and for tests) of n matrices.
+ * Every array is plane by plane (structure of arrays): entry (r, c) of
+ * matrix i is a[(3 r + c) n + i], likewise U in u and V in v, and singular
+ * value k (descending) is s[k n + i].  Consecutive entries of one matrix
+ * would be packed by LLVM's SLP vectoriser into short vectors, and then the
+ * loop vectoriser that PoCL relies on across work-items gives up ("instruction
+ * return type cannot be vectorized"); planes also make every access
+ * unit-stride across work-items. */
 __kernel void sls_svd3(const uint n, __global const real_t *a, __global real_t *s,
                        __global real_t *u, __global real_t *v)
 {
-  const uint i = get_global_id(0);
+  /* padded work-items redo the last matrix and store the same values:
+   * a clamp instead of an early return keeps the kernel one basic block */
+  const uint i = min((uint)get_global_id(0), n - 1);
   real_t s0, s1, s2;
   real_t u00, u01, u02, u10, u11, u12, u20, u21, u22;
   real_t v00, v01, v02, v10, v11, v12, v20, v21, v22;
-  __global const real_t *m;
-  if (i >= n)
-    return;
-  m = a + (size_t)9 * i;
   {
-    const real_t a00 = m[0], a01 = m[1], a02 = m[2];
-    const real_t a10 = m[3], a11 = m[4], a12 = m[5];
-    const real_t a20 = m[6], a21 = m[7], a22 = m[8];
+    const real_t a00 = a[i], a01 = a[(size_t)n + i], a02 = a[(size_t)2 * n + i];
+    const real_t a10 = a[(size_t)3 * n + i], a11 = a[(size_t)4 * n + i], a12 = a[(size_t)5 * n + i];
+    const real_t a20 = a[(size_t)6 * n + i], a21 = a[(size_t)7 * n + i], a22 = a[(size_t)8 * n + i];
     SLS_SVD3(a00, a01, a02, a10, a11, a12, a20, a21, a22, s0, s1, s2, u00, u01, u02, u10, u11,
              u12, u20, u21, u22, v00, v01, v02, v10, v11, v12, v20, v21, v22);
   }
-  s[(size_t)3 * i] = s0;
-  s[(size_t)3 * i + 1] = s1;
-  s[(size_t)3 * i + 2] = s2;
-  u += (size_t)9 * i;
-  v += (size_t)9 * i;
-  u[0] = u00; u[1] = u01; u[2] = u02;
-  u[3] = u10; u[4] = u11; u[5] = u12;
-  u[6] = u20; u[7] = u21; u[8] = u22;
-  v[0] = v00; v[1] = v01; v[2] = v02;
-  v[3] = v10; v[4] = v11; v[5] = v12;
-  v[6] = v20; v[7] = v21; v[8] = v22;
+  s[i] = s0;
+  s[(size_t)n + i] = s1;
+  s[(size_t)2 * n + i] = s2;
+  u[i] = u00; u[(size_t)n + i] = u01; u[(size_t)2 * n + i] = u02;
+  u[(size_t)3 * n + i] = u10; u[(size_t)4 * n + i] = u11; u[(size_t)5 * n + i] = u12;
+  u[(size_t)6 * n + i] = u20; u[(size_t)7 * n + i] = u21; u[(size_t)8 * n + i] = u22;
+  v[i] = v00; v[(size_t)n + i] = v01; v[(size_t)2 * n + i] = v02;
+  v[(size_t)3 * n + i] = v10; v[(size_t)4 * n + i] = v11; v[(size_t)5 * n + i] = v12;
+  v[(size_t)6 * n + i] = v20; v[(size_t)7 * n + i] = v21; v[(size_t)8 * n + i] = v22;
 }

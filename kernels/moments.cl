@@ -27,15 +27,21 @@
 #define SLS_FN_H_USER 3
 #endif
 
-/* Layout of the moments record of one problem (host/src/opencl.c mirrors it):
- * cX 0-2, cY 3-5, Sxx 6-11 (00 01 02 11 12 22), Syx 12-20 (row-major,
- * Syx[r][c] = sum yh_r xh_c), aX 21-23, aY 24-26, sX 27, sY 28, m 29. */
-#define SLS_MOM_STRIDE 32
-/* Map record: A 0-8 (row-major), p 9-11, q 12-14 with phi(z) = A (z - p) + q,
+/* Per-problem records are stored plane by plane (structure of arrays):
+ * field k of problem p is at [k * stride + p], stride = the chunk's padded
+ * problem count.  Planes keep the solve kernel's loads and stores
+ * unit-stride across work-items, and keep LLVM's SLP vectoriser from
+ * packing one work-item's consecutive fields into short vectors (which
+ * would stop the loop vectoriser PoCL relies on).
+ * Moments fields (host/src/opencl.c mirrors them): cX 0-2, cY 3-5,
+ * Sxx 6-11 (00 01 02 11 12 22), Syx 12-20 (row-major, Syx[r][c] =
+ * sum yh_r xh_c), aX 21-23, aY 24-26, sX 27, sY 28, m 29. */
+#define SLS_MOM_FIELDS 30
+/* Map fields: A 0-8 (row-major), p 9-11, q 12-14 with phi(z) = A (z - p) + q,
  * uX 15-17, uY 18-20, sigma 21-23, rms 24. */
-#define SLS_MAP_STRIDE 28
+#define SLS_MAP_FIELDS 25
 
-__kernel void sls_moments(const uint nprob, __global const uint *prob_loop,
+__kernel void sls_moments(const uint nprob, const uint stride, __global const uint *prob_loop,
                           __global const uint *loop_pair, __global const uint *prob_inner,
                           __global const real_t *x, __global const real_t *y,
                           __global const real_t *z, __global real_t *mom, __global int *status)
@@ -124,16 +130,36 @@ __kernel void sls_moments(const uint nprob, __global const uint *prob_loop,
   qx = (xx00 + xx11 + xx22) * inv_m;
   qy *= inv_m;
 
-  M = mom + (size_t)SLS_MOM_STRIDE * p;
-  M[0] = ox0 + sx0; M[1] = ox1 + sx1; M[2] = ox2 + sx2;
-  M[3] = oy0 + sy0; M[4] = oy1 + sy1; M[5] = oy2 + sy2;
-  M[6] = xx00; M[7] = xx01; M[8] = xx02; M[9] = xx11; M[10] = xx12; M[11] = xx22;
-  M[12] = yx00; M[13] = yx01; M[14] = yx02;
-  M[15] = yx10; M[16] = yx11; M[17] = yx12;
-  M[18] = yx20; M[19] = yx21; M[20] = yx22;
-  M[21] = ax0; M[22] = ax1; M[23] = ax2;
-  M[24] = ay0; M[25] = ay1; M[26] = ay2;
-  M[27] = qx; M[28] = qy; M[29] = (real_t)m;
-  M[30] = 0; M[31] = 0; /* padding */
+  M = mom + p;
+  M[(size_t)0 * stride] = ox0 + sx0;
+  M[(size_t)1 * stride] = ox1 + sx1;
+  M[(size_t)2 * stride] = ox2 + sx2;
+  M[(size_t)3 * stride] = oy0 + sy0;
+  M[(size_t)4 * stride] = oy1 + sy1;
+  M[(size_t)5 * stride] = oy2 + sy2;
+  M[(size_t)6 * stride] = xx00;
+  M[(size_t)7 * stride] = xx01;
+  M[(size_t)8 * stride] = xx02;
+  M[(size_t)9 * stride] = xx11;
+  M[(size_t)10 * stride] = xx12;
+  M[(size_t)11 * stride] = xx22;
+  M[(size_t)12 * stride] = yx00;
+  M[(size_t)13 * stride] = yx01;
+  M[(size_t)14 * stride] = yx02;
+  M[(size_t)15 * stride] = yx10;
+  M[(size_t)16 * stride] = yx11;
+  M[(size_t)17 * stride] = yx12;
+  M[(size_t)18 * stride] = yx20;
+  M[(size_t)19 * stride] = yx21;
+  M[(size_t)20 * stride] = yx22;
+  M[(size_t)21 * stride] = ax0;
+  M[(size_t)22 * stride] = ax1;
+  M[(size_t)23 * stride] = ax2;
+  M[(size_t)24 * stride] = ay0;
+  M[(size_t)25 * stride] = ay1;
+  M[(size_t)26 * stride] = ay2;
+  M[(size_t)27 * stride] = qx;
+  M[(size_t)28 * stride] = qy;
+  M[(size_t)29 * stride] = (real_t)m;
   status[p] = st;
 }

@@ -39,17 +39,17 @@
  * vectoriser sees is a single basic block.  The host pads the problem
  * arrays to the padded global size, so no bounds check is needed either. */
 __attribute__((always_inline)) inline void sls_solve_one(
-    const uint p, const int functional, const real_t tau, __global const real_t *mom,
+    const uint p, const uint stride, const int functional, const real_t tau, __global const real_t *mom,
     __global const real_t *uin, __global int *status, __global int *kase, __global real_t *map)
 {
-  __global const real_t *M = mom + (size_t)SLS_MOM_STRIDE * p;
-  __global real_t *R = map + (size_t)SLS_MAP_STRIDE * p;
+  __global const real_t *M = mom + p;
+  __global real_t *R = map + p;
   int st = status[p], kc = SLS_CASE_NONE, r, full, ok;
-  const real_t cx0 = M[0], cx1 = M[1], cx2 = M[2];
-  const real_t cy0 = M[3], cy1 = M[4], cy2 = M[5];
-  const real_t ax0 = M[21], ax1 = M[22], ax2 = M[23];
-  const real_t ay0 = M[24], ay1 = M[25], ay2 = M[26];
-  const real_t qx = M[27], qy = M[28], mm = M[29];
+  const real_t cx0 = M[(size_t)0 * stride], cx1 = M[(size_t)1 * stride], cx2 = M[(size_t)2 * stride];
+  const real_t cy0 = M[(size_t)3 * stride], cy1 = M[(size_t)4 * stride], cy2 = M[(size_t)5 * stride];
+  const real_t ax0 = M[(size_t)21 * stride], ax1 = M[(size_t)22 * stride], ax2 = M[(size_t)23 * stride];
+  const real_t ay0 = M[(size_t)24 * stride], ay1 = M[(size_t)25 * stride], ay2 = M[(size_t)26 * stride];
+  const real_t qx = M[(size_t)27 * stride], qy = M[(size_t)28 * stride], mm = M[(size_t)29 * stride];
   const real_t d0 = cy0 - cx0, d1 = cy1 - cx1, d2 = cy2 - cx2;
   /* G: sum x~ x~^T = Sxx + m d d^T and sum y~ x~^T = Syx + m d d^T (the
    * cross terms vanish because the centred points sum to zero) */
@@ -64,11 +64,11 @@ __attribute__((always_inline)) inline void sls_solve_one(
   real_t pp0 = cx0, pp1 = cx1, pp2 = cx2, q0 = cy0, q1 = cy1, q2 = cy2;
   real_t ux0 = 0, ux1 = 0, ux2 = 0, uy0 = 0, uy1 = 0, uy2 = 0;
   {
-    const real_t n00 = M[6] + g * d0 * d0, n01 = M[7] + g * d0 * d1, n02 = M[8] + g * d0 * d2;
-    const real_t n11 = M[9] + g * d1 * d1, n12 = M[10] + g * d1 * d2, n22 = M[11] + g * d2 * d2;
-    const real_t c00 = M[12] + g * d0 * d0, c01 = M[13] + g * d0 * d1, c02 = M[14] + g * d0 * d2;
-    const real_t c10 = M[15] + g * d1 * d0, c11 = M[16] + g * d1 * d1, c12 = M[17] + g * d1 * d2;
-    const real_t c20 = M[18] + g * d2 * d0, c21 = M[19] + g * d2 * d1, c22 = M[20] + g * d2 * d2;
+    const real_t n00 = M[(size_t)6 * stride] + g * d0 * d0, n01 = M[(size_t)7 * stride] + g * d0 * d1, n02 = M[(size_t)8 * stride] + g * d0 * d2;
+    const real_t n11 = M[(size_t)9 * stride] + g * d1 * d1, n12 = M[(size_t)10 * stride] + g * d1 * d2, n22 = M[(size_t)11 * stride] + g * d2 * d2;
+    const real_t c00 = M[(size_t)12 * stride] + g * d0 * d0, c01 = M[(size_t)13 * stride] + g * d0 * d1, c02 = M[(size_t)14 * stride] + g * d0 * d2;
+    const real_t c10 = M[(size_t)15 * stride] + g * d1 * d0, c11 = M[(size_t)16 * stride] + g * d1 * d1, c12 = M[(size_t)17 * stride] + g * d1 * d2;
+    const real_t c20 = M[(size_t)18 * stride] + g * d2 * d0, c21 = M[(size_t)19 * stride] + g * d2 * d1, c22 = M[(size_t)20 * stride] + g * d2 * d2;
     SLS_EIGSYM3(n00, n01, n02, n11, n12, n22, l0, l1, l2, e00, e01, e02, e10, e11, e12, e20, e21,
                 e22);
     /* the eigenvalues are the squared singular values of the point matrix;
@@ -134,16 +134,17 @@ __attribute__((always_inline)) inline void sls_solve_one(
   } else {
     /* H with the caller's uX, uY (eq. 8):
      * A = (Syx + uY uX^T)(Sxx + uX uX^T)^-1 */
-    __global const real_t *U = uin + (size_t)6 * p;
+    /* uX, uY plane by plane too: u[k * stride + p] */
+    __global const real_t *U = uin + p;
     real_t k0, k1, k2, o00, o01, o02, o10, o11, o12, o20, o21, o22;
     int ufin;
-    ux0 = U[0]; ux1 = U[1]; ux2 = U[2];
-    uy0 = U[3]; uy1 = U[4]; uy2 = U[5];
+    ux0 = U[0]; ux1 = U[stride]; ux2 = U[(size_t)2 * stride];
+    uy0 = U[(size_t)3 * stride]; uy1 = U[(size_t)4 * stride]; uy2 = U[(size_t)5 * stride];
     ufin = isfinite(ux0) & isfinite(ux1) & isfinite(ux2) & isfinite(uy0) & isfinite(uy1) &
            isfinite(uy2);
     kc = SLS_CASE_H_USER;
-    SLS_EIGSYM3(M[6] + ux0 * ux0, M[7] + ux0 * ux1, M[8] + ux0 * ux2, M[9] + ux1 * ux1,
-                M[10] + ux1 * ux2, M[11] + ux2 * ux2, k0, k1, k2, o00, o01, o02, o10, o11, o12,
+    SLS_EIGSYM3(M[(size_t)6 * stride] + ux0 * ux0, M[(size_t)7 * stride] + ux0 * ux1, M[(size_t)8 * stride] + ux0 * ux2, M[(size_t)9 * stride] + ux1 * ux1,
+                M[(size_t)10 * stride] + ux1 * ux2, M[(size_t)11 * stride] + ux2 * ux2, k0, k1, k2, o00, o01, o02, o10, o11, o12,
                 o20, o21, o22);
     w0 = sqrt(fmax(k0, (real_t)0));
     w1 = sqrt(fmax(k1, (real_t)0));
@@ -152,16 +153,16 @@ __attribute__((always_inline)) inline void sls_solve_one(
     i0 = w0 > (real_t)0 ? (real_t)1 / k0 : (real_t)0;
     i1 = w1 > tau * w0 ? (real_t)1 / k1 : (real_t)0;
     i2 = w2 > tau * w0 ? (real_t)1 / k2 : (real_t)0;
-    SLS_MUL_PINV(M[12] + uy0 * ux0, M[13] + uy0 * ux1, M[14] + uy0 * ux2, M[15] + uy1 * ux0,
-                 M[16] + uy1 * ux1, M[17] + uy1 * ux2, M[18] + uy2 * ux0, M[19] + uy2 * ux1,
-                 M[20] + uy2 * ux2, o00, o01, o02, o10, o11, o12, o20, o21, o22, i0, i1, i2, A00,
+    SLS_MUL_PINV(M[(size_t)12 * stride] + uy0 * ux0, M[(size_t)13 * stride] + uy0 * ux1, M[(size_t)14 * stride] + uy0 * ux2, M[(size_t)15 * stride] + uy1 * ux0,
+                 M[(size_t)16 * stride] + uy1 * ux1, M[(size_t)17 * stride] + uy1 * ux2, M[(size_t)18 * stride] + uy2 * ux0, M[(size_t)19 * stride] + uy2 * ux1,
+                 M[(size_t)20 * stride] + uy2 * ux2, o00, o01, o02, o10, o11, o12, o20, o21, o22, i0, i1, i2, A00,
                  A01, A02, A10, A11, A12, A20, A21, A22);
     st = st != SLS_ST_OK ? st : !ufin ? SLS_ST_BAD_VALUE : !full ? SLS_ST_SINGULAR : SLS_ST_OK;
   }
 
   ok = st == SLS_ST_OK;
   kc = ok ? kc : ((st == SLS_ST_DEGENERATE && kc == SLS_CASE_3C) ? SLS_CASE_3C : SLS_CASE_NONE);
-#define SLS_PUT(k, v) R[k] = ok ? (v) : (real_t)0
+#define SLS_PUT(k, v) R[(size_t)(k) * stride] = ok ? (v) : (real_t)0
   SLS_PUT(0, A00); SLS_PUT(1, A01); SLS_PUT(2, A02);
   SLS_PUT(3, A10); SLS_PUT(4, A11); SLS_PUT(5, A12);
   SLS_PUT(6, A20); SLS_PUT(7, A21); SLS_PUT(8, A22);
@@ -170,20 +171,21 @@ __attribute__((always_inline)) inline void sls_solve_one(
   SLS_PUT(15, ux0); SLS_PUT(16, ux1); SLS_PUT(17, ux2);
   SLS_PUT(18, uy0); SLS_PUT(19, uy1); SLS_PUT(20, uy2);
   SLS_PUT(21, s0); SLS_PUT(22, s1); SLS_PUT(23, s2);
-  R[24] = 0; R[25] = 0; R[26] = 0; R[27] = 0;
+  R[(size_t)24 * stride] = 0;
 #undef SLS_PUT
   status[p] = st;
   kase[p] = kc;
 }
 
 #define SLS_SOLVE_KERNEL(name, fn)                                                                \
-  __kernel void name(const uint nprob, const real_t tau, __global const real_t *mom,             \
+  __kernel void name(const uint stride, const real_t tau, __global const real_t *mom,            \
                      __global const real_t *uin, __global int *status, __global int *kase,       \
                      __global real_t *map)                                                        \
   {                                                                                               \
-    sls_solve_one((uint)get_global_id(0), fn, tau, mom, uin, status, kase, map);                  \
+    sls_solve_one((uint)get_global_id(0), stride, fn, tau, mom, uin, status, kase, map);          \
   }
-/* nprob is unused: the host pads every per-problem array to the global size */
+/* The global size is the chunk's padded problem count, which is also the
+ * plane stride: padded work-items compute garbage in their own slots. */
 SLS_SOLVE_KERNEL(sls_solve_h, SLS_FN_H)
 SLS_SOLVE_KERNEL(sls_solve_f, SLS_FN_F)
 SLS_SOLVE_KERNEL(sls_solve_g, SLS_FN_G)

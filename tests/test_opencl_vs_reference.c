@@ -608,11 +608,11 @@ static int check_svd3(sls_opencl_t *cl)
         if (type == 4)
           m[3 * a + c] = 0;
       }
-    for (j = 0; j < 9; j++) {
+    for (j = 0; j < 9; j++) { /* the kernel takes planes: entry j of matrix i at j n + i */
       if (dbl)
-        ((double *)hbuf)[9 * i + j] = m[j];
+        ((double *)hbuf)[j * n + i] = m[j];
       else {
-        ((float *)hbuf)[9 * i + j] = (float)m[j];
+        ((float *)hbuf)[j * n + i] = (float)m[j];
         m[j] = (float)m[j];
       }
     }
@@ -651,8 +651,14 @@ static int check_svd3(sls_opencl_t *cl)
   SLS_READ_BACK(bv, V, 9 * n);
 #undef SLS_READ_BACK
   for (i = 0; i < n; i++) {
-    const double *m = A + 9 * i, *s = S + 3 * i, *u = U + 9 * i, *v = V + 9 * i;
-    double amax = 0, rec = 0, orth = 0;
+    const double *m = A + 9 * i;
+    double s[3], u[9], v[9], amax = 0, rec = 0, orth = 0;
+    for (j = 0; j < 3; j++)
+      s[j] = S[j * n + i];
+    for (j = 0; j < 9; j++) {
+      u[j] = U[j * n + i];
+      v[j] = V[j * n + i];
+    }
     for (j = 0; j < 9; j++)
       amax = fmax(amax, fabs(m[j]));
     if (!(s[0] >= s[1] && s[1] >= s[2] && s[2] >= 0) || s[0] > 3 * amax + 1e-300) {

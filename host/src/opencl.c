@@ -13,7 +13,6 @@
  * x shift for both because it is not invariant under separate translations)
  * and adds it back in double afterwards, so large offsets with small
  * features survive single precision. */
-#define _POSIX_C_SOURCE 200112L
 #include <sweepls/opencl.h>
 #include <sweepls/sweepls.h>
 
@@ -27,14 +26,12 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <time.h>
-static double pf_now(void){struct timespec t; clock_gettime(CLOCK_MONOTONIC,&t); return t.tv_sec+1e-9*t.tv_nsec;}
-static double pf_acc[8];
-#define PF(i) do { clFinish(cl->queue); double t_ = pf_now(); pf_acc[i] += t_ - pf_last; pf_last = t_; } while (0)
 
-/* Mirrors of the record layouts in kernels/moments.cl. */
-#define SLS_MOM_STRIDE 32
-#define SLS_MAP_STRIDE 28
+/* Mirrors of the record layouts in kernels/moments.cl: per-problem fields
+ * are stored plane by plane, field k of problem p at [k * stride + p] with
+ * stride = the chunk's padded problem count. */
+#define SLS_MOM_FIELDS 30
+#define SLS_MAP_FIELDS 25
 
 /* one solve kernel per functional (in the order of sls_functional_t), so
  * that the functional is a compile-time constant inside it */
@@ -498,9 +495,10 @@ typedef struct chunk_sizes {
 
 static size_t chunk_bytes(const chunk_sizes_t *c, size_t rs)
 {
+  const size_t npad = (c->np + 15) / 16 * 16;
   return (c->np + 1) * 4 * 2 + (c->nl + 1) * 4 + c->ninner * 4 /* offsets, owner */
          + c->npairs * 6 * rs + c->ninner * 6 * rs        /* x, y; z, out */
-         + c->np * (6 + SLS_MOM_STRIDE + SLS_MAP_STRIDE) * rs + c->np * 8;
+         + npad * (6 + SLS_MOM_FIELDS + SLS_MAP_FIELDS) * rs + npad * 8;
 }
 
 /* Largest element counts a chunk may have so that every 32-bit index the
@@ -540,8 +538,35 @@ static size_t pad16(size_t n) { return (n + 15) / 16 * 16; }
     }                                                                                              \
   } while (0)
 
+static sls_status_t project_chunks(sls_opencl_t *cl, const sls_batch_view_t *b,
+                                   const sls_options_t *opt, sls_result_t *results,
+                                   double *mapped);
+
+/* The call's own log callback (opt->log), when it has one, takes over from
+ * the backend's for the duration of the call. */
 sls_status_t sls_project_opencl(sls_opencl_t *cl, const sls_batch_view_t *b,
                                 const sls_options_t *opt, sls_result_t *results, double *mapped)
+{
+  sls_log_fn saved_log;
+  void *saved_user;
+  sls_status_t st;
+  if (!cl)
+    return SLS_ERR_INVALID_ARGUMENT;
+  saved_log = cl->log;
+  saved_user = cl->log_user;
+  if (opt && opt->log) {
+    cl->log = opt->log;
+    cl->log_user = opt->log_user;
+  }
+  st = project_chunks(cl, b, opt, results, mapped);
+  cl->log = saved_log;
+  cl->log_user = saved_user;
+  return st;
+}
+
+static sls_status_t project_chunks(sls_opencl_t *cl, const sls_batch_view_t *b,
+                                   const sls_options_t *opt, sls_result_t *results,
+                                   double *mapped)
 {
   sls_options_t defaults;
   sls_cl_program_t *prog = NULL;
@@ -549,7 +574,8 @@ sls_status_t sls_project_opencl(sls_opencl_t *cl, const sls_batch_view_t *b,
   size_t rs, budget, P, p0, maxnp = 0, maxnl = 0, maxpairs = 0, maxinner = 0;
   size_t *chunk_end = NULL, nchunks = 0, capchunks = 0, c;
   cl_uint *h_pl = NULL, *h_lp = NULL, *h_pi = NULL, *h_own = NULL;
-  float *h_x = NULL, *h_y = NULL, *h_z = NULL, *h_u = NULL;
+  float *h_x = NULL, *h_y = NULL, *h_z = NULL;
+  void *h_u = NULL;
   double *h_shift = NULL;
   void *h_mom = NULL, *h_map = NULL, *h_out = NULL;
   int *h_status = NULL, *h_case = NULL;
@@ -567,7 +593,7 @@ sls_status_t sls_project_opencl(sls_opencl_t *cl, const sls_batch_view_t *b,
   if (st != SLS_OK)
     return st;
   P = b->nproblems;
-  if ((!results && P) || !(opt->tau >= 0) ||
+  if ((!results && P) || (!mapped && sls_batch_view_ninner(b)) || !(opt->tau >= 0) ||
       (opt->functional == SLS_FUNCTIONAL_H_USER && !b->u && P) || (int)opt->functional < 0 ||
       opt->functional > SLS_FUNCTIONAL_H_USER)
     return SLS_ERR_INVALID_ARGUMENT;
@@ -606,47 +632,70 @@ sls_status_t sls_project_opencl(sls_opencl_t *cl, const sls_batch_view_t *b,
     budget = bud > (unsigned long long)SIZE_MAX ? SIZE_MAX : (size_t)bud;
   }
 
-  /* plan the chunks: greedy runs of whole problems */
-  p0 = 0;
-  while (p0 < P) {
-    chunk_sizes_t cs = {0, 0, 0, 0};
-    size_t p = p0;
-    while (p < P) {
-      chunk_sizes_t t = cs;
-      size_t nl = b->loop_ptr[p + 1] - b->loop_ptr[p];
-      t.np++;
-      t.nl += nl;
-      t.npairs += b->pair_ptr[b->loop_ptr[p + 1]] - b->pair_ptr[b->loop_ptr[p]];
-      t.ninner += b->inner_ptr[p + 1] - b->inner_ptr[p];
-      if (chunk_bytes(&t, rs) > budget || t.np > SLS_MAX_IDX || t.nl > SLS_MAX_IDX ||
-          t.npairs > SLS_MAX_IDX || t.ninner > SLS_MAX_IDX)
-        break;
-      cs = t;
-      p++;
-    }
-    if (p == p0) {
-      cl_logf(cl, SLS_LOG_ERROR,
-              "problem %zu does not fit the device memory budget of %zu bytes on its own", p0,
-              budget);
-      st = SLS_ERR_DEVICE_MEMORY;
-      goto cleanup;
-    }
-    if (nchunks == capchunks) {
-      size_t nc = capchunks ? 2 * capchunks : 16;
-      size_t *t = realloc(chunk_end, nc * sizeof *t);
-      if (!t) {
-        st = SLS_ERR_NO_MEMORY;
-        goto cleanup;
+  /* Plan the chunks: greedy runs of whole problems.  The buffers are sized
+   * for the largest chunk of each kind, and those maxima may come from
+   * different chunks, so re-plan with a smaller target until the buffers
+   * together fit the budget. */
+  {
+    size_t target = budget;
+    int attempt;
+    for (attempt = 0; attempt < 8; attempt++) {
+      chunk_sizes_t mx;
+      size_t need;
+      nchunks = 0;
+      maxnp = maxnl = maxpairs = maxinner = 0;
+      p0 = 0;
+      while (p0 < P) {
+        chunk_sizes_t cs = {0, 0, 0, 0};
+        size_t p = p0;
+        while (p < P) {
+          chunk_sizes_t t = cs;
+          size_t nl = b->loop_ptr[p + 1] - b->loop_ptr[p];
+          t.np++;
+          t.nl += nl;
+          t.npairs += b->pair_ptr[b->loop_ptr[p + 1]] - b->pair_ptr[b->loop_ptr[p]];
+          t.ninner += b->inner_ptr[p + 1] - b->inner_ptr[p];
+          const size_t tb = chunk_bytes(&t, rs);
+          /* a problem alone is taken whenever it fits the real budget */
+          if ((tb > target && !(cs.np == 0 && tb <= budget)) || t.np > SLS_MAX_IDX ||
+              t.nl > SLS_MAX_IDX || t.npairs > SLS_MAX_IDX || t.ninner > SLS_MAX_IDX)
+            break;
+          cs = t;
+          p++;
+        }
+        if (p == p0) {
+          cl_logf(cl, SLS_LOG_ERROR,
+                  "problem %zu does not fit the device memory budget of %zu bytes on its own", p0,
+                  budget);
+          st = SLS_ERR_DEVICE_MEMORY;
+          goto cleanup;
+        }
+        if (nchunks == capchunks) {
+          size_t nc = capchunks ? 2 * capchunks : 16;
+          size_t *t = realloc(chunk_end, nc * sizeof *t);
+          if (!t) {
+            st = SLS_ERR_NO_MEMORY;
+            goto cleanup;
+          }
+          chunk_end = t;
+          capchunks = nc;
+        }
+        chunk_end[nchunks++] = p;
+        if (cs.np > maxnp) maxnp = cs.np;
+        if (cs.nl > maxnl) maxnl = cs.nl;
+        if (cs.npairs > maxpairs) maxpairs = cs.npairs;
+        if (cs.ninner > maxinner) maxinner = cs.ninner;
+        p0 = p;
       }
-      chunk_end = t;
-      capchunks = nc;
+      mx.np = maxnp;
+      mx.nl = maxnl;
+      mx.npairs = maxpairs;
+      mx.ninner = maxinner;
+      need = chunk_bytes(&mx, rs);
+      if (need <= budget)
+        break;
+      target = (size_t)((double)target * 0.9 * (double)budget / (double)need);
     }
-    chunk_end[nchunks++] = p;
-    if (cs.np > maxnp) maxnp = cs.np;
-    if (cs.nl > maxnl) maxnl = cs.nl;
-    if (cs.npairs > maxpairs) maxpairs = cs.npairs;
-    if (cs.ninner > maxinner) maxinner = cs.ninner;
-    p0 = p;
   }
   if (nchunks > 1)
     cl_logf(cl, SLS_LOG_DEBUG, "batch of %zu problems split into %zu chunks (budget %zu bytes)", P,
@@ -663,8 +712,8 @@ sls_status_t sls_project_opencl(sls_opencl_t *cl, const sls_batch_view_t *b,
       (st = ensure_buffer(cl, B_OUT, maxinner * 3 * rs)) != SLS_OK ||
       /* the solve kernel runs unguarded over the padded range */
       (st = ensure_buffer(cl, B_U, pad16(maxnp) * 6 * rs)) != SLS_OK ||
-      (st = ensure_buffer(cl, B_MOM, pad16(maxnp) * SLS_MOM_STRIDE * rs)) != SLS_OK ||
-      (st = ensure_buffer(cl, B_MAP, pad16(maxnp) * SLS_MAP_STRIDE * rs)) != SLS_OK ||
+      (st = ensure_buffer(cl, B_MOM, pad16(maxnp) * SLS_MOM_FIELDS * rs)) != SLS_OK ||
+      (st = ensure_buffer(cl, B_MAP, pad16(maxnp) * SLS_MAP_FIELDS * rs)) != SLS_OK ||
       (st = ensure_buffer(cl, B_STATUS, pad16(maxnp) * sizeof(cl_int))) != SLS_OK ||
       (st = ensure_buffer(cl, B_CASE, pad16(maxnp) * sizeof(cl_int))) != SLS_OK)
     goto cleanup;
@@ -672,11 +721,12 @@ sls_status_t sls_project_opencl(sls_opencl_t *cl, const sls_batch_view_t *b,
   h_pi = malloc((maxnp + 1) * sizeof *h_pi);
   h_lp = malloc((maxnl + 1) * sizeof *h_lp);
   h_own = malloc((maxinner + 1) * sizeof *h_own);
-  h_mom = malloc(maxnp * SLS_MOM_STRIDE * rs + 1);
-  h_map = malloc(maxnp * SLS_MAP_STRIDE * rs + 1);
+  h_mom = malloc(pad16(maxnp) * SLS_MOM_FIELDS * rs + 1);
+  h_map = malloc(pad16(maxnp) * SLS_MAP_FIELDS * rs + 1);
+  h_u = malloc(pad16(maxnp) * 6 * rs + 1);
   h_status = malloc(maxnp * sizeof *h_status + 1);
   h_case = malloc(maxnp * sizeof *h_case + 1);
-  if (!h_pl || !h_pi || !h_lp || !h_own || !h_mom || !h_map || !h_status || !h_case) {
+  if (!h_pl || !h_pi || !h_lp || !h_own || !h_mom || !h_map || !h_u || !h_status || !h_case) {
     st = SLS_ERR_NO_MEMORY;
     goto cleanup;
   }
@@ -684,9 +734,8 @@ sls_status_t sls_project_opencl(sls_opencl_t *cl, const sls_batch_view_t *b,
     h_x = malloc(maxpairs * 3 * sizeof(float) + 1);
     h_y = malloc(maxpairs * 3 * sizeof(float) + 1);
     h_z = malloc(maxinner * 3 * sizeof(float) + 1);
-    h_u = malloc(maxnp * 6 * sizeof(float) + 1);
     h_shift = malloc(maxnp * 6 * sizeof(double) + 1);
-    if (!h_x || !h_y || !h_z || !h_u || !h_shift) {
+    if (!h_x || !h_y || !h_z || !h_shift) {
       st = SLS_ERR_NO_MEMORY;
       goto cleanup;
     }
@@ -699,7 +748,6 @@ sls_status_t sls_project_opencl(sls_opencl_t *cl, const sls_batch_view_t *b,
     }
   }
 
-  double pf_last = pf_now();
   p0 = 0;
   for (c = 0; c < nchunks; c++) {
     const size_t pe = chunk_end[c], np = pe - p0;
@@ -707,7 +755,8 @@ sls_status_t sls_project_opencl(sls_opencl_t *cl, const sls_batch_view_t *b,
     const size_t ib = b->pair_ptr[lb], ie = b->pair_ptr[le];
     const size_t zb = b->inner_ptr[p0], ze = b->inner_ptr[pe];
     const size_t nl = le - lb, npairs = ie - ib, ninner = ze - zb;
-    cl_uint u_np = (cl_uint)np, u_ninner = (cl_uint)ninner;
+    const size_t npad = pad16(np);
+    cl_uint u_np = (cl_uint)np, u_ninner = (cl_uint)ninner, u_stride = (cl_uint)npad;
     size_t p, i, l, gsz;
 
     for (p = 0; p <= np; p++) {
@@ -740,9 +789,6 @@ sls_status_t sls_project_opencl(sls_opencl_t *cl, const sls_batch_view_t *b,
       if (ninner)
         CL_TRY(clEnqueueWriteBuffer(cl->queue, cl->buf[B_Z], CL_FALSE, 0, ninner * 3 * rs,
                                     b->z + 3 * zb, 0, NULL, NULL), "write z");
-      if (fn == SLS_FUNCTIONAL_H_USER)
-        CL_TRY(clEnqueueWriteBuffer(cl->queue, cl->buf[B_U], CL_FALSE, 0, np * 6 * rs,
-                                    b->u + 6 * p0, 0, NULL, NULL), "write u");
     } else {
       for (p = 0; p < np; p++) {
         const size_t q0 = ib + h_lp[h_pl[p]], q1 = ib + h_lp[h_pl[p + 1]];
@@ -763,9 +809,6 @@ sls_status_t sls_project_opencl(sls_opencl_t *cl, const sls_batch_view_t *b,
         for (i = b->inner_ptr[p0 + p]; i < b->inner_ptr[p0 + p + 1]; i++)
           for (a = 0; a < 3; a++)
             h_z[3 * (i - zb) + a] = (float)(b->z[3 * i + a] - sh[a]);
-        if (fn == SLS_FUNCTIONAL_H_USER)
-          for (a = 0; a < 6; a++)
-            h_u[6 * p + a] = (float)b->u[6 * (p0 + p) + a];
       }
       if (npairs) {
         CL_TRY(clEnqueueWriteBuffer(cl->queue, cl->buf[B_X], CL_FALSE, 0, npairs * 3 * rs, h_x, 0,
@@ -776,35 +819,45 @@ sls_status_t sls_project_opencl(sls_opencl_t *cl, const sls_batch_view_t *b,
       if (ninner)
         CL_TRY(clEnqueueWriteBuffer(cl->queue, cl->buf[B_Z], CL_FALSE, 0, ninner * 3 * rs, h_z, 0,
                                     NULL, NULL), "write z");
-      if (fn == SLS_FUNCTIONAL_H_USER)
-        CL_TRY(clEnqueueWriteBuffer(cl->queue, cl->buf[B_U], CL_FALSE, 0, np * 6 * rs, h_u, 0,
-                                    NULL, NULL), "write u");
+    }
+    if (fn == SLS_FUNCTIONAL_H_USER) {
+      /* uX, uY plane by plane (6 values a problem: a small copy) */
+      int a;
+      for (p = 0; p < npad; p++)
+        for (a = 0; a < 6; a++) {
+          double v = p < np ? b->u[6 * (p0 + p) + a] : 0.0;
+          if (isd)
+            ((double *)h_u)[a * npad + p] = v;
+          else
+            ((float *)h_u)[a * npad + p] = (float)v;
+        }
+      CL_TRY(clEnqueueWriteBuffer(cl->queue, cl->buf[B_U], CL_FALSE, 0, npad * 6 * rs, h_u, 0,
+                                  NULL, NULL), "write u");
     }
 
-    PF(0);
     /* moments */
     {
       cl_kernel k = prog->k[K_MOMENTS];
       CL_TRY(clSetKernelArg(k, 0, sizeof u_np, &u_np), "set arg");
-      CL_TRY(clSetKernelArg(k, 1, sizeof(cl_mem), &cl->buf[B_PROB_LOOP]), "set arg");
-      CL_TRY(clSetKernelArg(k, 2, sizeof(cl_mem), &cl->buf[B_LOOP_PAIR]), "set arg");
-      CL_TRY(clSetKernelArg(k, 3, sizeof(cl_mem), &cl->buf[B_PROB_INNER]), "set arg");
-      CL_TRY(clSetKernelArg(k, 4, sizeof(cl_mem), &cl->buf[B_X]), "set arg");
-      CL_TRY(clSetKernelArg(k, 5, sizeof(cl_mem), &cl->buf[B_Y]), "set arg");
-      CL_TRY(clSetKernelArg(k, 6, sizeof(cl_mem), &cl->buf[B_Z]), "set arg");
-      CL_TRY(clSetKernelArg(k, 7, sizeof(cl_mem), &cl->buf[B_MOM]), "set arg");
-      CL_TRY(clSetKernelArg(k, 8, sizeof(cl_mem), &cl->buf[B_STATUS]), "set arg");
+      CL_TRY(clSetKernelArg(k, 1, sizeof u_stride, &u_stride), "set arg");
+      CL_TRY(clSetKernelArg(k, 2, sizeof(cl_mem), &cl->buf[B_PROB_LOOP]), "set arg");
+      CL_TRY(clSetKernelArg(k, 3, sizeof(cl_mem), &cl->buf[B_LOOP_PAIR]), "set arg");
+      CL_TRY(clSetKernelArg(k, 4, sizeof(cl_mem), &cl->buf[B_PROB_INNER]), "set arg");
+      CL_TRY(clSetKernelArg(k, 5, sizeof(cl_mem), &cl->buf[B_X]), "set arg");
+      CL_TRY(clSetKernelArg(k, 6, sizeof(cl_mem), &cl->buf[B_Y]), "set arg");
+      CL_TRY(clSetKernelArg(k, 7, sizeof(cl_mem), &cl->buf[B_Z]), "set arg");
+      CL_TRY(clSetKernelArg(k, 8, sizeof(cl_mem), &cl->buf[B_MOM]), "set arg");
+      CL_TRY(clSetKernelArg(k, 9, sizeof(cl_mem), &cl->buf[B_STATUS]), "set arg");
       gsz = pad16(np);
       CL_TRY(clEnqueueNDRangeKernel(cl->queue, k, 1, NULL, &gsz, NULL, 0, NULL, NULL),
              "launch sls_moments");
     }
-    PF(1);
     /* solve */
     {
       cl_kernel k = prog->k[K_SOLVE_H + fn];
       double tau_d = tau;
       float tau_f = (float)tau;
-      CL_TRY(clSetKernelArg(k, 0, sizeof u_np, &u_np), "set arg");
+      CL_TRY(clSetKernelArg(k, 0, sizeof u_stride, &u_stride), "set arg");
       if (isd)
         CL_TRY(clSetKernelArg(k, 1, sizeof tau_d, &tau_d), "set arg");
       else
@@ -815,47 +868,45 @@ sls_status_t sls_project_opencl(sls_opencl_t *cl, const sls_batch_view_t *b,
       CL_TRY(clSetKernelArg(k, 5, sizeof(cl_mem), &cl->buf[B_CASE]), "set arg");
       CL_TRY(clSetKernelArg(k, 6, sizeof(cl_mem), &cl->buf[B_MAP]), "set arg");
       gsz = pad16(np);
-      { size_t lsz = getenv("LSZ") ? (size_t)atoi(getenv("LSZ")) : 16; gsz = (np + lsz - 1) / lsz * lsz;
-      CL_TRY(clEnqueueNDRangeKernel(cl->queue, k, 1, NULL, &gsz, &lsz, 0, NULL, NULL),
-             "launch sls_solve"); }
+      CL_TRY(clEnqueueNDRangeKernel(cl->queue, k, 1, NULL, &gsz, NULL, 0, NULL, NULL),
+             "launch sls_solve");
     }
-    PF(2);
     /* residual */
     {
       cl_kernel k = prog->k[K_RESIDUAL];
       CL_TRY(clSetKernelArg(k, 0, sizeof u_np, &u_np), "set arg");
-      CL_TRY(clSetKernelArg(k, 1, sizeof(cl_mem), &cl->buf[B_PROB_LOOP]), "set arg");
-      CL_TRY(clSetKernelArg(k, 2, sizeof(cl_mem), &cl->buf[B_LOOP_PAIR]), "set arg");
-      CL_TRY(clSetKernelArg(k, 3, sizeof(cl_mem), &cl->buf[B_X]), "set arg");
-      CL_TRY(clSetKernelArg(k, 4, sizeof(cl_mem), &cl->buf[B_Y]), "set arg");
-      CL_TRY(clSetKernelArg(k, 5, sizeof(cl_mem), &cl->buf[B_STATUS]), "set arg");
-      CL_TRY(clSetKernelArg(k, 6, sizeof(cl_mem), &cl->buf[B_MAP]), "set arg");
+      CL_TRY(clSetKernelArg(k, 1, sizeof u_stride, &u_stride), "set arg");
+      CL_TRY(clSetKernelArg(k, 2, sizeof(cl_mem), &cl->buf[B_PROB_LOOP]), "set arg");
+      CL_TRY(clSetKernelArg(k, 3, sizeof(cl_mem), &cl->buf[B_LOOP_PAIR]), "set arg");
+      CL_TRY(clSetKernelArg(k, 4, sizeof(cl_mem), &cl->buf[B_X]), "set arg");
+      CL_TRY(clSetKernelArg(k, 5, sizeof(cl_mem), &cl->buf[B_Y]), "set arg");
+      CL_TRY(clSetKernelArg(k, 6, sizeof(cl_mem), &cl->buf[B_STATUS]), "set arg");
+      CL_TRY(clSetKernelArg(k, 7, sizeof(cl_mem), &cl->buf[B_MAP]), "set arg");
       gsz = pad16(np);
       CL_TRY(clEnqueueNDRangeKernel(cl->queue, k, 1, NULL, &gsz, NULL, 0, NULL, NULL),
              "launch sls_residual");
     }
-    PF(3);
     /* apply */
     if (ninner) {
       cl_kernel k = prog->k[K_APPLY];
       CL_TRY(clSetKernelArg(k, 0, sizeof u_ninner, &u_ninner), "set arg");
-      CL_TRY(clSetKernelArg(k, 1, sizeof(cl_mem), &cl->buf[B_OWNER]), "set arg");
-      CL_TRY(clSetKernelArg(k, 2, sizeof(cl_mem), &cl->buf[B_Z]), "set arg");
-      CL_TRY(clSetKernelArg(k, 3, sizeof(cl_mem), &cl->buf[B_STATUS]), "set arg");
-      CL_TRY(clSetKernelArg(k, 4, sizeof(cl_mem), &cl->buf[B_MAP]), "set arg");
-      CL_TRY(clSetKernelArg(k, 5, sizeof(cl_mem), &cl->buf[B_OUT]), "set arg");
+      CL_TRY(clSetKernelArg(k, 1, sizeof u_stride, &u_stride), "set arg");
+      CL_TRY(clSetKernelArg(k, 2, sizeof(cl_mem), &cl->buf[B_OWNER]), "set arg");
+      CL_TRY(clSetKernelArg(k, 3, sizeof(cl_mem), &cl->buf[B_Z]), "set arg");
+      CL_TRY(clSetKernelArg(k, 4, sizeof(cl_mem), &cl->buf[B_STATUS]), "set arg");
+      CL_TRY(clSetKernelArg(k, 5, sizeof(cl_mem), &cl->buf[B_MAP]), "set arg");
+      CL_TRY(clSetKernelArg(k, 6, sizeof(cl_mem), &cl->buf[B_OUT]), "set arg");
       gsz = pad16(ninner);
       CL_TRY(clEnqueueNDRangeKernel(cl->queue, k, 1, NULL, &gsz, NULL, 0, NULL, NULL),
              "launch sls_apply");
     }
 
-    PF(4);
     /* read back; the last read is blocking, and the queue is in order, so
      * after it every write of this chunk has completed too and the host
      * staging can be reused */
-    CL_TRY(clEnqueueReadBuffer(cl->queue, cl->buf[B_MOM], CL_FALSE, 0, np * SLS_MOM_STRIDE * rs,
-                               h_mom, 0, NULL, NULL), "read moments");
-    CL_TRY(clEnqueueReadBuffer(cl->queue, cl->buf[B_MAP], CL_FALSE, 0, np * SLS_MAP_STRIDE * rs,
+    CL_TRY(clEnqueueReadBuffer(cl->queue, cl->buf[B_MOM], CL_FALSE, 0, npad * 6 * rs, h_mom, 0,
+                               NULL, NULL), "read centroids");
+    CL_TRY(clEnqueueReadBuffer(cl->queue, cl->buf[B_MAP], CL_FALSE, 0, npad * SLS_MAP_FIELDS * rs,
                                h_map, 0, NULL, NULL), "read maps");
     CL_TRY(clEnqueueReadBuffer(cl->queue, cl->buf[B_CASE], CL_FALSE, 0, np * sizeof(cl_int),
                                h_case, 0, NULL, NULL), "read cases");
@@ -869,18 +920,13 @@ sls_status_t sls_project_opencl(sls_opencl_t *cl, const sls_batch_view_t *b,
 
     for (p = 0; p < np; p++) {
       sls_result_t *r = &results[p0 + p];
-      double mom[SLS_MOM_STRIDE], mp[SLS_MAP_STRIDE], sx[3] = {0, 0, 0}, sy[3] = {0, 0, 0};
+      double mom[6], mp[SLS_MAP_FIELDS], sx[3] = {0, 0, 0}, sy[3] = {0, 0, 0};
       int a, k;
-      if (isd) {
-        memcpy(mom, (double *)h_mom + SLS_MOM_STRIDE * p, sizeof mom);
-        memcpy(mp, (double *)h_map + SLS_MAP_STRIDE * p, sizeof mp);
-      } else {
-        const float *fm = (const float *)h_mom + SLS_MOM_STRIDE * p;
-        const float *fp = (const float *)h_map + SLS_MAP_STRIDE * p;
-        for (k = 0; k < SLS_MOM_STRIDE; k++)
-          mom[k] = fm[k];
-        for (k = 0; k < SLS_MAP_STRIDE; k++)
-          mp[k] = fp[k];
+      for (k = 0; k < 6; k++)
+        mom[k] = isd ? ((const double *)h_mom)[k * npad + p] : ((const float *)h_mom)[k * npad + p];
+      for (k = 0; k < SLS_MAP_FIELDS; k++)
+        mp[k] = isd ? ((const double *)h_map)[k * npad + p] : ((const float *)h_map)[k * npad + p];
+      if (!isd) {
         for (a = 0; a < 3; a++) {
           sx[a] = h_shift[6 * p + a];
           sy[a] = h_shift[6 * p + 3 + a];
@@ -925,10 +971,8 @@ sls_status_t sls_project_opencl(sls_opencl_t *cl, const sls_batch_view_t *b,
         }
       }
     }
-    PF(5);
     p0 = pe;
   }
-  fprintf(stderr, "prof: host-in %.4f moments %.4f solve %.4f residual %.4f apply %.4f read+host-out %.4f\n", pf_acc[0], pf_acc[1], pf_acc[2], pf_acc[3], pf_acc[4], pf_acc[5]); memset(pf_acc, 0, sizeof pf_acc);
 
 cleanup:
   free(chunk_end);
