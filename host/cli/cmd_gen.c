@@ -14,7 +14,7 @@ static void usage(FILE *f)
   fprintf(f,
           "usage: sweepls gen NAME [--layers L] [--res R] [--count K] [--seed S] [-o FILE]\n"
           "\n"
-          "Writes built-in sweep volumes in the sweepls-volume format (docs/FORMATS.md) to\n"
+          "Writes built-in sweep volumes in the sweepls-volume format (README.md) to\n"
           "stdout or FILE (written under a temporary name and renamed when complete).\n"
           "\n"
           "  NAME        one of:");
