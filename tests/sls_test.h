@@ -38,6 +38,16 @@ static inline int sls_close(double x, double ref, double atol, double rtol)
   CHECK(sls_close((x), (ref), (atol), (rtol)), "%s = %.17g, expected %.17g (atol %g, rtol %g)",   \
         #x, (double)(x), (double)(ref), (double)(atol), (double)(rtol))
 
+/* Row-major rotation by angle about axis (Rodrigues). */
+static inline void sls_test_rotation(const double axis[3], double angle, double R[9])
+{
+  double n = sqrt(axis[0] * axis[0] + axis[1] * axis[1] + axis[2] * axis[2]);
+  double x = axis[0] / n, y = axis[1] / n, z = axis[2] / n, c = cos(angle), s = sin(angle), C = 1 - c;
+  R[0] = c + x * x * C;     R[1] = x * y * C - z * s; R[2] = x * z * C + y * s;
+  R[3] = y * x * C + z * s; R[4] = c + y * y * C;     R[5] = y * z * C - x * s;
+  R[6] = z * x * C - y * s; R[7] = z * y * C + x * s; R[8] = c + z * z * C;
+}
+
 typedef enum { SLS_TB_REFERENCE, SLS_TB_OPENCL } sls_test_backend_t;
 
 typedef struct {

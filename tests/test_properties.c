@@ -30,15 +30,6 @@ static double urand(void) /* [0, 1) */
   return (double)(z >> 11) * (1.0 / 9007199254740992.0);
 }
 
-static void rotation(const double axis[3], double angle, double R[9])
-{
-  double n = sqrt(axis[0] * axis[0] + axis[1] * axis[1] + axis[2] * axis[2]);
-  double x = axis[0] / n, y = axis[1] / n, z = axis[2] / n, c = cos(angle), s = sin(angle), C = 1 - c;
-  R[0] = c + x * x * C;     R[1] = x * y * C - z * s; R[2] = x * z * C + y * s;
-  R[3] = y * x * C + z * s; R[4] = c + y * y * C;     R[5] = y * z * C - x * s;
-  R[6] = z * x * C - y * s; R[7] = z * y * C + x * s; R[8] = c + z * z * C;
-}
-
 static void affine(const double M[9], const double t[3], const double p[3], double o[3])
 {
   int r;
@@ -132,7 +123,7 @@ static void test_rigid(sls_test_ctx_t *ctx, double bump, sls_case_t want, const 
     inner[3 * i + 1] = 0.4 * sin(1.3 * i);
     inner[3 * i + 2] = 0.2 * (i - 3) / 3.0 + 0.1;
   }
-  rotation(axis, 0.7, R);
+  sls_test_rotation(axis, 0.7, R);
   sls_batch_new(&r.b);
   add_problem(r.b, pts, cnt, 1, R, t, inner, 7);
   run(ctx, &r, SLS_FUNCTIONAL_H);
@@ -188,7 +179,7 @@ static void test_prop1_lemma8(sls_test_ctx_t *ctx)
   int i, a, c;
   run_t r = {0};
   loop_points(pts, N, 0, 0, 1.0, 0.0, 1); /* planar z = 0, CCW about +z */
-  rotation(axis, 0.9, Q);
+  sls_test_rotation(axis, 0.9, Q);
   for (i = 0; i < N; i++) { /* tilt the plane: x <- Q x + shift */
     double p[3] = {pts[3 * i], pts[3 * i + 1], pts[3 * i + 2]}, s[3] = {1, 2, 3};
     affine(Q, s, p, pts + 3 * i);
@@ -265,7 +256,7 @@ static void test_lemma9(sls_test_ctx_t *ctx)
   run_t r = {0};
   loop_points(pts, N, 0.2, 0.1, 1.0, 0.4, 1);
   /* Y = Q * diag-ish map that flattens z, then rotated: planar with normal Q e_z */
-  rotation(axis, 1.1, Q);
+  sls_test_rotation(axis, 1.1, Q);
   {
     double F[9] = {1.2, 0.3, 0.5, -0.1, 0.8, 0.7, 0, 0, 0}; /* range in the xy-plane */
     int i, j, k;
@@ -398,7 +389,7 @@ static void test_holes(sls_test_ctx_t *ctx)
   double pts[3 * (NO + 2 * NH)], R[9], t[3] = {1, 2, 3}, axis[3] = {0.2, 1, -0.4};
   double inner[6] = {0.0, 0.6, 0.0, 0.6, 0.0, 0.0};
   int cnt[3] = {NO, NH, NH}, pass;
-  rotation(axis, -0.6, R);
+  sls_test_rotation(axis, -0.6, R);
   for (pass = 0; pass < 2; pass++) {
     double bump = pass ? 0.2 : 0.0;
     run_t r = {0};
@@ -498,7 +489,7 @@ static void test_statuses(sls_test_ctx_t *ctx)
   {
     sls_batch_t *g;
     double R[9], axis[3] = {0, 0, 1}, ux[3] = {1, 0, 0}, uy[3] = {0, 0, 1};
-    rotation(axis, 0.4, R); /* rotation about the centroid (origin): cY = cX */
+    sls_test_rotation(axis, 0.4, R); /* rotation about the centroid (origin): cY = cX */
     sls_batch_new(&g);
     add_problem(g, pts, cnt, 1, R, zero, NULL, 0);
     sls_batch_set_user_u(g, ux, uy);

@@ -13,15 +13,6 @@
 #include <sweepls/quality.h>
 #include <sweepls/sweep.h>
 
-static void rotation(const double axis[3], double angle, double R[9])
-{
-  double n = sqrt(axis[0] * axis[0] + axis[1] * axis[1] + axis[2] * axis[2]);
-  double x = axis[0] / n, y = axis[1] / n, z = axis[2] / n, c = cos(angle), s = sin(angle), C = 1 - c;
-  R[0] = c + x * x * C;     R[1] = x * y * C - z * s; R[2] = x * z * C + y * s;
-  R[3] = y * x * C + z * s; R[4] = c + y * y * C;     R[5] = y * z * C - x * s;
-  R[6] = z * x * C - y * s; R[7] = z * y * C + x * s; R[8] = c + z * z * C;
-}
-
 /* 0: a rotation with a curved translation; 1: a translation along z in
  * even steps; 2: along z with steps growing as (k/L)^2 */
 static int g_motion = 0;
@@ -31,7 +22,7 @@ static void rigid(int k, int L, const double *p, double *o)
   double R[9], axis[3] = {0.2, 1.0, 0.3};
   double f = (double)k / L, t[3] = {0.5 * f, 0.2 * f * f, 3.0 * f};
   int r;
-  rotation(axis, g_motion ? 0.0 : 0.8 * f, R);
+  sls_test_rotation(axis, g_motion ? 0.0 : 0.8 * f, R);
   if (g_motion) {
     t[0] = t[1] = 0;
     t[2] = g_motion == 1 ? 0.1 * L * f : 3.0 * f * f;
