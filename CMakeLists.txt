@@ -19,6 +19,7 @@ option(SWEEPLS_FUZZ "Build libFuzzer targets (needs clang)" OFF)
 
 find_package(OpenCL REQUIRED)
 find_library(SWEEPLS_LIBM m)
+find_package(Threads REQUIRED) # the mesh writers format with several threads
 
 if(SWEEPLS_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
@@ -59,7 +60,7 @@ target_include_directories(sweepls_static PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/host/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_compile_definitions(sweepls_static PUBLIC CL_TARGET_OPENCL_VERSION=120)
-target_link_libraries(sweepls_static PUBLIC OpenCL::OpenCL ${SWEEPLS_LIBM})
+target_link_libraries(sweepls_static PUBLIC OpenCL::OpenCL ${SWEEPLS_LIBM} Threads::Threads)
 set(SWEEPLS_INSTALL_TARGETS sweepls_static)
 
 if(SWEEPLS_BUILD_SHARED)
@@ -70,7 +71,7 @@ if(SWEEPLS_BUILD_SHARED)
     $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/host/include>
     $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
   target_compile_definitions(sweepls_shared PUBLIC CL_TARGET_OPENCL_VERSION=120)
-  target_link_libraries(sweepls_shared PUBLIC OpenCL::OpenCL ${SWEEPLS_LIBM})
+  target_link_libraries(sweepls_shared PUBLIC OpenCL::OpenCL ${SWEEPLS_LIBM} Threads::Threads)
   list(APPEND SWEEPLS_INSTALL_TARGETS sweepls_shared)
   add_library(sweepls::sweepls ALIAS sweepls_shared)
 else()
@@ -104,6 +105,11 @@ install(FILES ${PROJECT_BINARY_DIR}/sweeplsConfig.cmake ${PROJECT_BINARY_DIR}/sw
   DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/sweepls)
 configure_file(cmake/sweepls.pc.in ${PROJECT_BINARY_DIR}/sweepls.pc @ONLY)
 install(FILES ${PROJECT_BINARY_DIR}/sweepls.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)
+
+# --- libFuzzer targets (tests/fuzz, issue 4) ----------------------------
+if(SWEEPLS_FUZZ)
+  include(${PROJECT_SOURCE_DIR}/tests/fuzz/fuzz.cmake)
+endif()
 
 # --- tests and bench ---------------------------------------------------
 if(SWEEPLS_BUILD_TESTS)

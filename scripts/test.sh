@@ -8,7 +8,9 @@ BUILD=${SWEEPLS_BUILD_DIR:-$ROOT/build}
 JOBS=${SWEEPLS_JOBS:-$(nproc 2>/dev/null || echo 2)}
 # The tests also cross-check against other programs: meshio, VTK's
 # vtkMeshQuality (Verdict) and gmsh read what sweepls writes.
-"$ROOT/scripts/setup.sh" python3-numpy python3-meshio python3-vtk9 gmsh
+# Hardening (issue 4): clang + compiler-rt for the libFuzzer targets,
+# valgrind for the memcheck test.
+"$ROOT/scripts/setup.sh" python3-numpy python3-meshio python3-vtk9 gmsh clang libclang-rt-14-dev valgrind
 "$ROOT/scripts/build.sh"
 if [ "${CI:-}" = "true" ]; then
   ndev=$(clinfo -l 2>/dev/null | grep -c 'Device #' || true)
@@ -45,9 +47,55 @@ if [ "${CI:-}" = "true" ]; then
     echo "test: CI=true but these OpenCL tests were skipped:$skipped" >&2
     exit 1
   fi
+  if grep -q " test_valgrind \.* *\*\*\*Skipped" "$LOG"; then
+    echo "test: CI=true but test_valgrind was skipped (no valgrind?)" >&2
+    exit 1
+  fi
 fi
 if grep -q 'No tests were found' "$LOG"; then
   echo "test: no tests found" >&2
   exit 1
+fi
+
+# ---- hardening: ASan + UBSan suite, short fuzz runs (README "Hardening") ----
+# SWEEPLS_HARDENING=0 skips this part; it is skipped too when ctest was
+# given arguments (a selection of tests).
+if [ "${SWEEPLS_HARDENING:-1}" != 0 ] && [ $# -eq 0 ]; then
+  ASAN_BUILD=${SWEEPLS_ASAN_BUILD_DIR:-$BUILD-asan}
+  FUZZ_BUILD=${SWEEPLS_FUZZ_BUILD_DIR:-$BUILD-fuzz}
+  FUZZ_SECONDS=${SWEEPLS_FUZZ_SECONDS:-30}
+  echo "test: ASan + UBSan build of the library, CLI and tests in $ASAN_BUILD"
+  cmake -S "$ROOT" -B "$ASAN_BUILD" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSWEEPLS_SANITIZE=ON \
+    -DSWEEPLS_BUILD_BENCH=OFF -DSWEEPLS_BUILD_SHARED=OFF >/dev/null
+  cmake --build "$ASAN_BUILD" -j "$JOBS" >"$ASAN_BUILD/build.log" 2>&1 || {
+    tail -40 "$ASAN_BUILD/build.log" >&2; echo "test: the sanitizer build failed" >&2; exit 1; }
+  # PoCL runs under ASan, so the opencl tests run in this build too: the
+  # whole suite but test_valgrind (not built here) and test_install (an
+  # outside consumer of the installed library, not built with -fsanitize;
+  # the main suite runs it).  Leak detection is on; the suppressions cover
+  # only LLVM's and PoCL's own allocations (the kernel compiler in-process).
+  (cd "$ASAN_BUILD" && ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1} \
+    LSAN_OPTIONS=${LSAN_OPTIONS:-suppressions=$ROOT/tests/sanitizers/lsan.supp:print_suppressions=0} \
+    UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1} \
+    ctest --output-on-failure -j "$JOBS" -E '^test_install$') || { echo "test: the sanitizer suite failed" >&2; exit 1; }
+  echo "test: libFuzzer targets (clang) in $FUZZ_BUILD, ${FUZZ_SECONDS}s each"
+  cmake -S "$ROOT" -B "$FUZZ_BUILD" -DCMAKE_C_COMPILER=clang -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSWEEPLS_FUZZ=ON \
+    -DSWEEPLS_BUILD_TESTS=OFF -DSWEEPLS_BUILD_BENCH=OFF -DSWEEPLS_BUILD_SHARED=OFF >/dev/null
+  cmake --build "$FUZZ_BUILD" -j "$JOBS" --target fuzz_batch fuzz_volume fuzz_vtk fuzz_msh \
+    >"$FUZZ_BUILD/build.log" 2>&1 || { tail -40 "$FUZZ_BUILD/build.log" >&2; echo "test: the fuzz build failed" >&2; exit 1; }
+  for t in batch volume vtk msh; do
+    work="$FUZZ_BUILD/run-$t"
+    rm -rf "$work" && mkdir -p "$work/corpus"
+    # new inputs go to the scratch corpus, tests/corpus/ is only read;
+    # a header trusted for an allocation shows as a malloc over 256 MB.
+    if ! (cd "$work" && "$FUZZ_BUILD/fuzz_$t" -max_total_time="$FUZZ_SECONDS" -malloc_limit_mb=256 \
+          -dict="$ROOT/tests/fuzz/$t.dict" \
+          -rss_limit_mb=1024 -print_final_stats=1 corpus "$ROOT/tests/corpus/$t" >"$work/log" 2>&1); then
+      tail -60 "$work/log" >&2
+      echo "test: fuzz_$t found a crash (inputs in $work: crash-*, leak-*, oom-*)" >&2
+      exit 1
+    fi
+    echo "test: fuzz_$t: $(sed -n 's/^stat::number_of_executed_units: *//p' "$work/log") executions, no crash"
+  done
 fi
 echo "test: all tests passed"

@@ -67,3 +67,31 @@ endforeach()
 sls_add_test(test_sweep_gen SOURCES test_sweep_gen.c ARGS reference)
 add_test(NAME test_sweep_gen_opencl COMMAND test_sweep_gen opencl)
 set_tests_properties(test_sweep_gen_opencl PROPERTIES SKIP_RETURN_CODE 77 LABELS opencl)
+
+# --- hardening (issue 4): huge header counts, bad-input table, faults, valgrind
+sls_add_test(test_huge_counts SOURCES test_huge_counts.c TIMEOUT 60)
+foreach(be reference opencl)
+  add_test(NAME test_bad_table_${be}
+    COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/bad/run_table.sh $<TARGET_FILE:sweepls_cli>
+            ${CMAKE_CURRENT_SOURCE_DIR}/bad ${CMAKE_CURRENT_BINARY_DIR}/bad_work_${be} ${be})
+  set_tests_properties(test_bad_table_${be} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300 LABELS "cli;bad")
+endforeach()
+set_tests_properties(test_bad_table_opencl PROPERTIES LABELS "cli;bad;opencl")
+add_test(NAME test_faults
+  COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/bad/test_faults.sh $<TARGET_FILE:sweepls_cli>
+          ${CMAKE_CURRENT_SOURCE_DIR}/bad ${PROJECT_SOURCE_DIR}/kernels ${CMAKE_CURRENT_BINARY_DIR}/faults_work)
+set_tests_properties(test_faults PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300 LABELS "cli;bad;opencl")
+# valgrind and ASan do not mix: only in a build without SWEEPLS_SANITIZE
+if(NOT SWEEPLS_SANITIZE)
+  add_test(NAME test_valgrind
+    COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/valgrind/test_valgrind.sh $<TARGET_FILE:sweepls_cli>
+            ${CMAKE_CURRENT_SOURCE_DIR}/data ${CMAKE_CURRENT_BINARY_DIR}/valgrind_work)
+  set_tests_properties(test_valgrind PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600 LABELS valgrind)
+endif()
+
+# --- install: the exported package and sweepls.pc work for a consumer -----
+add_test(NAME test_install COMMAND sh ${PROJECT_SOURCE_DIR}/tests/install/run.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+set_tests_properties(test_install PROPERTIES LABELS install)
+
+# --- writers' number formatting (issue 5 performance) --------------------
+sls_add_test(test_mesh_numbers SOURCES test_mesh_numbers.c TIMEOUT 120)

@@ -16,6 +16,9 @@
 #include <unistd.h>
 
 #include "sls_io.h"
+#include <time.h>
+static double tnow_(void){struct timespec t; clock_gettime(CLOCK_MONOTONIC,&t); return t.tv_sec+1e-9*t.tv_nsec;}
+#define TMARK(name) do { if (getenv("SLS_TIMING")) fprintf(stderr, "T %-10s %.3f\n", name, tnow_()); } while (0)
 
 /* Tolerances of `check VOLUME`, relative to the volume's size (its
  * bounding-box diagonal) for node positions, absolute for the qualities
@@ -49,7 +52,8 @@ static void usage(FILE *f)
           "  --functional  H (default), F or G; --tau, --backend, --precision, --device as\n"
           "                for 'sweepls project'\n"
           "  -o MESH       write the mesh: .vtk (legacy 4.2), .vtu or .msh (gmsh 4.1), with\n"
-          "                f_shape and shape as cell data in the VTK formats\n"
+          "                f_shape and shape as cell data in the VTK formats (.msh: the\n"
+          "                mesh alone)\n"
           "  --quality-json FILE  write the quality summary as JSON\n"
           "  --gen NAME    sweep a built-in volume set (see 'sweepls gen --help')\n"
           "\n"
@@ -151,16 +155,38 @@ static int load_volumes(vol_set_t *s, char **files, size_t nfiles, const char *g
 }
 
 /* The swept mesh of the volumes that succeeded, renumbered compactly
- * (volume by volume, k*N + j inside each). */
-static sls_hexmesh_t *ok_mesh(const sls_sweep_result_t *r)
+ * (volume by volume, k*N + j inside each).  steal != 0 and every volume
+ * swept: the result's node and hex arrays are that numbering already, and
+ * move into the mesh instead of being copied (r->nodes, r->hexes become
+ * NULL). */
+static sls_hexmesh_t *ok_mesh(sls_sweep_result_t *r, int steal)
 {
   sls_hexmesh_t *m = NULL;
-  size_t v, nn = 0, nh = 0, on = 0, oh = 0, i;
+  size_t v, nn = 0, nh = 0, on = 0, oh = 0, i, nok = 0;
   for (v = 0; v < r->nvolumes; v++)
     if (r->status[v] == SLS_OK) {
       nn += r->node_off[v + 1] - r->node_off[v];
       nh += r->hex_off[v + 1] - r->hex_off[v];
+      nok++;
     }
+  if (steal && nok == r->nvolumes && r->nodes && r->hexes) {
+    m = calloc(1, sizeof *m);
+    if (!m)
+      return NULL;
+    m->f_shape = malloc((nh ? nh : 1) * sizeof *m->f_shape);
+    m->shape = malloc((nh ? nh : 1) * sizeof *m->shape);
+    if (!m->f_shape || !m->shape) {
+      sls_hexmesh_destroy(m);
+      return NULL;
+    }
+    m->nnodes = nn;
+    m->nhex = nh;
+    m->nodes = r->nodes;
+    m->hex = r->hexes;
+    r->nodes = NULL;
+    r->hexes = NULL;
+    return m;
+  }
   if (sls_hexmesh_new(nn, nh, 1, &m) != SLS_OK)
     return NULL;
   for (v = 0; v < r->nvolumes; v++) {
@@ -184,6 +210,7 @@ static sls_status_t mesh_quality(sls_cli_engine_t *e, const sls_cli_proj_t *p, s
   if (e->cl) {
     sls_quality_cl_t *q = NULL;
     st = sls_quality_cl_new(e->cl, p->opt.precision, sls_cli_log, NULL, &q);
+    TMARK("qnew");
     if (st == SLS_OK)
       st = sls_quality_cl_run(q, m->nodes, m->nnodes, m->hex, m->nhex, m->f_shape, m->shape);
     sls_quality_cl_destroy(q);
@@ -315,16 +342,20 @@ int sls_cli_sweep(int argc, char **argv)
       goto cleanup;
     }
   }
+  TMARK("start");
   if (load_volumes(&set, files, nfiles, gen))
     goto cleanup;
+  TMARK("loaded");
   if (sls_cli_engine_open(&eng, &p))
     goto cleanup;
+  TMARK("engine");
   have_eng = 1;
   ps.tty = isatty(STDERR_FILENO);
   so.proj = p.opt;
   so.progress = on_progress;
   so.progress_user = &ps;
   st = run_sweep(&eng, &p, &set, &so, &r);
+  TMARK("swept");
   if (st != SLS_OK) {
     sls_cli_error("sweep (%s backend): %s", sls_cli_engine_name(&eng), sls_status_string(st));
     goto cleanup;
@@ -335,12 +366,14 @@ int sls_cli_sweep(int argc, char **argv)
       sls_cli_error("%s: volume %zu '%s': the layer fit to layer %zu failed: %s; volume left out", set.src[v],
                     v, set.v[v]->name, r->failed_layer[v], sls_status_string(r->status[v]));
     }
-  mesh = ok_mesh(r);
+  mesh = ok_mesh(r, 1);
   if (!mesh) {
     sls_cli_error("out of memory for the mesh");
     goto cleanup;
   }
+  TMARK("okmesh");
   st = mesh_quality(&eng, &p, mesh);
+  TMARK("quality");
   if (st != SLS_OK) {
     sls_cli_error("quality: %s", sls_status_string(st));
     goto cleanup;
@@ -360,8 +393,19 @@ int sls_cli_sweep(int argc, char **argv)
   fflush(stdout);
   if (qjson && sls_quality_write_json_file(qjson, &qs, sls_cli_log, NULL) != SLS_OK)
     goto cleanup;
-  if (out && sls_hexmesh_write(out, mesh, sls_cli_log, NULL) != SLS_OK)
-    goto cleanup;
+  if (out) {
+    /* .msh gets the mesh alone, as gmsh writes it: the quality is in the
+     * summary, --quality-json and the VTK formats, and as $ElementData it
+     * would add 40% to the file and to the writing time */
+    sls_hexmesh_t wm = *mesh;
+    char ext[16];
+    sls_path_ext(out, ext, sizeof ext);
+    if (!strcmp(ext, ".msh"))
+      wm.f_shape = wm.shape = NULL;
+    if (sls_hexmesh_write(out, &wm, sls_cli_log, NULL) != SLS_OK)
+      goto cleanup;
+  }
+  TMARK("written");
   rc = nfailed ? SLS_CLI_EXIT_FAILED : SLS_CLI_EXIT_OK;
 cleanup:
   if (have_eng)
@@ -490,8 +534,8 @@ int sls_cli_check_volume(int argc, char **argv)
       }
     }
   }
-  mc = ok_mesh(rc_);
-  mr = ok_mesh(rr);
+  mc = ok_mesh(rc_, 0);
+  mr = ok_mesh(rr, 0);
   if (!mc || !mr || mc->nhex != mr->nhex) {
     sls_cli_error("check: the two meshes differ in size");
     goto cleanup;

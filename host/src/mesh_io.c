@@ -1,10 +1,16 @@
 /* Hex mesh files: .vtk (legacy ASCII), .vtu (XML ASCII), .msh (gmsh). */
+#define _POSIX_C_SOURCE 200809L /* sysconf */
 #include <sweepls/mesh_io.h>
 
+#include <float.h>
 #include <math.h>
+#include <stdarg.h>
 #include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
+
+#include <pthread.h>
+#include <unistd.h>
 
 #include "sls_io.h"
 
@@ -62,106 +68,608 @@ static sls_status_t check_mesh(const sls_hexmesh_t *m, const char *path, sls_log
 
 /* ---- writers ------------------------------------------------------- */
 
-static void vtk_scalars(FILE *f, const char *name, const double *a, size_t n)
+/* Every number goes through a 1 MiB buffer and the formatters below, not
+ * through printf: %.17g through printf was a quarter of a 1 M-hex sweep. */
+
+/* Powers of ten 10^p, p in [SLS_P10_MIN, SLS_P10_MAX], as long double (x87:
+ * 64-bit significand).  p >= 0: correctly rounded from the exact integer;
+ * p < 0: 1 / 10^-p, within 1 ulp. */
+#define SLS_P10_MIN (-300)
+#define SLS_P10_MAX 345
+
+typedef struct fmt_tab {
+  long double p10[SLS_P10_MAX - SLS_P10_MIN + 1];
+  /* the same as m * 2^b, m in [2^63, 2^64): the hot path multiplies in
+   * integers */
+  uint64_t m[SLS_P10_MAX - SLS_P10_MIN + 1];
+  int b[SLS_P10_MAX - SLS_P10_MIN + 1];
+} fmt_tab_t;
+
+static void fmt_tab_init(fmt_tab_t *t)
 {
+  uint32_t big[40]; /* 10^345 < 2^1147 < 2^(32*36) */
+  size_t n = 1, i;
+  int p;
+  big[0] = 1;
+  for (p = 0; p <= SLS_P10_MAX; p++) {
+    /* big = 10^p: its top 64 bits, rounded to nearest (ties to even) */
+    int top = 31;
+    uint64_t mant, rbit, sticky = 0;
+    int shift;
+    while (!(big[n - 1] >> top))
+      top--;
+    shift = (int)(32 * (n - 1)) + top - 63; /* bits below the top 64 */
+    if (shift <= 0) {
+      uint64_t v = 0;
+      for (i = n; i-- > 0;)
+        v = (v << 32) | big[i];
+      t->p10[p - SLS_P10_MIN] = (long double)v;
+    } else {
+      int b;
+      mant = 0;
+      for (b = 0; b < 64; b++) {
+        int bit = shift + 63 - b;
+        mant = (mant << 1) | ((big[bit / 32] >> (bit % 32)) & 1u);
+      }
+      rbit = (big[(shift - 1) / 32] >> ((shift - 1) % 32)) & 1u;
+      for (b = 0; b < shift - 1 && !sticky; b++)
+        sticky = (big[b / 32] >> (b % 32)) & 1u;
+      if (rbit && (sticky || (mant & 1u))) {
+        mant++;
+        if (!mant) {
+          mant = (uint64_t)1 << 63;
+          shift++;
+        }
+      }
+      t->p10[p - SLS_P10_MIN] = ldexpl((long double)mant, shift);
+    }
+    /* big *= 10 */
+    {
+      uint64_t carry = 0;
+      for (i = 0; i < n; i++) {
+        uint64_t v = (uint64_t)big[i] * 10u + carry;
+        big[i] = (uint32_t)v;
+        carry = v >> 32;
+      }
+      if (carry)
+        big[n++] = (uint32_t)carry;
+    }
+  }
+  for (p = -1; p >= SLS_P10_MIN; p--)
+    t->p10[p - SLS_P10_MIN] = 1.0L / t->p10[-p - SLS_P10_MIN];
+  for (p = SLS_P10_MIN; p <= SLS_P10_MAX; p++) {
+    int e;
+    long double f = frexpl(t->p10[p - SLS_P10_MIN], &e); /* [0.5, 1) */
+    t->m[p - SLS_P10_MIN] = (uint64_t)ldexpl(f, 64);
+    t->b[p - SLS_P10_MIN] = e - 64;
+  }
+}
+
+static const char fmt_d2[] = "00010203040506070809101112131415161718192021222324252627282930313233343536373839"
+                             "40414243444546474849505152535455565758596061626364656667686970717273747576777879"
+                             "8081828384858687888990919293949596979899";
+
+/* Decimal digits of v at o; returns the count. */
+static size_t fmt_u64(char *o, uint64_t v)
+{
+  size_t n = 1;
+  uint64_t t = v;
+  char *e;
+  while (t >= 100) {
+    n += 2;
+    t /= 100;
+  }
+  n += t >= 10;
+  e = o + n;
+  while (v >= 100) {
+    unsigned r = (unsigned)(v % 100);
+    v /= 100;
+    e -= 2;
+    memcpy(e, fmt_d2 + 2 * r, 2);
+  }
+  if (v >= 10)
+    memcpy(e - 2, fmt_d2 + 2 * v, 2);
+  else
+    e[-1] = (char)('0' + v);
+  return n;
+}
+
+/* Exactly 8 digits of v < 10^8 at o. */
+static void fmt_8(char *o, uint32_t v)
+{
+  uint32_t a = v / 10000, b = v % 10000;
+  memcpy(o, fmt_d2 + 2 * (a / 100), 2);
+  memcpy(o + 2, fmt_d2 + 2 * (a % 100), 2);
+  memcpy(o + 4, fmt_d2 + 2 * (b / 100), 2);
+  memcpy(o + 6, fmt_d2 + 2 * (b % 100), 2);
+}
+
+/* round(mx 2^ex 10^p): the 128-bit product of mx and 10^p's 64-bit
+ * significand, kept to 8 bits below the unit and rounded there. */
+#if defined(__SIZEOF_INT128__)
+static uint64_t fmt_scaled(uint64_t mx, int ex, int p, const fmt_tab_t *t)
+{
+  __extension__ typedef unsigned __int128 u128;
+  u128 prod = (u128)mx * t->m[p - SLS_P10_MIN];
+  int sh = -(ex + t->b[p - SLS_P10_MIN]) - 8; /* bits dropped below 1/256 */
+  if (sh >= 128)
+    return 0;
+  /* sh < 0 only for the smallest subnormals, whose mx is then tiny */
+  prod = sh >= 0 ? prod >> sh : prod << -sh;
+  return (uint64_t)((prod + 128) >> 8);
+}
+#endif
+
+/* x with 17 significant digits in the layout of printf's %.17g; returns
+ * the length written at o (at most 25).  The digits are x * 10^p rounded
+ * to an integer, with 10^p's significand to 64 bits (within 1 ulp: 1.1e-19
+ * relative) and the product truncated at 1/256: within 0.52 of the last
+ * digit, which is always less than half a binary ulp of x (the 17-digit
+ * spacing is at most 0.9 of the smaller neighbour gap), so strtod reads
+ * back exactly x.  The last digit may differ from glibc's correctly
+ * rounded one. */
+static size_t fmt_double(char *o, double x, const fmt_tab_t *t)
+{
+  static const uint64_t e16 = 10000000000000000ull, e17 = 100000000000000000ull;
+  char dig[20], *s = o;
+  uint64_t bits, D;
+  int e2, E, nd, i, ex;
+  uint64_t mx;
+#if LDBL_MANT_DIG < 64 || !defined(__SIZEOF_INT128__)
+  /* no 64-bit long double or 128-bit integers: the error bound above
+   * does not hold */
+  (void)t, (void)e16, (void)e17, (void)dig, (void)D, (void)e2, (void)E, (void)nd, (void)i, (void)ex, (void)mx, (void)bits;
+  return (size_t)snprintf(o, 26, "%.17g", x);
+#else
+  memcpy(&bits, &x, sizeof bits);
+  if (bits >> 63)
+    *s++ = '-';
+  if (((bits >> 52) & 0x7ff) == 0x7ff) {
+    memcpy(s, (bits << 12) ? "nan" : "inf", 3);
+    return (size_t)(s + 3 - o);
+  }
+  if (!(bits << 1)) {
+    *s++ = '0';
+    return (size_t)(s - o);
+  }
+  e2 = (int)((bits >> 52) & 0x7ff) - 1023;
+  if (e2 == -1023)
+    e2 = ilogb(x);
+  mx = bits & (((uint64_t)1 << 52) - 1);
+  if (e2 > -1023)
+    mx |= (uint64_t)1 << 52;
+  ex = e2 > -1023 ? e2 - 52 : -1074; /* |x| = mx 2^ex */
+  /* floor(e2 log10 2) (78913 / 2^18 ~ log10 2, exact for |e2| < 1650):
+   * E itself or E - 1 */
+  E = e2 >= 0 ? (int)(((long)e2 * 78913) >> 18) : -(int)((-(long)e2 * 78913 + (1 << 18) - 1) >> 18);
+  D = fmt_scaled(mx, ex, 16 - E, t);
+  if (D >= e17) {
+    E++;
+    D = fmt_scaled(mx, ex, 16 - E, t);
+    if (D >= e17) { /* rounded up to 10^17 */
+      D = e16;
+      E++;
+    }
+  } else if (D < e16) { /* only by rounding at the very top of a decade */
+    E--;
+    D = fmt_scaled(mx, ex, 16 - E, t);
+    if (D >= e17) {
+      D = e16;
+      E++;
+    }
+  }
+  {
+    uint64_t hi = D / 100000000u; /* 9 digits */
+    uint32_t h = (uint32_t)hi;
+    dig[0] = (char)('0' + h / 100000000u);
+    fmt_8(dig + 1, h % 100000000u);
+    fmt_8(dig + 9, (uint32_t)(D - hi * 100000000u));
+  }
+  nd = 17;
+  while (nd > 1 && dig[nd - 1] == '0')
+    nd--;
+  if (E >= -4 && E < 17) {
+    if (E >= 0) {
+      memcpy(s, dig, (size_t)E + 1);
+      s += E + 1;
+      if (nd > E + 1) {
+        *s++ = '.';
+        memcpy(s, dig + E + 1, (size_t)(nd - E - 1));
+        s += nd - E - 1;
+      }
+    } else {
+      *s++ = '0';
+      *s++ = '.';
+      for (i = 0; i < -E - 1; i++)
+        *s++ = '0';
+      memcpy(s, dig, (size_t)nd);
+      s += nd;
+    }
+  } else {
+    int ae = E < 0 ? -E : E;
+    *s++ = dig[0];
+    if (nd > 1) {
+      *s++ = '.';
+      memcpy(s, dig + 1, (size_t)nd - 1);
+      s += nd - 1;
+    }
+    *s++ = 'e';
+    *s++ = E < 0 ? '-' : '+';
+    if (ae < 10)
+      *s++ = '0';
+    s += fmt_u64(s, (uint64_t)ae);
+  }
+  return (size_t)(s - o);
+#endif
+}
+
+typedef struct wbuf {
+  FILE *f;
+  char *buf;
+  size_t n, cap;
+  int err;
+  fmt_tab_t *tab;
+} wbuf_t;
+
+#define WB_CAP ((size_t)1 << 20)
+#define WB_LINE 512 /* room every put below asks for at most */
+
+static sls_status_t wb_open(wbuf_t *w, FILE *f)
+{
+  memset(w, 0, sizeof *w);
+  w->f = f;
+  w->cap = WB_CAP;
+  w->buf = malloc(WB_CAP);
+  w->tab = malloc(sizeof *w->tab);
+  if (!w->buf || !w->tab) {
+    free(w->buf);
+    free(w->tab);
+    w->buf = NULL;
+    w->tab = NULL;
+    return SLS_ERR_NO_MEMORY;
+  }
+  fmt_tab_init(w->tab);
+  return SLS_OK;
+}
+
+static void wb_flush(wbuf_t *w)
+{
+  if (w->n && fwrite(w->buf, 1, w->n, w->f) != w->n)
+    w->err = 1;
+  w->n = 0;
+}
+
+/* Flushes and frees; 0 when every write went through. */
+static int wb_close(wbuf_t *w)
+{
+  if (w->buf)
+    wb_flush(w);
+  free(w->buf);
+  free(w->tab);
+  w->buf = NULL;
+  w->tab = NULL;
+  return !w->err;
+}
+
+static char *wb_room(wbuf_t *w)
+{
+  if (w->cap - w->n < WB_LINE)
+    wb_flush(w);
+  return w->buf + w->n;
+}
+
+static void wb_puts(wbuf_t *w, const char *s)
+{
+  size_t len = strlen(s);
+  if (len >= WB_LINE) {
+    wb_flush(w);
+    if (fwrite(s, 1, len, w->f) != len)
+      w->err = 1;
+    return;
+  }
+  memcpy(wb_room(w), s, len);
+  w->n += len;
+}
+
+static void wb_printf(wbuf_t *w, const char *fmt, ...)
+#if defined(__GNUC__)
+  __attribute__((format(printf, 2, 3)))
+#endif
+  ;
+static void wb_printf(wbuf_t *w, const char *fmt, ...)
+{
+  va_list ap;
+  int k;
+  char *o = wb_room(w);
+  va_start(ap, fmt);
+  k = vsnprintf(o, WB_LINE, fmt, ap);
+  va_end(ap);
+  if (k < 0 || k >= WB_LINE)
+    w->err = 1; /* only fixed headers come here; never truncated */
+  else
+    w->n += (size_t)k;
+}
+
+/* n values of a, "<sep>" after each: the numbers of one line. */
+static void wb_doubles(wbuf_t *w, const double *a, size_t n, const char *sep)
+{
+  char *o = wb_room(w), *s = o;
   size_t i;
-  fprintf(f, "SCALARS %s double 1\nLOOKUP_TABLE default\n", name);
-  for (i = 0; i < n; i++)
-    fprintf(f, "%.17g\n", a[i]);
+  for (i = 0; i < n; i++) {
+    s += fmt_double(s, a[i], w->tab);
+    *s++ = i + 1 < n ? sep[0] : '\n';
+  }
+  w->n += (size_t)(s - o);
+}
+
+/* ---- the long sections, formatted by several threads ----------------
+ * A section is n lines, line i written by fn(ctx, i, out) (at most maxlen
+ * bytes).  Lines go in rounds of nthr blocks of WB_BLOCK lines: block t of
+ * a round is formatted by thread t (t = 0 the caller) into its own buffer,
+ * then the blocks are written in order, so the file is the same as one
+ * thread's.  Where threads cannot be had, the caller formats every block. */
+typedef size_t (*wb_line_fn)(const void *ctx, size_t i, char *out, const fmt_tab_t *t);
+
+#define WB_BLOCK ((size_t)16384)
+#define WB_MAXTHR 8
+
+typedef struct wb_job {
+  wb_line_fn fn;
+  const void *ctx;
+  const fmt_tab_t *tab;
+  size_t i0, i1, len;
+  char *buf;
+} wb_job_t;
+
+static void *wb_job_run(void *arg)
+{
+  wb_job_t *j = arg;
+  size_t i;
+  char *s = j->buf;
+  for (i = j->i0; i < j->i1; i++)
+    s += j->fn(j->ctx, i, s, j->tab);
+  j->len = (size_t)(s - j->buf);
+  return NULL;
+}
+
+static int wb_threads(void)
+{
+  long n = sysconf(_SC_NPROCESSORS_ONLN);
+  if (getenv("SLS_WB_THREADS")) n = atol(getenv("SLS_WB_THREADS")); /* TEMP */
+  return n < 1 ? 1 : n > WB_MAXTHR ? WB_MAXTHR : (int)n;
+}
+
+static void wb_lines(wbuf_t *w, size_t n, size_t maxlen, wb_line_fn fn, const void *ctx)
+{
+  wb_job_t job[WB_MAXTHR];
+  pthread_t tid[WB_MAXTHR];
+  int started[WB_MAXTHR];
+  int nthr = n > WB_BLOCK ? wb_threads() : 1, t;
+  size_t i0;
+  char *bufs = NULL;
+  if (nthr > 1 && !(bufs = malloc((size_t)nthr * WB_BLOCK * maxlen)))
+    nthr = 1;
+  if (nthr == 1) {
+    size_t i;
+    for (i = 0; i < n; i++) {
+      char *o = wb_room(w);
+      w->n += fn(ctx, i, o, w->tab);
+    }
+    return;
+  }
+  wb_flush(w);
+  for (i0 = 0; i0 < n; i0 += (size_t)nthr * WB_BLOCK) {
+    for (t = 0; t < nthr; t++) {
+      size_t a = i0 + (size_t)t * WB_BLOCK, b = a + WB_BLOCK;
+      job[t].fn = fn;
+      job[t].ctx = ctx;
+      job[t].tab = w->tab;
+      job[t].i0 = a < n ? a : n;
+      job[t].i1 = b < n ? b : n;
+      job[t].buf = bufs + (size_t)t * WB_BLOCK * maxlen;
+      job[t].len = 0;
+      started[t] = t > 0 && job[t].i1 > job[t].i0 && pthread_create(&tid[t], NULL, wb_job_run, &job[t]) == 0;
+    }
+    for (t = 0; t < nthr; t++)
+      if (!started[t])
+        wb_job_run(&job[t]);
+    for (t = 0; t < nthr; t++) {
+      if (started[t])
+        pthread_join(tid[t], NULL);
+      if (job[t].len && fwrite(job[t].buf, 1, job[t].len, w->f) != job[t].len)
+        w->err = 1;
+    }
+  }
+  free(bufs);
+}
+
+/* The lines of every section. */
+static size_t line_xyz(const void *ctx, size_t i, char *o, const fmt_tab_t *t)
+{
+  const double *p = (const double *)ctx + 3 * i;
+  char *s = o;
+  s += fmt_double(s, p[0], t);
+  *s++ = ' ';
+  s += fmt_double(s, p[1], t);
+  *s++ = ' ';
+  s += fmt_double(s, p[2], t);
+  *s++ = '\n';
+  return (size_t)(s - o);
+}
+
+static size_t line_real(const void *ctx, size_t i, char *o, const fmt_tab_t *t)
+{
+  size_t k = fmt_double(o, ((const double *)ctx)[i], t);
+  o[k] = '\n';
+  return k + 1;
+}
+
+static size_t line_tag(const void *ctx, size_t i, char *o, const fmt_tab_t *t)
+{
+  size_t k = fmt_u64(o, (uint64_t)(i + 1));
+  (void)ctx, (void)t;
+  o[k] = '\n';
+  return k + 1;
+}
+
+static size_t line_offset(const void *ctx, size_t i, char *o, const fmt_tab_t *t)
+{
+  size_t k = fmt_u64(o, (uint64_t)(8 * (i + 1)));
+  (void)ctx, (void)t;
+  o[k] = '\n';
+  return k + 1;
+}
+
+/* The 8 indices of hex i (+ add), after lead (a fixed prefix) or after the
+ * tag i + 1 (tagged). */
+typedef struct hexline {
+  const size_t *hex;
+  size_t add;
+  const char *lead;
+  int tagged;
+} hexline_t;
+
+static size_t line_hex(const void *ctx, size_t i, char *o, const fmt_tab_t *t)
+{
+  const hexline_t *c = ctx;
+  const size_t *h = c->hex + 8 * i;
+  char *s = o;
+  int k;
+  (void)t;
+  if (c->lead) {
+    size_t len = strlen(c->lead);
+    memcpy(s, c->lead, len);
+    s += len;
+  }
+  if (c->tagged) {
+    s += fmt_u64(s, (uint64_t)(i + 1));
+    *s++ = ' ';
+  }
+  for (k = 0; k < 8; k++) {
+    s += fmt_u64(s, (uint64_t)(h[k] + c->add));
+    *s++ = k < 7 ? ' ' : '\n';
+  }
+  return (size_t)(s - o);
+}
+
+static size_t line_tagged_real(const void *ctx, size_t i, char *o, const fmt_tab_t *t)
+{
+  char *s = o;
+  s += fmt_u64(s, (uint64_t)(i + 1));
+  *s++ = ' ';
+  s += fmt_double(s, ((const double *)ctx)[i], t);
+  *s++ = '\n';
+  return (size_t)(s - o);
+}
+
+/* longest lines: 3 doubles (3 x 25 + 3); a hex: lead + tag + 8 x 20 + 9 */
+#define WB_LINE_XYZ 80
+#define WB_LINE_HEX 220
+#define WB_LINE_ONE 48
+
+/* Ends a writer: the buffer, then the atomic file (renamed when ok). */
+static sls_status_t wb_finish(wbuf_t *w, sls_atomic_file_t *a, sls_status_t st, sls_log_fn log, void *user)
+{
+  int ok = wb_close(w) && st == SLS_OK;
+  sls_status_t cst = sls_atomic_close(a, ok, log, user);
+  if (st != SLS_OK)
+    return st;
+  return cst;
+}
+
+static void vtk_scalars(wbuf_t *w, const char *name, const double *a, size_t n)
+{
+  wb_printf(w, "SCALARS %s double 1\nLOOKUP_TABLE default\n", name);
+  wb_lines(w, n, WB_LINE_ONE, line_real, a);
 }
 
 sls_status_t sls_hexmesh_write_vtk(const char *path, const sls_hexmesh_t *m, sls_log_fn log, void *log_user)
 {
   sls_atomic_file_t a;
   sls_status_t st = check_mesh(m, path, log, log_user);
+  wbuf_t w;
   size_t i;
-  FILE *f;
   if (st != SLS_OK)
     return st;
   if ((st = sls_atomic_open(&a, path, log, log_user)) != SLS_OK)
     return st;
-  f = a.f;
-  fprintf(f, "# vtk DataFile Version 4.2\nsweepls hexahedral mesh\nASCII\nDATASET UNSTRUCTURED_GRID\n");
-  fprintf(f, "POINTS %zu double\n", m->nnodes);
-  for (i = 0; i < m->nnodes; i++)
-    fprintf(f, "%.17g %.17g %.17g\n", m->nodes[3 * i], m->nodes[3 * i + 1], m->nodes[3 * i + 2]);
-  fprintf(f, "CELLS %zu %zu\n", m->nhex, 9 * m->nhex);
-  for (i = 0; i < m->nhex; i++) {
-    const size_t *h = m->hex + 8 * i;
-    fprintf(f, "8 %zu %zu %zu %zu %zu %zu %zu %zu\n", h[0], h[1], h[2], h[3], h[4], h[5], h[6], h[7]);
+  if ((st = wb_open(&w, a.f)) != SLS_OK)
+    return wb_finish(&w, &a, st, log, log_user);
+  wb_puts(&w, "# vtk DataFile Version 4.2\nsweepls hexahedral mesh\nASCII\nDATASET UNSTRUCTURED_GRID\n");
+  wb_printf(&w, "POINTS %zu double\n", m->nnodes);
+  wb_lines(&w, m->nnodes, WB_LINE_XYZ, line_xyz, m->nodes);
+  wb_printf(&w, "CELLS %zu %zu\n", m->nhex, 9 * m->nhex);
+  {
+    hexline_t hl = {m->hex, 0, "8 ", 0};
+    wb_lines(&w, m->nhex, WB_LINE_HEX, line_hex, &hl);
   }
-  fprintf(f, "CELL_TYPES %zu\n", m->nhex);
+  wb_printf(&w, "CELL_TYPES %zu\n", m->nhex);
   for (i = 0; i < m->nhex; i++)
-    fputs("12\n", f);
+    wb_puts(&w, "12\n");
   if (m->f_shape || m->shape) {
-    fprintf(f, "CELL_DATA %zu\n", m->nhex);
+    wb_printf(&w, "CELL_DATA %zu\n", m->nhex);
     if (m->f_shape)
-      vtk_scalars(f, "f_shape", m->f_shape, m->nhex);
+      vtk_scalars(&w, "f_shape", m->f_shape, m->nhex);
     if (m->shape)
-      vtk_scalars(f, "shape", m->shape, m->nhex);
+      vtk_scalars(&w, "shape", m->shape, m->nhex);
   }
-  return sls_atomic_close(&a, 1, log, log_user);
+  return wb_finish(&w, &a, SLS_OK, log, log_user);
 }
 
-static void vtu_array(FILE *f, const char *name, const double *a, size_t n)
+static void vtu_array(wbuf_t *w, const char *name, const double *a, size_t n)
 {
-  size_t i;
-  fprintf(f, "        <DataArray type=\"Float64\" Name=\"%s\" format=\"ascii\">\n", name);
-  for (i = 0; i < n; i++)
-    fprintf(f, "%.17g\n", a[i]);
-  fputs("        </DataArray>\n", f);
+  wb_printf(w, "        <DataArray type=\"Float64\" Name=\"%s\" format=\"ascii\">\n", name);
+  wb_lines(w, n, WB_LINE_ONE, line_real, a);
+  wb_puts(w, "        </DataArray>\n");
 }
 
 sls_status_t sls_hexmesh_write_vtu(const char *path, const sls_hexmesh_t *m, sls_log_fn log, void *log_user)
 {
   sls_atomic_file_t a;
   sls_status_t st = check_mesh(m, path, log, log_user);
+  wbuf_t w;
   size_t i;
-  FILE *f;
   if (st != SLS_OK)
     return st;
   if ((st = sls_atomic_open(&a, path, log, log_user)) != SLS_OK)
     return st;
-  f = a.f;
-  fputs("<?xml version=\"1.0\"?>\n"
-        "<VTKFile type=\"UnstructuredGrid\" version=\"1.0\" byte_order=\"LittleEndian\" header_type=\"UInt64\">\n"
-        "  <UnstructuredGrid>\n", f);
-  fprintf(f, "    <Piece NumberOfPoints=\"%zu\" NumberOfCells=\"%zu\">\n", m->nnodes, m->nhex);
-  fputs("      <Points>\n        <DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"ascii\">\n", f);
-  for (i = 0; i < m->nnodes; i++)
-    fprintf(f, "%.17g %.17g %.17g\n", m->nodes[3 * i], m->nodes[3 * i + 1], m->nodes[3 * i + 2]);
-  fputs("        </DataArray>\n      </Points>\n      <Cells>\n"
-        "        <DataArray type=\"Int64\" Name=\"connectivity\" format=\"ascii\">\n", f);
-  for (i = 0; i < m->nhex; i++) {
-    const size_t *h = m->hex + 8 * i;
-    fprintf(f, "%zu %zu %zu %zu %zu %zu %zu %zu\n", h[0], h[1], h[2], h[3], h[4], h[5], h[6], h[7]);
+  if ((st = wb_open(&w, a.f)) != SLS_OK)
+    return wb_finish(&w, &a, st, log, log_user);
+  wb_puts(&w, "<?xml version=\"1.0\"?>\n"
+              "<VTKFile type=\"UnstructuredGrid\" version=\"1.0\" byte_order=\"LittleEndian\" header_type=\"UInt64\">\n"
+              "  <UnstructuredGrid>\n");
+  wb_printf(&w, "    <Piece NumberOfPoints=\"%zu\" NumberOfCells=\"%zu\">\n", m->nnodes, m->nhex);
+  wb_puts(&w, "      <Points>\n        <DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"ascii\">\n");
+  wb_lines(&w, m->nnodes, WB_LINE_XYZ, line_xyz, m->nodes);
+  wb_puts(&w, "        </DataArray>\n      </Points>\n      <Cells>\n"
+              "        <DataArray type=\"Int64\" Name=\"connectivity\" format=\"ascii\">\n");
+  {
+    hexline_t hl = {m->hex, 0, NULL, 0};
+    wb_lines(&w, m->nhex, WB_LINE_HEX, line_hex, &hl);
   }
-  fputs("        </DataArray>\n        <DataArray type=\"Int64\" Name=\"offsets\" format=\"ascii\">\n", f);
+  wb_puts(&w, "        </DataArray>\n        <DataArray type=\"Int64\" Name=\"offsets\" format=\"ascii\">\n");
+  wb_lines(&w, m->nhex, WB_LINE_ONE, line_offset, NULL);
+  wb_puts(&w, "        </DataArray>\n        <DataArray type=\"UInt8\" Name=\"types\" format=\"ascii\">\n");
   for (i = 0; i < m->nhex; i++)
-    fprintf(f, "%zu\n", 8 * (i + 1));
-  fputs("        </DataArray>\n        <DataArray type=\"UInt8\" Name=\"types\" format=\"ascii\">\n", f);
-  for (i = 0; i < m->nhex; i++)
-    fputs("12\n", f);
-  fputs("        </DataArray>\n      </Cells>\n", f);
+    wb_puts(&w, "12\n");
+  wb_puts(&w, "        </DataArray>\n      </Cells>\n");
   if (m->f_shape || m->shape) {
-    fprintf(f, "      <CellData Scalars=\"%s\">\n", m->f_shape ? "f_shape" : "shape");
+    wb_printf(&w, "      <CellData Scalars=\"%s\">\n", m->f_shape ? "f_shape" : "shape");
     if (m->f_shape)
-      vtu_array(f, "f_shape", m->f_shape, m->nhex);
+      vtu_array(&w, "f_shape", m->f_shape, m->nhex);
     if (m->shape)
-      vtu_array(f, "shape", m->shape, m->nhex);
-    fputs("      </CellData>\n", f);
+      vtu_array(&w, "shape", m->shape, m->nhex);
+    wb_puts(&w, "      </CellData>\n");
   }
-  fputs("    </Piece>\n  </UnstructuredGrid>\n</VTKFile>\n", f);
-  return sls_atomic_close(&a, 1, log, log_user);
+  wb_puts(&w, "    </Piece>\n  </UnstructuredGrid>\n</VTKFile>\n");
+  return wb_finish(&w, &a, SLS_OK, log, log_user);
 }
 
-static void msh_data(FILE *f, const char *name, const double *a, size_t n)
+static void msh_data(wbuf_t *w, const char *name, const double *a, size_t n)
 {
-  size_t i;
-  fprintf(f, "$ElementData\n1\n\"%s\"\n1\n0\n3\n0\n1\n%zu\n", name, n);
-  for (i = 0; i < n; i++)
-    fprintf(f, "%zu %.17g\n", i + 1, a[i]);
-  fputs("$EndElementData\n", f);
+  wb_printf(w, "$ElementData\n1\n\"%s\"\n1\n0\n3\n0\n1\n%zu\n", name, n);
+  wb_lines(w, n, WB_LINE_ONE, line_tagged_real, a);
+  wb_puts(w, "$EndElementData\n");
 }
 
 sls_status_t sls_hexmesh_write_msh(const char *path, const sls_hexmesh_t *m, sls_log_fn log, void *log_user)
@@ -169,8 +677,8 @@ sls_status_t sls_hexmesh_write_msh(const char *path, const sls_hexmesh_t *m, sls
   sls_atomic_file_t a;
   sls_status_t st = check_mesh(m, path, log, log_user);
   double lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0};
+  wbuf_t w;
   size_t i;
-  FILE *f;
   if (st != SLS_OK)
     return st;
   for (i = 0; i < 3 * m->nnodes; i++) {
@@ -181,30 +689,32 @@ sls_status_t sls_hexmesh_write_msh(const char *path, const sls_hexmesh_t *m, sls
   }
   if ((st = sls_atomic_open(&a, path, log, log_user)) != SLS_OK)
     return st;
-  f = a.f;
-  fputs("$MeshFormat\n4.1 0 8\n$EndMeshFormat\n", f);
-  fprintf(f, "$Entities\n0 0 0 1\n1 %.17g %.17g %.17g %.17g %.17g %.17g 0 0\n$EndEntities\n", lo[0], lo[1],
-          lo[2], hi[0], hi[1], hi[2]);
-  fprintf(f, "$Nodes\n1 %zu %zu %zu\n3 1 0 %zu\n", m->nnodes, m->nnodes ? (size_t)1 : (size_t)0, m->nnodes,
-          m->nnodes);
-  for (i = 0; i < m->nnodes; i++)
-    fprintf(f, "%zu\n", i + 1);
-  for (i = 0; i < m->nnodes; i++)
-    fprintf(f, "%.17g %.17g %.17g\n", m->nodes[3 * i], m->nodes[3 * i + 1], m->nodes[3 * i + 2]);
-  fputs("$EndNodes\n", f);
-  fprintf(f, "$Elements\n1 %zu %zu %zu\n3 1 5 %zu\n", m->nhex, m->nhex ? (size_t)1 : (size_t)0, m->nhex,
-          m->nhex);
-  for (i = 0; i < m->nhex; i++) {
-    const size_t *h = m->hex + 8 * i;
-    fprintf(f, "%zu %zu %zu %zu %zu %zu %zu %zu %zu\n", i + 1, h[0] + 1, h[1] + 1, h[2] + 1, h[3] + 1,
-            h[4] + 1, h[5] + 1, h[6] + 1, h[7] + 1);
+  if ((st = wb_open(&w, a.f)) != SLS_OK)
+    return wb_finish(&w, &a, st, log, log_user);
+  wb_puts(&w, "$MeshFormat\n4.1 0 8\n$EndMeshFormat\n$Entities\n0 0 0 1\n1 ");
+  {
+    double box[6] = {lo[0], lo[1], lo[2], hi[0], hi[1], hi[2]};
+    wb_doubles(&w, box, 6, " ");
+    w.n--; /* the line goes on */
   }
-  fputs("$EndElements\n", f);
+  wb_puts(&w, " 0 0\n$EndEntities\n");
+  wb_printf(&w, "$Nodes\n1 %zu %zu %zu\n3 1 0 %zu\n", m->nnodes, m->nnodes ? (size_t)1 : (size_t)0, m->nnodes,
+            m->nnodes);
+  wb_lines(&w, m->nnodes, WB_LINE_ONE, line_tag, NULL);
+  wb_lines(&w, m->nnodes, WB_LINE_XYZ, line_xyz, m->nodes);
+  wb_puts(&w, "$EndNodes\n");
+  wb_printf(&w, "$Elements\n1 %zu %zu %zu\n3 1 5 %zu\n", m->nhex, m->nhex ? (size_t)1 : (size_t)0, m->nhex,
+            m->nhex);
+  {
+    hexline_t hl = {m->hex, 1, NULL, 1};
+    wb_lines(&w, m->nhex, WB_LINE_HEX, line_hex, &hl);
+  }
+  wb_puts(&w, "$EndElements\n");
   if (m->f_shape)
-    msh_data(f, "f_shape", m->f_shape, m->nhex);
+    msh_data(&w, "f_shape", m->f_shape, m->nhex);
   if (m->shape)
-    msh_data(f, "shape", m->shape, m->nhex);
-  return sls_atomic_close(&a, 1, log, log_user);
+    msh_data(&w, "shape", m->shape, m->nhex);
+  return wb_finish(&w, &a, SLS_OK, log, log_user);
 }
 
 sls_status_t sls_hexmesh_write(const char *path, const sls_hexmesh_t *m, sls_log_fn log, void *log_user)
@@ -356,24 +866,21 @@ static sls_status_t vtk_skip_field(mreader_t *m)
   return SLS_OK;
 }
 
-sls_status_t sls_hexmesh_read_vtk(const char *path, sls_log_fn log, void *log_user, sls_hexmesh_t **out)
+sls_status_t sls_hexmesh_read_vtk_stream(FILE *f, const char *path, sls_log_fn log, void *log_user,
+                                         sls_hexmesh_t **out)
 {
   sls_status_t st = SLS_OK;
   mreader_t m;
-  FILE *f = NULL;
   size_t *off = NULL, *conn = NULL, noff = 0, cap_off = 0, nconn = 0, cap_conn = 0, ncells = 0, i, k;
   int have_points = 0, have_cells = 0, have_types = 0;
   char *t, *pending = NULL; /* a keyword read ahead (after an empty CELLS block) */
 
-  if (!path || !out)
+  if (!f || !out)
     return SLS_ERR_INVALID_ARGUMENT;
   *out = NULL;
   memset(&m, 0, sizeof m);
-  f = fopen(path, "rb");
-  if (!f) {
-    sls_io_logf(log, log_user, SLS_LOG_ERROR, "%s: cannot open", path);
-    return SLS_ERR_IO;
-  }
+  if (!path)
+    path = "<input>";
   sls_reader_init(&m.r, f, path);
   m.log = log;
   m.user = log_user;
@@ -574,6 +1081,22 @@ cleanup:
   free(off);
   free(conn);
   mreader_free(&m);
+  return st;
+}
+
+sls_status_t sls_hexmesh_read_vtk(const char *path, sls_log_fn log, void *log_user, sls_hexmesh_t **out)
+{
+  sls_status_t st;
+  FILE *f;
+  if (!path || !out)
+    return SLS_ERR_INVALID_ARGUMENT;
+  *out = NULL;
+  f = fopen(path, "rb");
+  if (!f) {
+    sls_io_logf(log, log_user, SLS_LOG_ERROR, "%s: cannot open", path);
+    return SLS_ERR_IO;
+  }
+  st = sls_hexmesh_read_vtk_stream(f, path, log, log_user, out);
   fclose(f);
   return st;
 }
@@ -599,7 +1122,9 @@ static sls_status_t msh_skip_section(mreader_t *m, const char *name)
   while ((t = sls_reader_token(&m->r)) != NULL)
     if (!strcmp(t, end))
       return SLS_OK;
-  RERR(m, "end of file: section %s (line %zu) has no %s", name, start, end);
+  /* name points into the reader's line buffer, which later lines reuse:
+   * the message names the section through end[] instead. */
+  RERR(m, "end of file: section $%s (line %zu) has no %s", end + 4, start, end);
   return SLS_ERR_PARSE;
 }
 
@@ -613,11 +1138,11 @@ static sls_status_t msh_expect(mreader_t *m, const char *what)
   return SLS_OK;
 }
 
-sls_status_t sls_hexmesh_read_msh(const char *path, sls_log_fn log, void *log_user, sls_hexmesh_t **out)
+sls_status_t sls_hexmesh_read_msh_stream(FILE *f, const char *path, sls_log_fn log, void *log_user,
+                                         sls_hexmesh_t **out)
 {
   sls_status_t st = SLS_OK;
   mreader_t m;
-  FILE *f = NULL;
   tagidx_t *tags = NULL;
   size_t ntags = 0, cap_tags = 0, i, k, j;
   long long *etags = NULL; /* node tags of hexes, resolved at the end */
@@ -626,15 +1151,12 @@ sls_status_t sls_hexmesh_read_msh(const char *path, sls_log_fn log, void *log_us
   double version = 0;
   char *t;
 
-  if (!path || !out)
+  if (!f || !out)
     return SLS_ERR_INVALID_ARGUMENT;
   *out = NULL;
   memset(&m, 0, sizeof m);
-  f = fopen(path, "rb");
-  if (!f) {
-    sls_io_logf(log, log_user, SLS_LOG_ERROR, "%s: cannot open", path);
-    return SLS_ERR_IO;
-  }
+  if (!path)
+    path = "<input>";
   sls_reader_init(&m.r, f, path);
   m.log = log;
   m.user = log_user;
@@ -841,6 +1363,22 @@ cleanup:
   free(tags);
   free(etags);
   mreader_free(&m);
+  return st;
+}
+
+sls_status_t sls_hexmesh_read_msh(const char *path, sls_log_fn log, void *log_user, sls_hexmesh_t **out)
+{
+  sls_status_t st;
+  FILE *f;
+  if (!path || !out)
+    return SLS_ERR_INVALID_ARGUMENT;
+  *out = NULL;
+  f = fopen(path, "rb");
+  if (!f) {
+    sls_io_logf(log, log_user, SLS_LOG_ERROR, "%s: cannot open", path);
+    return SLS_ERR_IO;
+  }
+  st = sls_hexmesh_read_msh_stream(f, path, log, log_user, out);
   fclose(f);
   return st;
 }

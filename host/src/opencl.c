@@ -16,6 +16,7 @@
 #include <sweepls/opencl.h>
 #include <sweepls/sweepls.h>
 
+#include "opencl_internal.h"
 #include "sls_kernels.h"
 
 #include <ctype.h>
@@ -26,6 +27,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
 
 /* Mirrors of the record layouts in kernels/moments.cl: per-problem fields
  * are stored plane by plane, field k of problem p at [k * stride + p] with
@@ -66,6 +68,17 @@ struct sls_opencl {
   /* device buffers, reused across chunks and calls; capacities in bytes */
   cl_mem buf[B_COUNT];
   size_t cap[B_COUNT];
+  /* stage-by-stage state of the bench hooks (opencl_internal.h) */
+  sls_cl_program_t *st_prog;
+  size_t st_np, st_ninner;
+  int st_fn;
+  double st_tau;
+  double *st_shift;  /* float: 6 per problem, as h_shift below */
+  cl_uint *st_owner; /* problem of each inner point */
+  cl_kernel svd_k[2]; /* sls_svd3 per program slot */
+  cl_mem svd_buf[4];  /* a, s, u, v */
+  size_t svd_n;
+  int svd_isd;
 };
 
 static void cl_logf(const sls_opencl_t *cl, sls_log_level_t level, const char *fmt, ...)
@@ -347,6 +360,14 @@ void sls_opencl_destroy(sls_opencl_t *cl)
   for (i = 0; i < B_COUNT; i++)
     if (cl->buf[i])
       clReleaseMemObject(cl->buf[i]);
+  for (i = 0; i < 2; i++)
+    if (cl->svd_k[i])
+      clReleaseKernel(cl->svd_k[i]);
+  for (i = 0; i < 4; i++)
+    if (cl->svd_buf[i])
+      clReleaseMemObject(cl->svd_buf[i]);
+  free(cl->st_shift);
+  free(cl->st_owner);
   if (cl->queue)
     clReleaseCommandQueue(cl->queue);
   if (cl->ctx)
@@ -990,5 +1011,428 @@ cleanup:
   free(h_out);
   free(h_status);
   free(h_case);
+  return st;
+}
+
+/* ------------------------------------------------------------------ */
+/* Stage-by-stage hooks for sweepls-bench (opencl_internal.h).  They pack
+ * a batch exactly as project_chunks packs one chunk and launch the same
+ * kernels with the same arguments; only the split into calls differs. */
+
+
+static double wall_now(void)
+{
+  struct timespec ts;
+  timespec_get(&ts, TIME_UTC);
+  return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+/* Enqueue a 1-D kernel of global size gsz, wait, and time it. */
+static sls_status_t timed_launch(sls_opencl_t *cl, cl_kernel k, size_t gsz, double *seconds)
+{
+  cl_event ev = NULL;
+  cl_ulong t0 = 0, t1 = 0;
+  sls_status_t st = SLS_OK;
+  double w0 = wall_now();
+  CL_TRY(clEnqueueNDRangeKernel(cl->queue, k, 1, NULL, &gsz, NULL, 0, NULL, &ev), "launch stage");
+  CL_TRY(clWaitForEvents(1, &ev), "wait for stage");
+  if (seconds) {
+    if (clGetEventProfilingInfo(ev, CL_PROFILING_COMMAND_START, sizeof t0, &t0, NULL) == CL_SUCCESS &&
+        clGetEventProfilingInfo(ev, CL_PROFILING_COMMAND_END, sizeof t1, &t1, NULL) == CL_SUCCESS &&
+        t1 >= t0)
+      *seconds = 1e-9 * (double)(t1 - t0);
+    else
+      *seconds = wall_now() - w0;
+  }
+cleanup:
+  if (ev)
+    clReleaseEvent(ev);
+  return st;
+}
+
+sls_status_t sls_opencl_stage_upload(sls_opencl_t *cl, const sls_batch_view_t *b,
+                                     const sls_options_t *opt)
+{
+  sls_options_t defaults, o2;
+  sls_cl_program_t *prog = NULL;
+  sls_status_t st;
+  size_t P, nl, npairs, ninner, npad, rs, p, i, l;
+  chunk_sizes_t cs;
+  cl_uint *h_pl = NULL, *h_pi = NULL, *h_lp = NULL;
+  float *h_x = NULL, *h_y = NULL, *h_z = NULL;
+  void *h_u = NULL;
+  int isd, fn;
+
+  if (!cl)
+    return SLS_ERR_INVALID_ARGUMENT;
+  if (!opt) {
+    sls_options_init(&defaults);
+    opt = &defaults;
+  }
+  cl->st_prog = NULL;
+  if ((st = sls_batch_view_validate(b)) != SLS_OK)
+    return st;
+  P = b->nproblems;
+  fn = (int)opt->functional;
+  if (P == 0 || fn < 0 || fn > SLS_FUNCTIONAL_H_USER || (fn == SLS_FUNCTIONAL_H_USER && !b->u))
+    return SLS_ERR_INVALID_ARGUMENT;
+  if ((st = get_program(cl, opt->precision, &prog)) != SLS_OK)
+    return st;
+  isd = prog->is_double;
+  rs = isd ? sizeof(double) : sizeof(float);
+  o2 = *opt;
+  o2.precision = isd ? SLS_PRECISION_DOUBLE : SLS_PRECISION_FLOAT;
+  nl = b->loop_ptr[P];
+  npairs = b->pair_ptr[nl];
+  ninner = b->inner_ptr[P];
+  npad = pad16(P);
+  cs.np = P;
+  cs.nl = nl;
+  cs.npairs = npairs;
+  cs.ninner = ninner;
+  {
+    unsigned long long bud = cl->global_mem ? cl->global_mem / 2 : (1ull << 30);
+    if (cl->max_alloc && cl->max_alloc < bud)
+      bud = cl->max_alloc;
+    if (chunk_bytes(&cs, rs) > bud || P > SLS_MAX_IDX || nl > SLS_MAX_IDX ||
+        npairs > SLS_MAX_IDX || ninner > SLS_MAX_IDX) {
+      cl_logf(cl, SLS_LOG_ERROR, "staged batch needs more than one chunk");
+      return SLS_ERR_DEVICE_MEMORY;
+    }
+  }
+  free(cl->st_shift);
+  free(cl->st_owner);
+  cl->st_shift = NULL;
+  cl->st_owner = malloc((ninner + 1) * sizeof *cl->st_owner);
+  h_pl = malloc((P + 1) * sizeof *h_pl);
+  h_pi = malloc((P + 1) * sizeof *h_pi);
+  h_lp = malloc((nl + 1) * sizeof *h_lp);
+  h_u = malloc(npad * 6 * rs + 1);
+  if (!cl->st_owner || !h_pl || !h_pi || !h_lp || !h_u) {
+    st = SLS_ERR_NO_MEMORY;
+    goto cleanup;
+  }
+  if ((st = ensure_buffer(cl, B_PROB_LOOP, (P + 1) * 4)) != SLS_OK ||
+      (st = ensure_buffer(cl, B_PROB_INNER, (P + 1) * 4)) != SLS_OK ||
+      (st = ensure_buffer(cl, B_LOOP_PAIR, (nl + 1) * 4)) != SLS_OK ||
+      (st = ensure_buffer(cl, B_OWNER, ninner * 4)) != SLS_OK ||
+      (st = ensure_buffer(cl, B_X, npairs * 3 * rs)) != SLS_OK ||
+      (st = ensure_buffer(cl, B_Y, npairs * 3 * rs)) != SLS_OK ||
+      (st = ensure_buffer(cl, B_Z, ninner * 3 * rs)) != SLS_OK ||
+      (st = ensure_buffer(cl, B_OUT, ninner * 3 * rs)) != SLS_OK ||
+      (st = ensure_buffer(cl, B_U, npad * 6 * rs)) != SLS_OK ||
+      (st = ensure_buffer(cl, B_MOM, npad * SLS_MOM_FIELDS * rs)) != SLS_OK ||
+      (st = ensure_buffer(cl, B_MAP, npad * SLS_MAP_FIELDS * rs)) != SLS_OK ||
+      (st = ensure_buffer(cl, B_STATUS, npad * sizeof(cl_int))) != SLS_OK ||
+      (st = ensure_buffer(cl, B_CASE, npad * sizeof(cl_int))) != SLS_OK)
+    goto cleanup;
+  for (p = 0; p <= P; p++) {
+    h_pl[p] = (cl_uint)b->loop_ptr[p];
+    h_pi[p] = (cl_uint)b->inner_ptr[p];
+  }
+  for (l = 0; l <= nl; l++)
+    h_lp[l] = (cl_uint)b->pair_ptr[l];
+  for (p = 0; p < P; p++)
+    for (i = h_pi[p]; i < h_pi[p + 1]; i++)
+      cl->st_owner[i] = (cl_uint)p;
+  CL_TRY(clEnqueueWriteBuffer(cl->queue, cl->buf[B_PROB_LOOP], CL_TRUE, 0, (P + 1) * 4, h_pl, 0,
+                              NULL, NULL), "write problem offsets");
+  CL_TRY(clEnqueueWriteBuffer(cl->queue, cl->buf[B_PROB_INNER], CL_TRUE, 0, (P + 1) * 4, h_pi, 0,
+                              NULL, NULL), "write inner offsets");
+  CL_TRY(clEnqueueWriteBuffer(cl->queue, cl->buf[B_LOOP_PAIR], CL_TRUE, 0, (nl + 1) * 4, h_lp, 0,
+                              NULL, NULL), "write loop offsets");
+  if (ninner)
+    CL_TRY(clEnqueueWriteBuffer(cl->queue, cl->buf[B_OWNER], CL_TRUE, 0, ninner * 4, cl->st_owner,
+                                0, NULL, NULL), "write owners");
+  if (isd) {
+    if (npairs) {
+      CL_TRY(clEnqueueWriteBuffer(cl->queue, cl->buf[B_X], CL_TRUE, 0, npairs * 3 * rs, b->x, 0,
+                                  NULL, NULL), "write x");
+      CL_TRY(clEnqueueWriteBuffer(cl->queue, cl->buf[B_Y], CL_TRUE, 0, npairs * 3 * rs, b->y, 0,
+                                  NULL, NULL), "write y");
+    }
+    if (ninner)
+      CL_TRY(clEnqueueWriteBuffer(cl->queue, cl->buf[B_Z], CL_TRUE, 0, ninner * 3 * rs, b->z, 0,
+                                  NULL, NULL), "write z");
+  } else {
+    /* the per-problem shift of project_chunks */
+    cl->st_shift = calloc(6 * P, sizeof(double));
+    h_x = malloc(npairs * 3 * sizeof(float) + 1);
+    h_y = malloc(npairs * 3 * sizeof(float) + 1);
+    h_z = malloc(ninner * 3 * sizeof(float) + 1);
+    if (!cl->st_shift || !h_x || !h_y || !h_z) {
+      st = SLS_ERR_NO_MEMORY;
+      goto cleanup;
+    }
+    for (p = 0; p < P; p++) {
+      const size_t q0 = b->pair_ptr[b->loop_ptr[p]], q1 = b->pair_ptr[b->loop_ptr[p + 1]];
+      double *sh = cl->st_shift + 6 * p;
+      int a;
+      if (q1 > q0)
+        for (a = 0; a < 3; a++) {
+          sh[a] = b->x[3 * q0 + a];
+          sh[3 + a] = fn == SLS_FUNCTIONAL_G ? b->x[3 * q0 + a] : b->y[3 * q0 + a];
+        }
+      for (i = q0; i < q1; i++)
+        for (a = 0; a < 3; a++) {
+          h_x[3 * i + a] = (float)(b->x[3 * i + a] - sh[a]);
+          h_y[3 * i + a] = (float)(b->y[3 * i + a] - sh[3 + a]);
+        }
+      for (i = b->inner_ptr[p]; i < b->inner_ptr[p + 1]; i++)
+        for (a = 0; a < 3; a++)
+          h_z[3 * i + a] = (float)(b->z[3 * i + a] - sh[a]);
+    }
+    if (npairs) {
+      CL_TRY(clEnqueueWriteBuffer(cl->queue, cl->buf[B_X], CL_TRUE, 0, npairs * 3 * rs, h_x, 0,
+                                  NULL, NULL), "write x");
+      CL_TRY(clEnqueueWriteBuffer(cl->queue, cl->buf[B_Y], CL_TRUE, 0, npairs * 3 * rs, h_y, 0,
+                                  NULL, NULL), "write y");
+    }
+    if (ninner)
+      CL_TRY(clEnqueueWriteBuffer(cl->queue, cl->buf[B_Z], CL_TRUE, 0, ninner * 3 * rs, h_z, 0,
+                                  NULL, NULL), "write z");
+  }
+  {
+    int a;
+    for (p = 0; p < npad; p++)
+      for (a = 0; a < 6; a++) {
+        double v = (fn == SLS_FUNCTIONAL_H_USER && p < P) ? b->u[6 * p + a] : 0.0;
+        if (isd)
+          ((double *)h_u)[a * npad + p] = v;
+        else
+          ((float *)h_u)[a * npad + p] = (float)v;
+      }
+    CL_TRY(clEnqueueWriteBuffer(cl->queue, cl->buf[B_U], CL_TRUE, 0, npad * 6 * rs, h_u, 0, NULL,
+                                NULL), "write u");
+  }
+  cl->st_prog = prog;
+  cl->st_np = P;
+  cl->st_ninner = ninner;
+  cl->st_fn = fn;
+  cl->st_tau = sls_options_effective_tau(&o2);
+cleanup:
+  free(h_pl);
+  free(h_pi);
+  free(h_lp);
+  free(h_u);
+  free(h_x);
+  free(h_y);
+  free(h_z);
+  return st;
+}
+
+sls_status_t sls_opencl_stage_run(sls_opencl_t *cl, sls_cl_stage_t stage, double *seconds)
+{
+  sls_status_t st = SLS_OK;
+  cl_uint u_np, u_ninner, u_stride;
+  cl_kernel k;
+  if (!cl || !cl->st_prog)
+    return SLS_ERR_INVALID_ARGUMENT;
+  u_np = (cl_uint)cl->st_np;
+  u_ninner = (cl_uint)cl->st_ninner;
+  u_stride = (cl_uint)pad16(cl->st_np);
+  switch (stage) {
+  case SLS_CL_STAGE_MOMENTS:
+    k = cl->st_prog->k[K_MOMENTS];
+    CL_TRY(clSetKernelArg(k, 0, sizeof u_np, &u_np), "set arg");
+    CL_TRY(clSetKernelArg(k, 1, sizeof u_stride, &u_stride), "set arg");
+    CL_TRY(clSetKernelArg(k, 2, sizeof(cl_mem), &cl->buf[B_PROB_LOOP]), "set arg");
+    CL_TRY(clSetKernelArg(k, 3, sizeof(cl_mem), &cl->buf[B_LOOP_PAIR]), "set arg");
+    CL_TRY(clSetKernelArg(k, 4, sizeof(cl_mem), &cl->buf[B_PROB_INNER]), "set arg");
+    CL_TRY(clSetKernelArg(k, 5, sizeof(cl_mem), &cl->buf[B_X]), "set arg");
+    CL_TRY(clSetKernelArg(k, 6, sizeof(cl_mem), &cl->buf[B_Y]), "set arg");
+    CL_TRY(clSetKernelArg(k, 7, sizeof(cl_mem), &cl->buf[B_Z]), "set arg");
+    CL_TRY(clSetKernelArg(k, 8, sizeof(cl_mem), &cl->buf[B_MOM]), "set arg");
+    CL_TRY(clSetKernelArg(k, 9, sizeof(cl_mem), &cl->buf[B_STATUS]), "set arg");
+    return timed_launch(cl, k, pad16(cl->st_np), seconds);
+  case SLS_CL_STAGE_SOLVE: {
+    double tau_d = cl->st_tau;
+    float tau_f = (float)cl->st_tau;
+    k = cl->st_prog->k[K_SOLVE_H + cl->st_fn];
+    CL_TRY(clSetKernelArg(k, 0, sizeof u_stride, &u_stride), "set arg");
+    if (cl->st_prog->is_double)
+      CL_TRY(clSetKernelArg(k, 1, sizeof tau_d, &tau_d), "set arg");
+    else
+      CL_TRY(clSetKernelArg(k, 1, sizeof tau_f, &tau_f), "set arg");
+    CL_TRY(clSetKernelArg(k, 2, sizeof(cl_mem), &cl->buf[B_MOM]), "set arg");
+    CL_TRY(clSetKernelArg(k, 3, sizeof(cl_mem), &cl->buf[B_U]), "set arg");
+    CL_TRY(clSetKernelArg(k, 4, sizeof(cl_mem), &cl->buf[B_STATUS]), "set arg");
+    CL_TRY(clSetKernelArg(k, 5, sizeof(cl_mem), &cl->buf[B_CASE]), "set arg");
+    CL_TRY(clSetKernelArg(k, 6, sizeof(cl_mem), &cl->buf[B_MAP]), "set arg");
+    return timed_launch(cl, k, pad16(cl->st_np), seconds);
+  }
+  case SLS_CL_STAGE_RESIDUAL:
+    k = cl->st_prog->k[K_RESIDUAL];
+    CL_TRY(clSetKernelArg(k, 0, sizeof u_np, &u_np), "set arg");
+    CL_TRY(clSetKernelArg(k, 1, sizeof u_stride, &u_stride), "set arg");
+    CL_TRY(clSetKernelArg(k, 2, sizeof(cl_mem), &cl->buf[B_PROB_LOOP]), "set arg");
+    CL_TRY(clSetKernelArg(k, 3, sizeof(cl_mem), &cl->buf[B_LOOP_PAIR]), "set arg");
+    CL_TRY(clSetKernelArg(k, 4, sizeof(cl_mem), &cl->buf[B_X]), "set arg");
+    CL_TRY(clSetKernelArg(k, 5, sizeof(cl_mem), &cl->buf[B_Y]), "set arg");
+    CL_TRY(clSetKernelArg(k, 6, sizeof(cl_mem), &cl->buf[B_STATUS]), "set arg");
+    CL_TRY(clSetKernelArg(k, 7, sizeof(cl_mem), &cl->buf[B_MAP]), "set arg");
+    return timed_launch(cl, k, pad16(cl->st_np), seconds);
+  case SLS_CL_STAGE_APPLY:
+    if (!cl->st_ninner) {
+      if (seconds)
+        *seconds = 0;
+      return SLS_OK;
+    }
+    k = cl->st_prog->k[K_APPLY];
+    CL_TRY(clSetKernelArg(k, 0, sizeof u_ninner, &u_ninner), "set arg");
+    CL_TRY(clSetKernelArg(k, 1, sizeof u_stride, &u_stride), "set arg");
+    CL_TRY(clSetKernelArg(k, 2, sizeof(cl_mem), &cl->buf[B_OWNER]), "set arg");
+    CL_TRY(clSetKernelArg(k, 3, sizeof(cl_mem), &cl->buf[B_Z]), "set arg");
+    CL_TRY(clSetKernelArg(k, 4, sizeof(cl_mem), &cl->buf[B_STATUS]), "set arg");
+    CL_TRY(clSetKernelArg(k, 5, sizeof(cl_mem), &cl->buf[B_MAP]), "set arg");
+    CL_TRY(clSetKernelArg(k, 6, sizeof(cl_mem), &cl->buf[B_OUT]), "set arg");
+    return timed_launch(cl, k, pad16(cl->st_ninner), seconds);
+  default:
+    return SLS_ERR_INVALID_ARGUMENT;
+  }
+cleanup:
+  return st;
+}
+
+sls_status_t sls_opencl_stage_read(sls_opencl_t *cl, double *mapped, sls_status_t *status)
+{
+  sls_status_t st = SLS_OK;
+  size_t rs, i;
+  void *h = NULL;
+  cl_int *hs = NULL;
+  if (!cl || !cl->st_prog)
+    return SLS_ERR_INVALID_ARGUMENT;
+  rs = cl->st_prog->is_double ? sizeof(double) : sizeof(float);
+  if (mapped && cl->st_ninner) {
+    h = cl->st_prog->is_double ? (void *)mapped : malloc(cl->st_ninner * 3 * rs);
+    if (!h)
+      return SLS_ERR_NO_MEMORY;
+    CL_TRY(clEnqueueReadBuffer(cl->queue, cl->buf[B_OUT], CL_TRUE, 0, cl->st_ninner * 3 * rs, h, 0,
+                               NULL, NULL), "read mapped points");
+    if (!cl->st_prog->is_double)
+      for (i = 0; i < cl->st_ninner; i++) {
+        const double *sh = cl->st_shift + 6 * cl->st_owner[i];
+        int a;
+        for (a = 0; a < 3; a++)
+          mapped[3 * i + a] = (double)((const float *)h)[3 * i + a] + sh[3 + a];
+      }
+  }
+  if (status) {
+    hs = malloc(cl->st_np * sizeof *hs + 1);
+    if (!hs) {
+      st = SLS_ERR_NO_MEMORY;
+      goto cleanup;
+    }
+    CL_TRY(clEnqueueReadBuffer(cl->queue, cl->buf[B_STATUS], CL_TRUE, 0, cl->st_np * sizeof *hs, hs,
+                               0, NULL, NULL), "read statuses");
+    for (i = 0; i < cl->st_np; i++)
+      status[i] = (sls_status_t)hs[i];
+  }
+cleanup:
+  if (h != (void *)mapped)
+    free(h);
+  free(hs);
+  return st;
+}
+
+sls_status_t sls_opencl_svd3_upload(sls_opencl_t *cl, sls_precision_t precision, size_t n,
+                                    const double *a)
+{
+  sls_cl_program_t *prog = NULL;
+  sls_status_t st;
+  cl_int err = CL_SUCCESS;
+  size_t rs, i, nb[4];
+  void *h = NULL;
+  int slot, j;
+  if (!cl || !a || n == 0 || n > SLS_MAX_IDX)
+    return SLS_ERR_INVALID_ARGUMENT;
+  if ((st = get_program(cl, precision, &prog)) != SLS_OK)
+    return st;
+  slot = prog->is_double;
+  rs = slot ? sizeof(double) : sizeof(float);
+  cl->svd_n = 0;
+  if (!cl->svd_k[slot]) {
+    cl->svd_k[slot] = clCreateKernel(prog->prog, "sls_svd3", &err);
+    if (!cl->svd_k[slot] || err != CL_SUCCESS) {
+      cl->svd_k[slot] = NULL;
+      cl_logf(cl, SLS_LOG_ERROR, "clCreateKernel(sls_svd3) failed (%d)", (int)err);
+      return SLS_ERR_BUILD;
+    }
+  }
+  nb[0] = 9 * n * rs;
+  nb[1] = 3 * n * rs;
+  nb[2] = nb[3] = 9 * n * rs;
+  for (j = 0; j < 4; j++) {
+    if (cl->svd_buf[j])
+      clReleaseMemObject(cl->svd_buf[j]);
+    /* the padded work-items clamp to the last matrix: no padding needed */
+    cl->svd_buf[j] = clCreateBuffer(cl->ctx, CL_MEM_READ_WRITE, nb[j], NULL, &err);
+    if (!cl->svd_buf[j] || err != CL_SUCCESS) {
+      cl->svd_buf[j] = NULL;
+      return map_mem_error(err);
+    }
+  }
+  if (!slot) {
+    h = malloc(nb[0]);
+    if (!h)
+      return SLS_ERR_NO_MEMORY;
+    for (i = 0; i < 9 * n; i++)
+      ((float *)h)[i] = (float)a[i];
+  }
+  CL_TRY(clEnqueueWriteBuffer(cl->queue, cl->svd_buf[0], CL_TRUE, 0, nb[0], slot ? (const void *)a : h,
+                              0, NULL, NULL), "write matrices");
+  cl->svd_n = n;
+  cl->svd_isd = slot;
+cleanup:
+  free(h);
+  return st;
+}
+
+sls_status_t sls_opencl_svd3_run(sls_opencl_t *cl, double *seconds)
+{
+  sls_status_t st = SLS_OK;
+  cl_kernel k;
+  cl_uint un;
+  int j;
+  if (!cl || !cl->svd_n)
+    return SLS_ERR_INVALID_ARGUMENT;
+  k = cl->svd_k[cl->svd_isd];
+  un = (cl_uint)cl->svd_n;
+  CL_TRY(clSetKernelArg(k, 0, sizeof un, &un), "set arg");
+  for (j = 0; j < 4; j++)
+    CL_TRY(clSetKernelArg(k, (cl_uint)(1 + j), sizeof(cl_mem), &cl->svd_buf[j]), "set arg");
+  return timed_launch(cl, k, pad16(cl->svd_n), seconds);
+cleanup:
+  return st;
+}
+
+sls_status_t sls_opencl_svd3_read(sls_opencl_t *cl, double *s, double *u, double *v)
+{
+  sls_status_t st = SLS_OK;
+  double *dst[3];
+  size_t cnt[3], i, rs;
+  void *h = NULL;
+  int j;
+  if (!cl || !cl->svd_n)
+    return SLS_ERR_INVALID_ARGUMENT;
+  dst[0] = s;
+  dst[1] = u;
+  dst[2] = v;
+  cnt[0] = 3 * cl->svd_n;
+  cnt[1] = cnt[2] = 9 * cl->svd_n;
+  rs = cl->svd_isd ? sizeof(double) : sizeof(float);
+  if (!cl->svd_isd && !(h = malloc(9 * cl->svd_n * sizeof(float))))
+    return SLS_ERR_NO_MEMORY;
+  for (j = 0; j < 3; j++) {
+    if (!dst[j])
+      continue;
+    CL_TRY(clEnqueueReadBuffer(cl->queue, cl->svd_buf[1 + j], CL_TRUE, 0, cnt[j] * rs,
+                               cl->svd_isd ? (void *)dst[j] : h, 0, NULL, NULL), "read svd");
+    if (!cl->svd_isd)
+      for (i = 0; i < cnt[j]; i++)
+        dst[j][i] = ((const float *)h)[i];
+  }
+cleanup:
+  free(h);
   return st;
 }

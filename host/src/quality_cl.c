@@ -122,37 +122,46 @@ void sls_quality_cl_destroy(sls_quality_cl_t *q)
 sls_precision_t sls_quality_cl_precision(const sls_quality_cl_t *q) { return q->precision; }
 
 /* One chunk: hexes [h0, h1).  Nodes are renumbered to the ones the chunk
- * uses, so a chunk's node buffer is bounded by 8 nodes per hex. */
+ * uses, so a chunk's node buffer is bounded by 8 nodes per hex.  The kernel
+ * takes blocks of 8 hexes: the list is padded with hexes of node 0 (whose
+ * results are dropped). */
 static sls_status_t run_chunk(sls_quality_cl_t *q, const double *nodes, size_t nnodes,
                               const size_t *hex, size_t h0, size_t h1, double *f_shape,
                               double *shape, size_t *map)
 {
-  /* map == NULL: the whole node array goes as it is (it fits one buffer) */
+  /* map == NULL: the whole node array goes as it is (it fits one buffer),
+   * in double straight from the caller's array (CL_MEM_USE_HOST_PTR).  The
+   * other buffers are allocated by the runtime and filled or read through
+   * mappings: on a CPU device that is the memory the kernel uses, with no
+   * staging copy (for 1 M hexes those copies and their page faults cost
+   * more than the kernel). */
   sls_status_t st = SLS_OK;
-  size_t n = h1 - h0, nused = 0, i, e, gsize;
-  cl_uint *conn = NULL;
-  void *xyz = NULL, *res = NULL;
+  size_t n = h1 - h0, n8 = (h1 - h0 + 7) / 8 * 8, nused = 0, i, e, gsize;
+  const size_t rs = q->real_size;
+  const int direct = !map && rs == sizeof(cl_double);
+  size_t nx = map ? 0 : nnodes; /* nodes in the chunk's buffer (map: counted below) */
   size_t *used = NULL;
+  cl_uint *conn = NULL;
+  void *xyz = NULL, *fr = NULL, *sr = NULL;
   cl_mem bx = NULL, bh = NULL, bf = NULL, bs = NULL;
-  cl_int err;
-  cl_uint nh = (cl_uint)n;
+  cl_int err = CL_SUCCESS;
+  cl_uint nblk = (cl_uint)(n8 / 8);
   cl_context ctx = sls_opencl_context(q->cl);
   cl_command_queue queue = sls_opencl_queue(q->cl);
-  const size_t rs = q->real_size;
 
-  conn = malloc(8 * n * sizeof *conn);
-  used = malloc((map ? 8 * n : nnodes ? nnodes : 1) * sizeof *used);
-  if (!conn || !used) {
+  if (map && !(used = malloc(8 * n * sizeof *used))) {
     st = SLS_ERR_NO_MEMORY;
     goto cleanup;
   }
-  if (!map) {
-    for (i = 0; i < nnodes; i++)
-      used[i] = i;
-    nused = nnodes;
+  bh = clCreateBuffer(ctx, CL_MEM_READ_ONLY | CL_MEM_ALLOC_HOST_PTR, 8 * n8 * sizeof *conn, NULL, &err);
+  if (err == CL_SUCCESS)
+    conn = clEnqueueMapBuffer(queue, bh, CL_TRUE, CL_MAP_WRITE_INVALIDATE_REGION, 0, 8 * n8 * sizeof *conn, 0,
+                              NULL, NULL, &err);
+  if (err != CL_SUCCESS)
+    goto cl_fail;
+  if (!map)
     for (i = 0; i < 8 * n; i++)
       conn[i] = (cl_uint)hex[8 * h0 + i];
-  }
   for (e = 0; map && e < n; e++)
     for (i = 0; i < 8; i++) {
       size_t g = hex[8 * (h0 + e) + i];
@@ -162,35 +171,43 @@ static sls_status_t run_chunk(sls_quality_cl_t *q, const double *nodes, size_t n
       }
       conn[8 * e + i] = (cl_uint)map[g];
     }
-  xyz = malloc(3 * (nused ? nused : 1) * rs);
-  res = malloc(2 * n * rs);
-  if (!xyz || !res) {
-    st = SLS_ERR_NO_MEMORY;
-    goto cleanup;
-  }
-  for (i = 0; i < nused; i++) {
-    int c;
-    for (c = 0; c < 3; c++) {
-      double v = nodes[3 * used[i] + c];
-      if (rs == sizeof(cl_double))
-        ((cl_double *)xyz)[3 * i + c] = v;
-      else
-        ((cl_float *)xyz)[3 * i + c] = (cl_float)v;
+  for (i = 8 * n; i < 8 * n8; i++)
+    conn[i] = 0;
+  err = clEnqueueUnmapMemObject(queue, bh, conn, 0, NULL, NULL);
+  conn = NULL;
+  if (map)
+    nx = nused;
+  if (err != CL_SUCCESS)
+    goto cl_fail;
+  if (direct) {
+    bx = clCreateBuffer(ctx, CL_MEM_READ_ONLY | CL_MEM_USE_HOST_PTR, 3 * (nx ? nx : 1) * rs, (void *)nodes, &err);
+  } else {
+    bx = clCreateBuffer(ctx, CL_MEM_READ_ONLY | CL_MEM_ALLOC_HOST_PTR, 3 * (nx ? nx : 1) * rs, NULL, &err);
+    if (err == CL_SUCCESS)
+      xyz = clEnqueueMapBuffer(queue, bx, CL_TRUE, CL_MAP_WRITE_INVALIDATE_REGION, 0, 3 * (nx ? nx : 1) * rs, 0,
+                               NULL, NULL, &err);
+    if (err != CL_SUCCESS)
+      goto cl_fail;
+    for (i = 0; i < nx; i++) {
+      const double *p = nodes + 3 * (map ? used[i] : i);
+      int c;
+      for (c = 0; c < 3; c++) {
+        if (rs == sizeof(cl_double))
+          ((cl_double *)xyz)[3 * i + c] = p[c];
+        else
+          ((cl_float *)xyz)[3 * i + c] = (cl_float)p[c];
+      }
     }
+    err = clEnqueueUnmapMemObject(queue, bx, xyz, 0, NULL, NULL);
+    xyz = NULL;
   }
-  bx = clCreateBuffer(ctx, CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR, 3 * nused * rs, xyz, &err);
   if (err == CL_SUCCESS)
-    bh = clCreateBuffer(ctx, CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR, 8 * n * sizeof *conn, conn, &err);
+    bf = clCreateBuffer(ctx, CL_MEM_WRITE_ONLY | CL_MEM_ALLOC_HOST_PTR, n8 * rs, NULL, &err);
   if (err == CL_SUCCESS)
-    bf = clCreateBuffer(ctx, CL_MEM_WRITE_ONLY, n * rs, NULL, &err);
-  if (err == CL_SUCCESS)
-    bs = clCreateBuffer(ctx, CL_MEM_WRITE_ONLY, n * rs, NULL, &err);
-  if (err != CL_SUCCESS) {
-    st = (err == CL_MEM_OBJECT_ALLOCATION_FAILURE || err == CL_OUT_OF_RESOURCES) ? SLS_ERR_DEVICE_MEMORY
-                                                                                  : SLS_ERR_OPENCL;
-    goto cleanup;
-  }
-  err = clSetKernelArg(q->kern, 0, sizeof nh, &nh);
+    bs = clCreateBuffer(ctx, CL_MEM_WRITE_ONLY | CL_MEM_ALLOC_HOST_PTR, n8 * rs, NULL, &err);
+  if (err != CL_SUCCESS)
+    goto cl_fail;
+  err = clSetKernelArg(q->kern, 0, sizeof nblk, &nblk);
   err |= clSetKernelArg(q->kern, 1, sizeof bx, &bx);
   err |= clSetKernelArg(q->kern, 2, sizeof bh, &bh);
   err |= clSetKernelArg(q->kern, 3, sizeof bf, &bf);
@@ -199,12 +216,17 @@ static sls_status_t run_chunk(sls_quality_cl_t *q, const double *nodes, size_t n
     st = SLS_ERR_OPENCL;
     goto cleanup;
   }
-  gsize = (n + 63) / 64 * 64; /* a multiple of 16 (and of common work-group sizes) */
-  err = clEnqueueNDRangeKernel(queue, q->kern, 1, NULL, &gsize, NULL, 0, NULL, NULL);
+  gsize = ((size_t)nblk + 63) / 64 * 64; /* a multiple of 16 (and of common work-group sizes) */
+  {
+    /* explicit: PoCL would otherwise run up to 4096 work-items (32768
+     * hexes) as one work-group on one core */
+    size_t lsize = sls_cl_local_size(q->kern, sls_opencl_device(q->cl), 64);
+    err = clEnqueueNDRangeKernel(queue, q->kern, 1, NULL, &gsize, &lsize, 0, NULL, NULL);
+  }
   if (err == CL_SUCCESS)
-    err = clEnqueueReadBuffer(queue, bf, CL_TRUE, 0, n * rs, res, 0, NULL, NULL);
+    fr = clEnqueueMapBuffer(queue, bf, CL_TRUE, CL_MAP_READ, 0, n * rs, 0, NULL, NULL, &err);
   if (err == CL_SUCCESS)
-    err = clEnqueueReadBuffer(queue, bs, CL_TRUE, 0, n * rs, (char *)res + n * rs, 0, NULL, NULL);
+    sr = clEnqueueMapBuffer(queue, bs, CL_TRUE, CL_MAP_READ, 0, n * rs, 0, NULL, NULL, &err);
   if (err != CL_SUCCESS) {
     sls_io_logf(q->log, q->log_user, SLS_LOG_ERROR, "quality kernel failed (OpenCL error %d)", (int)err);
     st = SLS_ERR_OPENCL;
@@ -213,21 +235,35 @@ static sls_status_t run_chunk(sls_quality_cl_t *q, const double *nodes, size_t n
   for (e = 0; e < n; e++) {
     double fv, sv;
     if (rs == sizeof(cl_double)) {
-      fv = ((cl_double *)res)[e];
-      sv = ((cl_double *)res)[n + e];
+      fv = ((cl_double *)fr)[e];
+      sv = ((cl_double *)sr)[e];
     } else {
-      fv = ((cl_float *)res)[e];
-      sv = ((cl_float *)res)[n + e];
+      fv = ((cl_float *)fr)[e];
+      sv = ((cl_float *)sr)[e];
     }
     if (f_shape)
       f_shape[h0 + e] = fv;
     if (shape)
       shape[h0 + e] = sv;
   }
+  goto cleanup;
+cl_fail:
+  st = (err == CL_MEM_OBJECT_ALLOCATION_FAILURE || err == CL_OUT_OF_RESOURCES ||
+        err == CL_OUT_OF_HOST_MEMORY) ? SLS_ERR_DEVICE_MEMORY : SLS_ERR_OPENCL;
 cleanup:
   if (used && map)
     for (i = 0; i < nused; i++)
       map[used[i]] = SIZE_MAX;
+  if (conn)
+    clEnqueueUnmapMemObject(queue, bh, conn, 0, NULL, NULL);
+  if (xyz)
+    clEnqueueUnmapMemObject(queue, bx, xyz, 0, NULL, NULL);
+  if (fr)
+    clEnqueueUnmapMemObject(queue, bf, fr, 0, NULL, NULL);
+  if (sr)
+    clEnqueueUnmapMemObject(queue, bs, sr, 0, NULL, NULL);
+  if (conn || xyz || fr || sr)
+    clFinish(queue);
   if (bx)
     clReleaseMemObject(bx);
   if (bh)
@@ -236,11 +272,7 @@ cleanup:
     clReleaseMemObject(bf);
   if (bs)
     clReleaseMemObject(bs);
-  free(conn);
   free(used);
-  free(xyz);
-  free(res);
-  (void)nnodes;
   return st;
 }
 

@@ -10,6 +10,8 @@
  */
 #include <sweepls/sweepls.h>
 
+#include "reference_internal.h"
+
 #include <float.h>
 #include <math.h>
 #include <stdlib.h>
@@ -180,6 +182,11 @@ static void svd3_ref(const double M[9], double tau, double U[9], double w[3], do
     U[5] = U[6] * U[1] - U[0] * U[7];
     U[8] = U[0] * U[4] - U[3] * U[1];
   }
+}
+
+void sls_reference_svd3(const double M[9], double tau, double U[9], double w[3], double V[9])
+{
+  svd3_ref(M, tau, U, w, V);
 }
 
 static double dot3(const double *a, const double *b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }

@@ -1,7 +1,9 @@
+#define _POSIX_C_SOURCE 200809L
 /* Host launcher of kernels/sweep.cl: packs the plan per chunk of volumes
  * (each chunk fits the device memory budget), runs sls_sweep_inner once per
  * chunk, and unpacks the inner nodes. */
 #include <limits.h>
+#include <math.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -9,8 +11,11 @@
 
 #include "sls_kernels.h"
 #include "sweep_internal.h"
+#include <time.h>
+static double tn_(void){struct timespec t; clock_gettime(CLOCK_MONOTONIC,&t); return t.tv_sec+1e-9*t.tv_nsec;}
+#define TM(name) do { if (getenv("SLS_TIMING")) fprintf(stderr, "T %-10s %.3f\n", name, tn_()); } while (0)
 
-#define DESC 11 /* uints per volume, as SLS_DESC in sweep.cl */
+#define DESC 12 /* uints per volume, as SLS_DESC in sweep.cl */
 
 static void say(const sls_options_t *o, sls_log_level_t lv, const char *msg)
 {
@@ -19,31 +24,35 @@ static void say(const sls_options_t *o, sls_log_level_t lv, const char *msg)
 }
 
 typedef struct {
-  size_t items, caps, bpos, slots, res, w, out;
+  size_t items, caps, bpos, slots, res, w, out, scratch;
 } chunk_size_t;
 
+/* scratch: the reals of the kept caps-mode weights (a row of B per inner
+ * node). */
 static void volume_size(const sls_volume_t *v, chunk_size_t *c)
 {
-  size_t L = v->nlayers;
+  size_t L = v->nlayers, B = v->nboundary;
   c->items += v->ninner;
   c->caps += 2 * v->nnodes;
-  c->bpos += (L + 1) * v->nboundary;
+  c->bpos += (L + 1) * B;
   c->slots += 2 * (L - 1);
-  c->res += 2 * (L - 1) * v->nboundary;
+  c->res += 2 * (L - 1) * B;
   c->w += L + 1;
   c->out += (L - 1) * v->ninner;
+  c->scratch += v->ninner * B;
 }
 
-static size_t chunk_bytes(const chunk_size_t *c, size_t nvol, size_t real)
+static size_t chunk_bytes(const chunk_size_t *c, size_t nvol, size_t real, int keep)
 {
-  return real * (3 * c->caps + 3 * c->bpos + 15 * c->slots + 3 * c->res + c->w + 3 * c->out) +
+  return real * (3 * c->caps + 3 * c->bpos + 15 * c->slots + 3 * c->res + c->w + 3 * c->out +
+                 (keep ? c->scratch : 0)) +
          sizeof(cl_uint) * (DESC * nvol + 2 * c->items + nvol + c->items);
 }
 
-static int fits_uint(const chunk_size_t *c)
+static int fits_uint(const chunk_size_t *c, int keep)
 {
   return c->items < UINT_MAX && c->caps < UINT_MAX / 3 && c->bpos < UINT_MAX / 3 && c->slots < UINT_MAX / 15 &&
-         c->res < UINT_MAX / 3 && c->out < UINT_MAX / 3;
+         c->res < UINT_MAX / 3 && c->out < UINT_MAX / 3 && (!keep || c->scratch < UINT_MAX);
 }
 
 /* Packs volumes [v0, v1) into host arrays of real_t (float or double). */
@@ -73,11 +82,14 @@ sls_status_t sls_sweep_inner_cl(sls_opencl_t *cl, const sls_sweep_plan_t *pl, co
   sls_status_t st = SLS_OK;
   cl_int err = CL_SUCCESS;
   cl_program prog = NULL;
-  cl_kernel kern = NULL;
+  cl_kernel kern = NULL, kern4 = NULL;
   char *src = NULL;
   const char *missing = NULL;
   char msg[512];
   cl_mem bufs[11] = {NULL};
+  /* caps mode with correction keeps each inner node's weights (kernel
+   * comment); only where that scratch fits the budget */
+  int want_keep = pl->mode == SLS_SWEEP_CAPS && pl->correction;
   cl_uint *desc = NULL, *item_vol = NULL, *item_first = NULL, *qidx = NULL;
   void *caps = NULL, *bpos = NULL, *maps = NULL, *res = NULL, *w = NULL, *hout = NULL;
 
@@ -104,26 +116,33 @@ sls_status_t sls_sweep_inner_cl(sls_opencl_t *cl, const sls_sweep_plan_t *pl, co
     goto cleanup;
   }
   kern = clCreateKernel(prog, "sls_sweep_inner", &err);
+  if (err == CL_SUCCESS)
+    kern4 = clCreateKernel(prog, "sls_sweep_caps4", &err);
   if (err != CL_SUCCESS) {
     st = SLS_ERR_BUILD;
     goto cleanup;
   }
 
+  TM("c_build");
   while (v0 < pl->count) {
     chunk_size_t cs;
-    size_t nv, ii, ci, bi, si, ri, wi, oi, qi;
-    size_t gsize;
+    size_t nv, ii, ci, bi, si, ri, wi, oi, qi, wsi;
+    size_t gsize, lsize;
     cl_uint nitems;
-    int advancing = pl->mode == SLS_SWEEP_ADVANCING, correct = pl->correction;
-    memset(&cs, 0, sizeof cs);
-    /* grow the chunk while it fits the budget */
-    for (v1 = v0; v1 < pl->count; v1++) {
-      chunk_size_t t = cs;
-      volume_size(pl->vols[v1], &t);
-      if (!fits_uint(&t) || chunk_bytes(&t, v1 - v0 + 1, real) > budget ||
-          3 * real * (t.res > t.out ? t.res : t.out) > max_alloc)
+    int advancing = pl->mode == SLS_SWEEP_ADVANCING, correct = pl->correction, keep;
+    for (keep = want_keep;; keep = 0) {
+      memset(&cs, 0, sizeof cs);
+      /* grow the chunk while it fits the budget */
+      for (v1 = v0; v1 < pl->count; v1++) {
+        chunk_size_t t = cs;
+        volume_size(pl->vols[v1], &t);
+        if (!fits_uint(&t, keep) || chunk_bytes(&t, v1 - v0 + 1, real, keep) > budget ||
+            3 * real * (t.res > t.out ? t.res : t.out) > max_alloc || (keep && real * t.scratch > max_alloc))
+          break;
+        cs = t;
+      }
+      if (v1 > v0 || !keep)
         break;
-      cs = t;
     }
     if (v1 == v0) {
       snprintf(msg, sizeof msg, "volume %zu does not fit the device memory budget of %zu bytes", v0, budget);
@@ -143,14 +162,14 @@ sls_status_t sls_sweep_inner_cl(sls_opencl_t *cl, const sls_sweep_plan_t *pl, co
     caps = malloc(3 * cs.caps * real + 1);
     bpos = malloc(3 * cs.bpos * real + 1);
     maps = malloc(15 * cs.slots * real + 1);
-    res = malloc(3 * cs.res * real + 1);
+    res = calloc(1, 3 * cs.res * real + real); /* buffer 7 copies one spare real */
     w = malloc(cs.w * real + 1);
     hout = malloc(3 * cs.out * real + 1);
     if (!desc || !item_vol || !item_first || !qidx || !caps || !bpos || !maps || !res || !w || !hout) {
       st = SLS_ERR_NO_MEMORY;
       goto cleanup;
     }
-    ii = ci = bi = si = ri = wi = oi = qi = 0;
+    ii = ci = bi = si = ri = wi = oi = qi = wsi = 0;
     for (v = v0; v < v1; v++) {
       const sls_volume_t *vol = pl->vols[v];
       size_t L = vol->nlayers, N = vol->nnodes, B = vol->nboundary, Q = vol->ninner, s, a;
@@ -169,9 +188,13 @@ sls_status_t sls_sweep_inner_cl(sls_opencl_t *cl, const sls_sweep_plan_t *pl, co
       d[8] = (cl_uint)ci;
       d[9] = (cl_uint)wi;
       d[10] = (cl_uint)ri;
+      d[11] = (cl_uint)wsi;
+      wsi += Q * B;
+      /* sls_sweep_caps4 (keep) takes the inner nodes 4 at a time */
       item_first[v - v0] = (cl_uint)ii;
       for (i = 0; i < Q; i++) {
-        item_vol[ii++] = (cl_uint)(v - v0);
+        if (!keep || i % 4 == 0)
+          item_vol[ii++] = (cl_uint)(v - v0);
         qidx[qi++] = (cl_uint)vol->inner[i];
       }
       for (i = 0; i < N; i++)
@@ -180,13 +203,15 @@ sls_status_t sls_sweep_inner_cl(sls_opencl_t *cl, const sls_sweep_plan_t *pl, co
           put(caps, 3 * (ci + N + i) + a, vol->target[3 * i + a] - o[a], dbl);
         }
       ci += 2 * N;
-      for (k = 0; k <= L; k++)
+      /* structure of arrays per layer: B x, B y, B z */
+      for (k = 0; k <= L; k++) {
         for (i = 0; i < B; i++) {
           const double *p = sls_volume_boundary_position(vol, k, i);
           for (a = 0; a < 3; a++)
-            put(bpos, 3 * bi + a, p[a] - o[a], dbl);
-          bi++;
+            put(bpos, 3 * bi + a * B + i, p[a] - o[a], dbl);
         }
+        bi += B;
+      }
       for (s = 0; s < 2 * (L - 1); s++) {
         const double *m = pl->maps + 15 * (pl->slot_off[v] + s);
         for (a = 0; a < 9; a++)
@@ -197,13 +222,18 @@ sls_status_t sls_sweep_inner_cl(sls_opencl_t *cl, const sls_sweep_plan_t *pl, co
         }
         si++;
       }
-      for (i = 0; i < 3 * 2 * (L - 1) * B; i++)
-        put(res, 3 * ri + i, pl->res[3 * pl->res_off[v] + i], dbl);
-      ri += 2 * (L - 1) * B;
+      for (s = 0; s < 2 * (L - 1); s++) {
+        const double *e = pl->res + 3 * (pl->res_off[v] + s * B);
+        for (i = 0; i < B; i++)
+          for (a = 0; a < 3; a++)
+            put(res, 3 * ri + a * B + i, e[3 * i + a], dbl);
+        ri += B;
+      }
       for (k = 0; k <= L; k++)
         put(w, wi++, pl->weights[pl->w_off[v] + k], dbl);
       oi += (L - 1) * Q;
     }
+    TM("c_pack");
 #define MKBUF(ix, flags, bytes, host)                                                              \
   do {                                                                                             \
     bufs[ix] = clCreateBuffer(ctx, (flags) | ((host) ? CL_MEM_COPY_HOST_PTR : 0), (bytes), (host), &err); \
@@ -223,18 +253,32 @@ sls_status_t sls_sweep_inner_cl(sls_opencl_t *cl, const sls_sweep_plan_t *pl, co
     MKBUF(7, CL_MEM_READ_ONLY, 3 * cs.res * real + real, res);
     MKBUF(8, CL_MEM_READ_ONLY, cs.w * real, w);
     MKBUF(9, CL_MEM_WRITE_ONLY, 3 * cs.out * real, NULL);
+    MKBUF(10, CL_MEM_READ_WRITE, (keep ? cs.scratch : 1) * real, NULL);
 #undef MKBUF
-    nitems = (cl_uint)cs.items;
-    err = clSetKernelArg(kern, 0, sizeof nitems, &nitems);
-    for (i = 0; i < 10 && err == CL_SUCCESS; i++)
-      err = clSetKernelArg(kern, (cl_uint)(i + 1), sizeof(cl_mem), &bufs[i]);
+    nitems = (cl_uint)ii;
+    if (keep) {
+      err = clSetKernelArg(kern4, 0, sizeof nitems, &nitems);
+      for (i = 0; i < 11 && err == CL_SUCCESS; i++)
+        err = clSetKernelArg(kern4, (cl_uint)(i + 1), sizeof(cl_mem), &bufs[i]);
+    } else {
+      err = clSetKernelArg(kern, 0, sizeof nitems, &nitems);
+      for (i = 0; i < 10 && err == CL_SUCCESS; i++)
+        err = clSetKernelArg(kern, (cl_uint)(i + 1), sizeof(cl_mem), &bufs[i]);
+      if (err == CL_SUCCESS)
+        err = clSetKernelArg(kern, 11, sizeof advancing, &advancing);
+      if (err == CL_SUCCESS)
+        err = clSetKernelArg(kern, 12, sizeof correct, &correct);
+      if (err == CL_SUCCESS)
+        err = clSetKernelArg(kern, 13, sizeof(cl_mem), &bufs[10]);
+      if (err == CL_SUCCESS)
+        err = clSetKernelArg(kern, 14, sizeof keep, &keep);
+    }
+    gsize = ((size_t)nitems + 63) / 64 * 64;
+    /* an explicit work-group size: left to itself PoCL makes the whole
+     * launch one work-group (one core) when it is this small */
+    lsize = sls_cl_local_size(keep ? kern4 : kern, dev, 16);
     if (err == CL_SUCCESS)
-      err = clSetKernelArg(kern, 11, sizeof advancing, &advancing);
-    if (err == CL_SUCCESS)
-      err = clSetKernelArg(kern, 12, sizeof correct, &correct);
-    gsize = (cs.items + 63) / 64 * 64;
-    if (err == CL_SUCCESS)
-      err = clEnqueueNDRangeKernel(q, kern, 1, NULL, &gsize, NULL, 0, NULL, NULL);
+      err = clEnqueueNDRangeKernel(q, keep ? kern4 : kern, 1, NULL, &gsize, &lsize, 0, NULL, NULL);
     if (err == CL_SUCCESS)
       err = clEnqueueReadBuffer(q, bufs[9], CL_TRUE, 0, 3 * cs.out * real, hout, 0, NULL, NULL);
     if (err != CL_SUCCESS) {
@@ -244,6 +288,7 @@ sls_status_t sls_sweep_inner_cl(sls_opencl_t *cl, const sls_sweep_plan_t *pl, co
                                                                                     : SLS_ERR_OPENCL;
       goto cleanup;
     }
+    TM("c_kernel");
     for (v = v0; v < v1; v++) {
       const sls_volume_t *vol = pl->vols[v];
       size_t n = (vol->nlayers - 1) * vol->ninner, base = desc[DESC * (v - v0)], a;
@@ -251,7 +296,7 @@ sls_status_t sls_sweep_inner_cl(sls_opencl_t *cl, const sls_sweep_plan_t *pl, co
         for (a = 0; a < 3; a++)
           out[3 * (pl->out_off[v] + i) + a] = get(hout, 3 * (base + i) + a, dbl) + vol->source[a];
     }
-    for (i = 0; i < 10; i++) {
+    for (i = 0; i < 11; i++) {
       clReleaseMemObject(bufs[i]);
       bufs[i] = NULL;
     }
@@ -260,6 +305,7 @@ sls_status_t sls_sweep_inner_cl(sls_opencl_t *cl, const sls_sweep_plan_t *pl, co
     desc = item_vol = item_first = qidx = NULL;
     caps = bpos = maps = res = w = hout = NULL;
     v0 = v1;
+    TM("c_unpack");
   }
 cleanup:
   for (i = 0; i < 11; i++)
@@ -269,10 +315,24 @@ cleanup:
   free(caps); free(bpos); free(maps); free(res); free(w); free(hout);
   if (kern)
     clReleaseKernel(kern);
+  if (kern4)
+    clReleaseKernel(kern4);
   if (prog)
     clReleaseProgram(prog);
   free(src);
   return st;
+}
+
+size_t sls_cl_local_size(cl_kernel k, cl_device_id dev, size_t want)
+{
+  size_t max = 0;
+  if (clGetKernelWorkGroupInfo(k, dev, CL_KERNEL_WORK_GROUP_SIZE, sizeof max, &max, NULL) != CL_SUCCESS || max == 0)
+    return 1;
+  /* the launchers pad global sizes to a multiple of 64: any power of two
+   * up to 64 divides them */
+  while (want > max)
+    want /= 2;
+  return want ? want : 1;
 }
 
 static size_t parse_size(const char *s)

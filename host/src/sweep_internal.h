@@ -27,4 +27,8 @@ sls_status_t sls_sweep_inner_cl(sls_opencl_t *cl, const sls_sweep_plan_t *pl, co
  * device's global memory; also never more than max_alloc per buffer. */
 size_t sls_cl_memory_budget(sls_opencl_t *cl, const sls_options_t *opt, size_t *max_alloc);
 
+/* Work-group size for a launch whose global size is a multiple of 64: want
+ * (a power of two <= 64), halved until the kernel allows it on dev. */
+size_t sls_cl_local_size(cl_kernel k, cl_device_id dev, size_t want);
+
 #endif

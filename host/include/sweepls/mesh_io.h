@@ -18,6 +18,8 @@
 #ifndef SWEEPLS_MESH_IO_H
 #define SWEEPLS_MESH_IO_H
 
+#include <stdio.h>
+
 #include <sweepls/sweepls.h>
 
 #ifdef __cplusplus
@@ -48,6 +50,12 @@ sls_status_t sls_hexmesh_write_msh(const char *path, const sls_hexmesh_t *m, sls
 sls_status_t sls_hexmesh_read(const char *path, sls_log_fn log, void *log_user, sls_hexmesh_t **out);
 sls_status_t sls_hexmesh_read_vtk(const char *path, sls_log_fn log, void *log_user, sls_hexmesh_t **out);
 sls_status_t sls_hexmesh_read_msh(const char *path, sls_log_fn log, void *log_user, sls_hexmesh_t **out);
+/* The same from an open stream (not closed); name is used in messages
+ * (NULL gives "<input>").  Used by the fuzz targets over fmemopen(). */
+sls_status_t sls_hexmesh_read_vtk_stream(FILE *f, const char *name, sls_log_fn log, void *log_user,
+                                         sls_hexmesh_t **out);
+sls_status_t sls_hexmesh_read_msh_stream(FILE *f, const char *name, sls_log_fn log, void *log_user,
+                                         sls_hexmesh_t **out);
 
 #ifdef __cplusplus
 }
