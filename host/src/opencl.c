@@ -64,6 +64,7 @@ struct sls_opencl {
   int warned_fp64;
   char name[256];
   unsigned long long global_mem, max_alloc;
+  int host_unified; /* device memory is host memory (CPU devices) */
   sls_cl_program_t prog[2]; /* [0] float, [1] double (or float when no fp64) */
   /* device buffers, reused across chunks and calls; capacities in bytes */
   cl_mem buf[B_COUNT];
@@ -123,6 +124,20 @@ static void query_device(sls_opencl_t *cl)
     cl->global_mem = v;
   if (clGetDeviceInfo(cl->dev, CL_DEVICE_MAX_MEM_ALLOC_SIZE, sizeof v, &v, NULL) == CL_SUCCESS)
     cl->max_alloc = v;
+  {
+    cl_bool hu = CL_FALSE;
+    cl->host_unified = clGetDeviceInfo(cl->dev, CL_DEVICE_HOST_UNIFIED_MEMORY, sizeof hu, &hu, NULL) ==
+                           CL_SUCCESS && hu == CL_TRUE;
+  }
+}
+
+/* A buffer over caller memory (CL_MEM_USE_HOST_PTR): on a device whose
+ * memory is host memory the kernels then read the caller's arrays and
+ * write the caller's output in place, instead of through copies that cost
+ * as much as the kernels themselves. */
+static cl_mem wrap_host(sls_opencl_t *cl, cl_mem_flags flags, const void *ptr, size_t bytes, cl_int *err)
+{
+  return clCreateBuffer(cl->ctx, flags | CL_MEM_USE_HOST_PTR, bytes ? bytes : 8, (void *)ptr, err);
 }
 
 sls_status_t sls_opencl_new(cl_context ctx, cl_device_id dev, cl_command_queue queue,
@@ -599,6 +614,7 @@ static sls_status_t project_chunks(sls_opencl_t *cl, const sls_batch_view_t *b,
   void *h_u = NULL;
   double *h_shift = NULL;
   void *h_mom = NULL, *h_map = NULL, *h_out = NULL;
+  cl_mem zc_x = NULL, zc_y = NULL, zc_z = NULL, zc_o = NULL;
   int *h_status = NULL, *h_case = NULL;
   double tau;
   int isd;
@@ -779,6 +795,10 @@ static sls_status_t project_chunks(sls_opencl_t *cl, const sls_batch_view_t *b,
     const size_t npad = pad16(np);
     cl_uint u_np = (cl_uint)np, u_ninner = (cl_uint)ninner, u_stride = (cl_uint)npad;
     size_t p, i, l, gsz;
+    /* double on a host-memory device: the kernels work on the caller's
+     * arrays directly (zc_*); otherwise on the cached device buffers */
+    const int zc = cl->host_unified && npairs && (isd ? mapped != NULL : h_out != NULL);
+    cl_mem bx = cl->buf[B_X], by = cl->buf[B_Y], bz = cl->buf[B_Z], bo = cl->buf[B_OUT];
 
     for (p = 0; p <= np; p++) {
       h_pl[p] = (cl_uint)(b->loop_ptr[p0 + p] - lb);
@@ -800,17 +820,8 @@ static sls_status_t project_chunks(sls_opencl_t *cl, const sls_batch_view_t *b,
       CL_TRY(clEnqueueWriteBuffer(cl->queue, cl->buf[B_OWNER], CL_FALSE, 0, ninner * 4, h_own, 0,
                                   NULL, NULL), "write owners");
 
-    if (isd) {
-      if (npairs) {
-        CL_TRY(clEnqueueWriteBuffer(cl->queue, cl->buf[B_X], CL_FALSE, 0, npairs * 3 * rs,
-                                    b->x + 3 * ib, 0, NULL, NULL), "write x");
-        CL_TRY(clEnqueueWriteBuffer(cl->queue, cl->buf[B_Y], CL_FALSE, 0, npairs * 3 * rs,
-                                    b->y + 3 * ib, 0, NULL, NULL), "write y");
-      }
-      if (ninner)
-        CL_TRY(clEnqueueWriteBuffer(cl->queue, cl->buf[B_Z], CL_FALSE, 0, ninner * 3 * rs,
-                                    b->z + 3 * zb, 0, NULL, NULL), "write z");
-    } else {
+    if (!isd) {
+      /* float: shift each problem to its first point in double, then round */
       for (p = 0; p < np; p++) {
         const size_t q0 = ib + h_lp[h_pl[p]], q1 = ib + h_lp[h_pl[p + 1]];
         double *sh = h_shift + 6 * p;
@@ -831,15 +842,43 @@ static sls_status_t project_chunks(sls_opencl_t *cl, const sls_batch_view_t *b,
           for (a = 0; a < 3; a++)
             h_z[3 * (i - zb) + a] = (float)(b->z[3 * i + a] - sh[a]);
       }
-      if (npairs) {
-        CL_TRY(clEnqueueWriteBuffer(cl->queue, cl->buf[B_X], CL_FALSE, 0, npairs * 3 * rs, h_x, 0,
-                                    NULL, NULL), "write x");
-        CL_TRY(clEnqueueWriteBuffer(cl->queue, cl->buf[B_Y], CL_FALSE, 0, npairs * 3 * rs, h_y, 0,
-                                    NULL, NULL), "write y");
+    }
+    {
+      const void *sx_ = isd ? (const void *)(b->x + 3 * ib) : (const void *)h_x;
+      const void *sy_ = isd ? (const void *)(b->y + 3 * ib) : (const void *)h_y;
+      const void *sz_ = isd ? (const void *)(b->z + 3 * zb) : (const void *)h_z;
+      void *so_ = isd ? (void *)(mapped + 3 * zb) : h_out;
+      if (zc) {
+        cl_int e1 = CL_SUCCESS, e2 = CL_SUCCESS, e3 = CL_SUCCESS, e4 = CL_SUCCESS;
+        zc_x = wrap_host(cl, CL_MEM_READ_ONLY, sx_, npairs * 3 * rs, &e1);
+        zc_y = wrap_host(cl, CL_MEM_READ_ONLY, sy_, npairs * 3 * rs, &e2);
+        if (ninner) {
+          zc_z = wrap_host(cl, CL_MEM_READ_ONLY, sz_, ninner * 3 * rs, &e3);
+          zc_o = wrap_host(cl, CL_MEM_WRITE_ONLY, so_, ninner * 3 * rs, &e4);
+        }
+        if (e1 != CL_SUCCESS || e2 != CL_SUCCESS || e3 != CL_SUCCESS || e4 != CL_SUCCESS) {
+          cl_logf(cl, SLS_LOG_ERROR, "wrapping host arrays failed (%d %d %d %d)", (int)e1, (int)e2, (int)e3,
+                  (int)e4);
+          st = map_mem_error(e1 != CL_SUCCESS ? e1 : e2 != CL_SUCCESS ? e2 : e3 != CL_SUCCESS ? e3 : e4);
+          goto cleanup;
+        }
+        bx = zc_x;
+        by = zc_y;
+        if (ninner) {
+          bz = zc_z;
+          bo = zc_o;
+        }
+      } else {
+        if (npairs) {
+          CL_TRY(clEnqueueWriteBuffer(cl->queue, cl->buf[B_X], CL_FALSE, 0, npairs * 3 * rs, sx_, 0, NULL, NULL),
+                 "write x");
+          CL_TRY(clEnqueueWriteBuffer(cl->queue, cl->buf[B_Y], CL_FALSE, 0, npairs * 3 * rs, sy_, 0, NULL, NULL),
+                 "write y");
+        }
+        if (ninner)
+          CL_TRY(clEnqueueWriteBuffer(cl->queue, cl->buf[B_Z], CL_FALSE, 0, ninner * 3 * rs, sz_, 0, NULL, NULL),
+                 "write z");
       }
-      if (ninner)
-        CL_TRY(clEnqueueWriteBuffer(cl->queue, cl->buf[B_Z], CL_FALSE, 0, ninner * 3 * rs, h_z, 0,
-                                    NULL, NULL), "write z");
     }
     if (fn == SLS_FUNCTIONAL_H_USER) {
       /* uX, uY plane by plane (6 values a problem: a small copy) */
@@ -864,9 +903,9 @@ static sls_status_t project_chunks(sls_opencl_t *cl, const sls_batch_view_t *b,
       CL_TRY(clSetKernelArg(k, 2, sizeof(cl_mem), &cl->buf[B_PROB_LOOP]), "set arg");
       CL_TRY(clSetKernelArg(k, 3, sizeof(cl_mem), &cl->buf[B_LOOP_PAIR]), "set arg");
       CL_TRY(clSetKernelArg(k, 4, sizeof(cl_mem), &cl->buf[B_PROB_INNER]), "set arg");
-      CL_TRY(clSetKernelArg(k, 5, sizeof(cl_mem), &cl->buf[B_X]), "set arg");
-      CL_TRY(clSetKernelArg(k, 6, sizeof(cl_mem), &cl->buf[B_Y]), "set arg");
-      CL_TRY(clSetKernelArg(k, 7, sizeof(cl_mem), &cl->buf[B_Z]), "set arg");
+      CL_TRY(clSetKernelArg(k, 5, sizeof(cl_mem), &bx), "set arg");
+      CL_TRY(clSetKernelArg(k, 6, sizeof(cl_mem), &by), "set arg");
+      CL_TRY(clSetKernelArg(k, 7, sizeof(cl_mem), &bz), "set arg");
       CL_TRY(clSetKernelArg(k, 8, sizeof(cl_mem), &cl->buf[B_MOM]), "set arg");
       CL_TRY(clSetKernelArg(k, 9, sizeof(cl_mem), &cl->buf[B_STATUS]), "set arg");
       gsz = pad16(np);
@@ -899,8 +938,8 @@ static sls_status_t project_chunks(sls_opencl_t *cl, const sls_batch_view_t *b,
       CL_TRY(clSetKernelArg(k, 1, sizeof u_stride, &u_stride), "set arg");
       CL_TRY(clSetKernelArg(k, 2, sizeof(cl_mem), &cl->buf[B_PROB_LOOP]), "set arg");
       CL_TRY(clSetKernelArg(k, 3, sizeof(cl_mem), &cl->buf[B_LOOP_PAIR]), "set arg");
-      CL_TRY(clSetKernelArg(k, 4, sizeof(cl_mem), &cl->buf[B_X]), "set arg");
-      CL_TRY(clSetKernelArg(k, 5, sizeof(cl_mem), &cl->buf[B_Y]), "set arg");
+      CL_TRY(clSetKernelArg(k, 4, sizeof(cl_mem), &bx), "set arg");
+      CL_TRY(clSetKernelArg(k, 5, sizeof(cl_mem), &by), "set arg");
       CL_TRY(clSetKernelArg(k, 6, sizeof(cl_mem), &cl->buf[B_STATUS]), "set arg");
       CL_TRY(clSetKernelArg(k, 7, sizeof(cl_mem), &cl->buf[B_MAP]), "set arg");
       gsz = pad16(np);
@@ -913,10 +952,10 @@ static sls_status_t project_chunks(sls_opencl_t *cl, const sls_batch_view_t *b,
       CL_TRY(clSetKernelArg(k, 0, sizeof u_ninner, &u_ninner), "set arg");
       CL_TRY(clSetKernelArg(k, 1, sizeof u_stride, &u_stride), "set arg");
       CL_TRY(clSetKernelArg(k, 2, sizeof(cl_mem), &cl->buf[B_OWNER]), "set arg");
-      CL_TRY(clSetKernelArg(k, 3, sizeof(cl_mem), &cl->buf[B_Z]), "set arg");
+      CL_TRY(clSetKernelArg(k, 3, sizeof(cl_mem), &bz), "set arg");
       CL_TRY(clSetKernelArg(k, 4, sizeof(cl_mem), &cl->buf[B_STATUS]), "set arg");
       CL_TRY(clSetKernelArg(k, 5, sizeof(cl_mem), &cl->buf[B_MAP]), "set arg");
-      CL_TRY(clSetKernelArg(k, 6, sizeof(cl_mem), &cl->buf[B_OUT]), "set arg");
+      CL_TRY(clSetKernelArg(k, 6, sizeof(cl_mem), &bo), "set arg");
       gsz = pad16(ninner);
       CL_TRY(clEnqueueNDRangeKernel(cl->queue, k, 1, NULL, &gsz, NULL, 0, NULL, NULL),
              "launch sls_apply");
@@ -931,13 +970,36 @@ static sls_status_t project_chunks(sls_opencl_t *cl, const sls_batch_view_t *b,
                                h_map, 0, NULL, NULL), "read maps");
     CL_TRY(clEnqueueReadBuffer(cl->queue, cl->buf[B_CASE], CL_FALSE, 0, np * sizeof(cl_int),
                                h_case, 0, NULL, NULL), "read cases");
-    if (ninner) {
+    if (ninner && !zc) {
       void *dst = (isd && mapped) ? (void *)(mapped + 3 * zb) : h_out;
       CL_TRY(clEnqueueReadBuffer(cl->queue, cl->buf[B_OUT], CL_FALSE, 0, ninner * 3 * rs, dst, 0,
                                  NULL, NULL), "read mapped points");
     }
     CL_TRY(clEnqueueReadBuffer(cl->queue, cl->buf[B_STATUS], CL_TRUE, 0, np * sizeof(cl_int),
                                h_status, 0, NULL, NULL), "read statuses");
+    if (zc_o) {
+      /* mapping a USE_HOST_PTR buffer is what makes the kernel's writes
+       * visible in the caller's array (a no-op copy on host memory) */
+      cl_int e = CL_SUCCESS;
+      void *mp_ = clEnqueueMapBuffer(cl->queue, zc_o, CL_TRUE, CL_MAP_READ, 0, ninner * 3 * rs, 0, NULL,
+                                     NULL, &e);
+      if (e != CL_SUCCESS || !mp_) {
+        cl_logf(cl, SLS_LOG_ERROR, "mapping the mapped points failed (%d)", (int)e);
+        st = map_mem_error(e);
+        goto cleanup;
+      }
+      CL_TRY(clEnqueueUnmapMemObject(cl->queue, zc_o, mp_, 0, NULL, NULL), "unmap mapped points");
+      CL_TRY(clFinish(cl->queue), "finish");
+    }
+    if (zc) {
+      cl_mem *zs[4] = {&zc_x, &zc_y, &zc_z, &zc_o};
+      int zi;
+      for (zi = 0; zi < 4; zi++)
+        if (*zs[zi]) {
+          clReleaseMemObject(*zs[zi]);
+          *zs[zi] = NULL;
+        }
+    }
 
     for (p = 0; p < np; p++) {
       sls_result_t *r = &results[p0 + p];
@@ -996,6 +1058,16 @@ static sls_status_t project_chunks(sls_opencl_t *cl, const sls_batch_view_t *b,
   }
 
 cleanup:
+  if (zc_x || zc_y || zc_z || zc_o)
+    clFinish(cl->queue); /* nothing may still use the caller's arrays */
+  if (zc_x)
+    clReleaseMemObject(zc_x);
+  if (zc_y)
+    clReleaseMemObject(zc_y);
+  if (zc_z)
+    clReleaseMemObject(zc_z);
+  if (zc_o)
+    clReleaseMemObject(zc_o);
   free(chunk_end);
   free(h_pl);
   free(h_pi);
