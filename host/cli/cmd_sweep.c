@@ -16,9 +16,6 @@
 #include <unistd.h>
 
 #include "sls_io.h"
-#include <time.h>
-static double tnow_(void){struct timespec t; clock_gettime(CLOCK_MONOTONIC,&t); return t.tv_sec+1e-9*t.tv_nsec;}
-#define TMARK(name) do { if (getenv("SLS_TIMING")) fprintf(stderr, "T %-10s %.3f\n", name, tnow_()); } while (0)
 
 /* Tolerances of `check VOLUME`, relative to the volume's size (its
  * bounding-box diagonal) for node positions, absolute for the qualities
@@ -210,7 +207,6 @@ static sls_status_t mesh_quality(sls_cli_engine_t *e, const sls_cli_proj_t *p, s
   if (e->cl) {
     sls_quality_cl_t *q = NULL;
     st = sls_quality_cl_new(e->cl, p->opt.precision, sls_cli_log, NULL, &q);
-    TMARK("qnew");
     if (st == SLS_OK)
       st = sls_quality_cl_run(q, m->nodes, m->nnodes, m->hex, m->nhex, m->f_shape, m->shape);
     sls_quality_cl_destroy(q);
@@ -342,20 +338,16 @@ int sls_cli_sweep(int argc, char **argv)
       goto cleanup;
     }
   }
-  TMARK("start");
   if (load_volumes(&set, files, nfiles, gen))
     goto cleanup;
-  TMARK("loaded");
   if (sls_cli_engine_open(&eng, &p))
     goto cleanup;
-  TMARK("engine");
   have_eng = 1;
   ps.tty = isatty(STDERR_FILENO);
   so.proj = p.opt;
   so.progress = on_progress;
   so.progress_user = &ps;
   st = run_sweep(&eng, &p, &set, &so, &r);
-  TMARK("swept");
   if (st != SLS_OK) {
     sls_cli_error("sweep (%s backend): %s", sls_cli_engine_name(&eng), sls_status_string(st));
     goto cleanup;
@@ -371,9 +363,7 @@ int sls_cli_sweep(int argc, char **argv)
     sls_cli_error("out of memory for the mesh");
     goto cleanup;
   }
-  TMARK("okmesh");
   st = mesh_quality(&eng, &p, mesh);
-  TMARK("quality");
   if (st != SLS_OK) {
     sls_cli_error("quality: %s", sls_status_string(st));
     goto cleanup;
@@ -405,7 +395,6 @@ int sls_cli_sweep(int argc, char **argv)
     if (sls_hexmesh_write(out, &wm, sls_cli_log, NULL) != SLS_OK)
       goto cleanup;
   }
-  TMARK("written");
   rc = nfailed ? SLS_CLI_EXIT_FAILED : SLS_CLI_EXIT_OK;
 cleanup:
   if (have_eng)

@@ -435,7 +435,6 @@ static void *wb_job_run(void *arg)
 static int wb_threads(void)
 {
   long n = sysconf(_SC_NPROCESSORS_ONLN);
-  if (getenv("SLS_WB_THREADS")) n = atol(getenv("SLS_WB_THREADS")); /* TEMP */
   return n < 1 ? 1 : n > WB_MAXTHR ? WB_MAXTHR : (int)n;
 }
 

@@ -1,4 +1,3 @@
-#define _POSIX_C_SOURCE 200809L
 /* The sweep pipeline: volumes -> one batch of layer fits -> inner nodes
  * (map, correction, blend) -> hexahedra.  The inner-node pass runs either as
  * the sls_sweep_inner kernel (sweep_cl.c) or as the scalar loops below. */
@@ -10,9 +9,6 @@
 #include <string.h>
 
 #include "sweep_internal.h"
-#include <time.h>
-static double tn_(void){struct timespec t; clock_gettime(CLOCK_MONOTONIC,&t); return t.tv_sec+1e-9*t.tv_nsec;}
-#define TM(name) do { if (getenv("SLS_TIMING")) fprintf(stderr, "T %-10s %.3f\n", name, tn_()); } while (0)
 
 void sls_sweep_options_init(sls_sweep_options_t *opt)
 {
@@ -305,7 +301,6 @@ sls_status_t sls_sweep(sls_volume_t *const *vols, size_t count, const sls_sweep_
   for (v = 0; v < count; v++)
     sls_sweep_layer_weights(vols[v], r->weights + pl.w_off[v]);
 
-  TM("s_alloc");
   /* 1. every layer fit of every volume, one batch */
   progress(opt, "fit", 0.0);
   if ((st = sls_batch_new(&batch)) != SLS_OK)
@@ -319,7 +314,6 @@ sls_status_t sls_sweep(sls_volume_t *const *vols, size_t count, const sls_sweep_
       goto cleanup;
   }
   progress(opt, "fit", 1.0);
-  TM("s_fit");
 
   /* 2. anchored maps and boundary residuals e_i = b_k,i - phi(b_a,i) */
   for (v = 0; v < count; v++) {
@@ -356,7 +350,6 @@ sls_status_t sls_sweep(sls_volume_t *const *vols, size_t count, const sls_sweep_
     }
   }
 
-  TM("s_resid");
   /* 3. inner nodes of every layer */
   progress(opt, "inner", 0.0);
   if (cl) {
@@ -370,7 +363,6 @@ sls_status_t sls_sweep(sls_volume_t *const *vols, size_t count, const sls_sweep_
     }
   }
   progress(opt, "inner", 1.0);
-  TM("s_inner");
 
   /* 4. nodes and hexahedra */
   for (v = 0; v < count; v++) {
@@ -410,7 +402,6 @@ sls_status_t sls_sweep(sls_volume_t *const *vols, size_t count, const sls_sweep_
         h[7] = base + N + d;
       }
   }
-  TM("s_hex");
   *out = r;
   r = NULL;
 cleanup:

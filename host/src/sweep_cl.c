@@ -1,4 +1,3 @@
-#define _POSIX_C_SOURCE 200809L
 /* Host launcher of kernels/sweep.cl: packs the plan per chunk of volumes
  * (each chunk fits the device memory budget), runs sls_sweep_inner once per
  * chunk, and unpacks the inner nodes. */
@@ -11,9 +10,6 @@
 
 #include "sls_kernels.h"
 #include "sweep_internal.h"
-#include <time.h>
-static double tn_(void){struct timespec t; clock_gettime(CLOCK_MONOTONIC,&t); return t.tv_sec+1e-9*t.tv_nsec;}
-#define TM(name) do { if (getenv("SLS_TIMING")) fprintf(stderr, "T %-10s %.3f\n", name, tn_()); } while (0)
 
 #define DESC 12 /* uints per volume, as SLS_DESC in sweep.cl */
 
@@ -64,10 +60,6 @@ static void put(void *arr, size_t i, double x, int dbl)
     ((float *)arr)[i] = (float)x;
 }
 
-static double get(const void *arr, size_t i, int dbl)
-{
-  return dbl ? ((const double *)arr)[i] : (double)((const float *)arr)[i];
-}
 
 sls_status_t sls_sweep_inner_cl(sls_opencl_t *cl, const sls_sweep_plan_t *pl, const sls_options_t *opt,
                                 double *out)
@@ -123,7 +115,6 @@ sls_status_t sls_sweep_inner_cl(sls_opencl_t *cl, const sls_sweep_plan_t *pl, co
     goto cleanup;
   }
 
-  TM("c_build");
   while (v0 < pl->count) {
     chunk_size_t cs;
     size_t nv, ii, ci, bi, si, ri, wi, oi, qi, wsi;
@@ -164,8 +155,7 @@ sls_status_t sls_sweep_inner_cl(sls_opencl_t *cl, const sls_sweep_plan_t *pl, co
     maps = malloc(15 * cs.slots * real + 1);
     res = calloc(1, 3 * cs.res * real + real); /* buffer 7 copies one spare real */
     w = malloc(cs.w * real + 1);
-    hout = malloc(3 * cs.out * real + 1);
-    if (!desc || !item_vol || !item_first || !qidx || !caps || !bpos || !maps || !res || !w || !hout) {
+    if (!desc || !item_vol || !item_first || !qidx || !caps || !bpos || !maps || !res || !w) {
       st = SLS_ERR_NO_MEMORY;
       goto cleanup;
     }
@@ -233,7 +223,6 @@ sls_status_t sls_sweep_inner_cl(sls_opencl_t *cl, const sls_sweep_plan_t *pl, co
         put(w, wi++, pl->weights[pl->w_off[v] + k], dbl);
       oi += (L - 1) * Q;
     }
-    TM("c_pack");
 #define MKBUF(ix, flags, bytes, host)                                                              \
   do {                                                                                             \
     bufs[ix] = clCreateBuffer(ctx, (flags) | ((host) ? CL_MEM_COPY_HOST_PTR : 0), (bytes), (host), &err); \
@@ -252,7 +241,8 @@ sls_status_t sls_sweep_inner_cl(sls_opencl_t *cl, const sls_sweep_plan_t *pl, co
     MKBUF(6, CL_MEM_READ_ONLY, 15 * cs.slots * real, maps);
     MKBUF(7, CL_MEM_READ_ONLY, 3 * cs.res * real + real, res);
     MKBUF(8, CL_MEM_READ_ONLY, cs.w * real, w);
-    MKBUF(9, CL_MEM_WRITE_ONLY, 3 * cs.out * real, NULL);
+    /* read through a mapping: no staging copy of the largest array */
+    MKBUF(9, CL_MEM_WRITE_ONLY | CL_MEM_ALLOC_HOST_PTR, 3 * cs.out * real, NULL);
     MKBUF(10, CL_MEM_READ_WRITE, (keep ? cs.scratch : 1) * real, NULL);
 #undef MKBUF
     nitems = (cl_uint)ii;
@@ -280,7 +270,7 @@ sls_status_t sls_sweep_inner_cl(sls_opencl_t *cl, const sls_sweep_plan_t *pl, co
     if (err == CL_SUCCESS)
       err = clEnqueueNDRangeKernel(q, keep ? kern4 : kern, 1, NULL, &gsize, &lsize, 0, NULL, NULL);
     if (err == CL_SUCCESS)
-      err = clEnqueueReadBuffer(q, bufs[9], CL_TRUE, 0, 3 * cs.out * real, hout, 0, NULL, NULL);
+      hout = clEnqueueMapBuffer(q, bufs[9], CL_TRUE, CL_MAP_READ, 0, 3 * cs.out * real, 0, NULL, NULL, &err);
     if (err != CL_SUCCESS) {
       snprintf(msg, sizeof msg, "sweep kernel failed: OpenCL error %d", (int)err);
       say(opt, SLS_LOG_ERROR, msg);
@@ -288,31 +278,49 @@ sls_status_t sls_sweep_inner_cl(sls_opencl_t *cl, const sls_sweep_plan_t *pl, co
                                                                                     : SLS_ERR_OPENCL;
       goto cleanup;
     }
-    TM("c_kernel");
     for (v = v0; v < v1; v++) {
       const sls_volume_t *vol = pl->vols[v];
-      size_t n = (vol->nlayers - 1) * vol->ninner, base = desc[DESC * (v - v0)], a;
-      for (i = 0; i < n; i++)
-        for (a = 0; a < 3; a++)
-          out[3 * (pl->out_off[v] + i) + a] = get(hout, 3 * (base + i) + a, dbl) + vol->source[a];
+      size_t n = (vol->nlayers - 1) * vol->ninner, base = desc[DESC * (v - v0)];
+      const double o0 = vol->source[0], o1 = vol->source[1], o2 = vol->source[2];
+      double *ov = out + 3 * pl->out_off[v];
+      if (dbl) {
+        const double *h = (const double *)hout + 3 * base;
+        for (i = 0; i < n; i++) {
+          ov[3 * i] = h[3 * i] + o0;
+          ov[3 * i + 1] = h[3 * i + 1] + o1;
+          ov[3 * i + 2] = h[3 * i + 2] + o2;
+        }
+      } else {
+        const float *h = (const float *)hout + 3 * base;
+        for (i = 0; i < n; i++) {
+          ov[3 * i] = (double)h[3 * i] + o0;
+          ov[3 * i + 1] = (double)h[3 * i + 1] + o1;
+          ov[3 * i + 2] = (double)h[3 * i + 2] + o2;
+        }
+      }
     }
+    clEnqueueUnmapMemObject(q, bufs[9], hout, 0, NULL, NULL);
+    hout = NULL;
     for (i = 0; i < 11; i++) {
       clReleaseMemObject(bufs[i]);
       bufs[i] = NULL;
     }
     free(desc); free(item_vol); free(item_first); free(qidx);
-    free(caps); free(bpos); free(maps); free(res); free(w); free(hout);
+    free(caps); free(bpos); free(maps); free(res); free(w);
     desc = item_vol = item_first = qidx = NULL;
-    caps = bpos = maps = res = w = hout = NULL;
+    caps = bpos = maps = res = w = NULL;
     v0 = v1;
-    TM("c_unpack");
   }
 cleanup:
+  if (hout) {
+    clEnqueueUnmapMemObject(q, bufs[9], hout, 0, NULL, NULL);
+    clFinish(q);
+  }
   for (i = 0; i < 11; i++)
     if (bufs[i])
       clReleaseMemObject(bufs[i]);
   free(desc); free(item_vol); free(item_first); free(qidx);
-  free(caps); free(bpos); free(maps); free(res); free(w); free(hout);
+  free(caps); free(bpos); free(maps); free(res); free(w);
   if (kern)
     clReleaseKernel(kern);
   if (kern4)

@@ -1,7 +1,9 @@
 /* In-memory hexahedral meshes and their files.
  *
  * Writers (format from the extension, every one written under a temporary
- * name in the same folder and renamed on success, doubles with %.17g):
+ * name in the same folder and renamed on success, doubles with 17
+ * significant digits in %.17g's layout, by the library's own formatter:
+ * they read back bit for bit; the last digit may differ from printf's):
  *   .vtk  legacy ASCII, version 4.2, classic CELLS / CELL_TYPES (12), so
  *         that gmsh reads it too; cell data f_shape and shape when present.
  *   .vtu  VTK XML UnstructuredGrid, ASCII, with the same cell data.
