@@ -175,7 +175,7 @@ static void test_prop1_lemma8(sls_test_ctx_t *ctx)
   enum { N = 30 };
   double pts[3 * N], Q[9], zero[3] = {0, 0, 0}, axis[3] = {1, 2, 0.5}, n[3];
   double Sxx[9] = {0}, Syx[9] = {0}, cx[3] = {0}, cy[3] = {0}, ys[3 * N];
-  double L[9], Rm[9], Ri[9], AH[9];
+  double L[9], Rm[9], Ri[9] = {0}, AH[9];
   int i, a, c;
   run_t r = {0};
   loop_points(pts, N, 0, 0, 1.0, 0.0, 1); /* planar z = 0, CCW about +z */
