@@ -525,6 +525,29 @@ static unsigned long long parse_bytes(const char *s, int *ok)
   return (unsigned long long)v;
 }
 
+size_t sls_cl_memory_budget(sls_opencl_t *cl, const sls_options_t *opt, size_t *max_alloc)
+{
+  unsigned long long bud = cl->global_mem ? cl->global_mem / 2 : (1ull << 30);
+  const char *env = getenv("SWEEPLS_DEVICE_MEM_CAP");
+  size_t budget;
+  if (opt && opt->device_mem_cap && opt->device_mem_cap < bud)
+    bud = opt->device_mem_cap;
+  if (env && *env) {
+    int ok;
+    unsigned long long v = parse_bytes(env, &ok);
+    if (!ok)
+      cl_logf(cl, SLS_LOG_WARNING, "SWEEPLS_DEVICE_MEM_CAP='%s' is not a byte count; ignored", env);
+    else if (v < bud)
+      bud = v;
+  }
+  budget = bud > (unsigned long long)SIZE_MAX ? SIZE_MAX : (size_t)bud;
+  if (max_alloc) {
+    unsigned long long a = cl->max_alloc ? cl->max_alloc : bud;
+    *max_alloc = a > (unsigned long long)budget ? budget : (size_t)a;
+  }
+  return budget;
+}
+
 typedef struct chunk_sizes {
   size_t np, nl, npairs, ninner;
 } chunk_sizes_t;
@@ -563,6 +586,53 @@ static sls_status_t ensure_buffer(sls_opencl_t *cl, int which, size_t bytes)
 }
 
 static size_t pad16(size_t n) { return (n + 15) / 16 * 16; }
+
+/* The argument lists of the four projector kernels, shared by the batch
+ * path and the bench's stage hooks; b is indexed by B_* (the batch path
+ * passes its zero-copy wrappers in place of the cached buffers). */
+typedef struct karg {
+  size_t size;
+  const void *val;
+} karg_t;
+#define KA(x) {sizeof(x), &(x)}
+
+static cl_int set_args(cl_kernel k, const karg_t *a, size_t n)
+{
+  size_t i;
+  cl_int err = CL_SUCCESS;
+  for (i = 0; i < n && err == CL_SUCCESS; i++)
+    err = clSetKernelArg(k, (cl_uint)i, a[i].size, a[i].val);
+  return err;
+}
+
+static cl_int args_moments(cl_kernel k, const cl_uint *np, const cl_uint *stride, const cl_mem *b)
+{
+  const karg_t a[] = {KA(*np), KA(*stride), KA(b[B_PROB_LOOP]), KA(b[B_LOOP_PAIR]), KA(b[B_PROB_INNER]),
+                      KA(b[B_X]), KA(b[B_Y]), KA(b[B_Z]), KA(b[B_MOM]), KA(b[B_STATUS])};
+  return set_args(k, a, sizeof a / sizeof a[0]);
+}
+
+static cl_int args_solve(cl_kernel k, const cl_uint *stride, int is_double, const double *tau_d, const float *tau_f,
+                         const cl_mem *b)
+{
+  const karg_t a[] = {KA(*stride), is_double ? (karg_t)KA(*tau_d) : (karg_t)KA(*tau_f), KA(b[B_MOM]), KA(b[B_U]),
+                      KA(b[B_STATUS]), KA(b[B_CASE]), KA(b[B_MAP])};
+  return set_args(k, a, sizeof a / sizeof a[0]);
+}
+
+static cl_int args_residual(cl_kernel k, const cl_uint *np, const cl_uint *stride, const cl_mem *b)
+{
+  const karg_t a[] = {KA(*np), KA(*stride), KA(b[B_PROB_LOOP]), KA(b[B_LOOP_PAIR]), KA(b[B_X]), KA(b[B_Y]),
+                      KA(b[B_STATUS]), KA(b[B_MAP])};
+  return set_args(k, a, sizeof a / sizeof a[0]);
+}
+
+static cl_int args_apply(cl_kernel k, const cl_uint *ninner, const cl_uint *stride, const cl_mem *b)
+{
+  const karg_t a[] = {KA(*ninner), KA(*stride), KA(b[B_OWNER]), KA(b[B_Z]), KA(b[B_STATUS]), KA(b[B_MAP]),
+                      KA(b[B_OUT])};
+  return set_args(k, a, sizeof a / sizeof a[0]);
+}
 
 #define CL_TRY(call, what)                                                                         \
   do {                                                                                             \
@@ -651,22 +721,10 @@ static sls_status_t project_chunks(sls_opencl_t *cl, const sls_batch_view_t *b,
 
   /* budget = min(global/2, max single allocation, option cap, env cap) */
   {
-    unsigned long long bud = cl->global_mem ? cl->global_mem / 2 : (1ull << 30);
-    const char *env = getenv("SWEEPLS_DEVICE_MEM_CAP");
-    if (cl->max_alloc && cl->max_alloc < bud)
-      bud = cl->max_alloc;
-    if (opt->device_mem_cap && opt->device_mem_cap < bud)
-      bud = opt->device_mem_cap;
-    if (env && *env) {
-      int ok;
-      unsigned long long v = parse_bytes(env, &ok);
-      if (!ok)
-        cl_logf(cl, SLS_LOG_WARNING, "SWEEPLS_DEVICE_MEM_CAP='%s' is not a byte count; ignored",
-                env);
-      else if (v < bud)
-        bud = v;
-    }
-    budget = bud > (unsigned long long)SIZE_MAX ? SIZE_MAX : (size_t)bud;
+    size_t max_alloc;
+    budget = sls_cl_memory_budget(cl, opt, &max_alloc);
+    if (max_alloc < budget)
+      budget = max_alloc;
   }
 
   /* Plan the chunks: greedy runs of whole problems.  The buffers are sized
@@ -895,70 +953,32 @@ static sls_status_t project_chunks(sls_opencl_t *cl, const sls_batch_view_t *b,
                                   NULL, NULL), "write u");
     }
 
-    /* moments */
+    /* the four kernels, on the cached buffers or the zero-copy wrappers */
     {
-      cl_kernel k = prog->k[K_MOMENTS];
-      CL_TRY(clSetKernelArg(k, 0, sizeof u_np, &u_np), "set arg");
-      CL_TRY(clSetKernelArg(k, 1, sizeof u_stride, &u_stride), "set arg");
-      CL_TRY(clSetKernelArg(k, 2, sizeof(cl_mem), &cl->buf[B_PROB_LOOP]), "set arg");
-      CL_TRY(clSetKernelArg(k, 3, sizeof(cl_mem), &cl->buf[B_LOOP_PAIR]), "set arg");
-      CL_TRY(clSetKernelArg(k, 4, sizeof(cl_mem), &cl->buf[B_PROB_INNER]), "set arg");
-      CL_TRY(clSetKernelArg(k, 5, sizeof(cl_mem), &bx), "set arg");
-      CL_TRY(clSetKernelArg(k, 6, sizeof(cl_mem), &by), "set arg");
-      CL_TRY(clSetKernelArg(k, 7, sizeof(cl_mem), &bz), "set arg");
-      CL_TRY(clSetKernelArg(k, 8, sizeof(cl_mem), &cl->buf[B_MOM]), "set arg");
-      CL_TRY(clSetKernelArg(k, 9, sizeof(cl_mem), &cl->buf[B_STATUS]), "set arg");
-      gsz = pad16(np);
-      CL_TRY(clEnqueueNDRangeKernel(cl->queue, k, 1, NULL, &gsz, NULL, 0, NULL, NULL),
-             "launch sls_moments");
-    }
-    /* solve */
-    {
-      cl_kernel k = prog->k[K_SOLVE_H + fn];
+      cl_mem use[B_COUNT];
       double tau_d = tau;
       float tau_f = (float)tau;
-      CL_TRY(clSetKernelArg(k, 0, sizeof u_stride, &u_stride), "set arg");
-      if (isd)
-        CL_TRY(clSetKernelArg(k, 1, sizeof tau_d, &tau_d), "set arg");
-      else
-        CL_TRY(clSetKernelArg(k, 1, sizeof tau_f, &tau_f), "set arg");
-      CL_TRY(clSetKernelArg(k, 2, sizeof(cl_mem), &cl->buf[B_MOM]), "set arg");
-      CL_TRY(clSetKernelArg(k, 3, sizeof(cl_mem), &cl->buf[B_U]), "set arg");
-      CL_TRY(clSetKernelArg(k, 4, sizeof(cl_mem), &cl->buf[B_STATUS]), "set arg");
-      CL_TRY(clSetKernelArg(k, 5, sizeof(cl_mem), &cl->buf[B_CASE]), "set arg");
-      CL_TRY(clSetKernelArg(k, 6, sizeof(cl_mem), &cl->buf[B_MAP]), "set arg");
+      memcpy(use, cl->buf, sizeof use);
+      use[B_X] = bx;
+      use[B_Y] = by;
+      use[B_Z] = bz;
+      use[B_OUT] = bo;
       gsz = pad16(np);
-      CL_TRY(clEnqueueNDRangeKernel(cl->queue, k, 1, NULL, &gsz, NULL, 0, NULL, NULL),
+      CL_TRY(args_moments(prog->k[K_MOMENTS], &u_np, &u_stride, use), "set sls_moments args");
+      CL_TRY(clEnqueueNDRangeKernel(cl->queue, prog->k[K_MOMENTS], 1, NULL, &gsz, NULL, 0, NULL, NULL),
+             "launch sls_moments");
+      CL_TRY(args_solve(prog->k[K_SOLVE_H + fn], &u_stride, isd, &tau_d, &tau_f, use), "set sls_solve args");
+      CL_TRY(clEnqueueNDRangeKernel(cl->queue, prog->k[K_SOLVE_H + fn], 1, NULL, &gsz, NULL, 0, NULL, NULL),
              "launch sls_solve");
-    }
-    /* residual */
-    {
-      cl_kernel k = prog->k[K_RESIDUAL];
-      CL_TRY(clSetKernelArg(k, 0, sizeof u_np, &u_np), "set arg");
-      CL_TRY(clSetKernelArg(k, 1, sizeof u_stride, &u_stride), "set arg");
-      CL_TRY(clSetKernelArg(k, 2, sizeof(cl_mem), &cl->buf[B_PROB_LOOP]), "set arg");
-      CL_TRY(clSetKernelArg(k, 3, sizeof(cl_mem), &cl->buf[B_LOOP_PAIR]), "set arg");
-      CL_TRY(clSetKernelArg(k, 4, sizeof(cl_mem), &bx), "set arg");
-      CL_TRY(clSetKernelArg(k, 5, sizeof(cl_mem), &by), "set arg");
-      CL_TRY(clSetKernelArg(k, 6, sizeof(cl_mem), &cl->buf[B_STATUS]), "set arg");
-      CL_TRY(clSetKernelArg(k, 7, sizeof(cl_mem), &cl->buf[B_MAP]), "set arg");
-      gsz = pad16(np);
-      CL_TRY(clEnqueueNDRangeKernel(cl->queue, k, 1, NULL, &gsz, NULL, 0, NULL, NULL),
+      CL_TRY(args_residual(prog->k[K_RESIDUAL], &u_np, &u_stride, use), "set sls_residual args");
+      CL_TRY(clEnqueueNDRangeKernel(cl->queue, prog->k[K_RESIDUAL], 1, NULL, &gsz, NULL, 0, NULL, NULL),
              "launch sls_residual");
-    }
-    /* apply */
-    if (ninner) {
-      cl_kernel k = prog->k[K_APPLY];
-      CL_TRY(clSetKernelArg(k, 0, sizeof u_ninner, &u_ninner), "set arg");
-      CL_TRY(clSetKernelArg(k, 1, sizeof u_stride, &u_stride), "set arg");
-      CL_TRY(clSetKernelArg(k, 2, sizeof(cl_mem), &cl->buf[B_OWNER]), "set arg");
-      CL_TRY(clSetKernelArg(k, 3, sizeof(cl_mem), &bz), "set arg");
-      CL_TRY(clSetKernelArg(k, 4, sizeof(cl_mem), &cl->buf[B_STATUS]), "set arg");
-      CL_TRY(clSetKernelArg(k, 5, sizeof(cl_mem), &cl->buf[B_MAP]), "set arg");
-      CL_TRY(clSetKernelArg(k, 6, sizeof(cl_mem), &bo), "set arg");
-      gsz = pad16(ninner);
-      CL_TRY(clEnqueueNDRangeKernel(cl->queue, k, 1, NULL, &gsz, NULL, 0, NULL, NULL),
-             "launch sls_apply");
+      if (ninner) {
+        gsz = pad16(ninner);
+        CL_TRY(args_apply(prog->k[K_APPLY], &u_ninner, &u_stride, use), "set sls_apply args");
+        CL_TRY(clEnqueueNDRangeKernel(cl->queue, prog->k[K_APPLY], 1, NULL, &gsz, NULL, 0, NULL, NULL),
+               "launch sls_apply");
+      }
     }
 
     /* read back; the last read is blocking, and the queue is in order, so
@@ -1306,43 +1326,18 @@ sls_status_t sls_opencl_stage_run(sls_opencl_t *cl, sls_cl_stage_t stage, double
   switch (stage) {
   case SLS_CL_STAGE_MOMENTS:
     k = cl->st_prog->k[K_MOMENTS];
-    CL_TRY(clSetKernelArg(k, 0, sizeof u_np, &u_np), "set arg");
-    CL_TRY(clSetKernelArg(k, 1, sizeof u_stride, &u_stride), "set arg");
-    CL_TRY(clSetKernelArg(k, 2, sizeof(cl_mem), &cl->buf[B_PROB_LOOP]), "set arg");
-    CL_TRY(clSetKernelArg(k, 3, sizeof(cl_mem), &cl->buf[B_LOOP_PAIR]), "set arg");
-    CL_TRY(clSetKernelArg(k, 4, sizeof(cl_mem), &cl->buf[B_PROB_INNER]), "set arg");
-    CL_TRY(clSetKernelArg(k, 5, sizeof(cl_mem), &cl->buf[B_X]), "set arg");
-    CL_TRY(clSetKernelArg(k, 6, sizeof(cl_mem), &cl->buf[B_Y]), "set arg");
-    CL_TRY(clSetKernelArg(k, 7, sizeof(cl_mem), &cl->buf[B_Z]), "set arg");
-    CL_TRY(clSetKernelArg(k, 8, sizeof(cl_mem), &cl->buf[B_MOM]), "set arg");
-    CL_TRY(clSetKernelArg(k, 9, sizeof(cl_mem), &cl->buf[B_STATUS]), "set arg");
+    CL_TRY(args_moments(k, &u_np, &u_stride, cl->buf), "set sls_moments args");
     return timed_launch(cl, k, pad16(cl->st_np), seconds);
   case SLS_CL_STAGE_SOLVE: {
     double tau_d = cl->st_tau;
     float tau_f = (float)cl->st_tau;
     k = cl->st_prog->k[K_SOLVE_H + cl->st_fn];
-    CL_TRY(clSetKernelArg(k, 0, sizeof u_stride, &u_stride), "set arg");
-    if (cl->st_prog->is_double)
-      CL_TRY(clSetKernelArg(k, 1, sizeof tau_d, &tau_d), "set arg");
-    else
-      CL_TRY(clSetKernelArg(k, 1, sizeof tau_f, &tau_f), "set arg");
-    CL_TRY(clSetKernelArg(k, 2, sizeof(cl_mem), &cl->buf[B_MOM]), "set arg");
-    CL_TRY(clSetKernelArg(k, 3, sizeof(cl_mem), &cl->buf[B_U]), "set arg");
-    CL_TRY(clSetKernelArg(k, 4, sizeof(cl_mem), &cl->buf[B_STATUS]), "set arg");
-    CL_TRY(clSetKernelArg(k, 5, sizeof(cl_mem), &cl->buf[B_CASE]), "set arg");
-    CL_TRY(clSetKernelArg(k, 6, sizeof(cl_mem), &cl->buf[B_MAP]), "set arg");
+    CL_TRY(args_solve(k, &u_stride, cl->st_prog->is_double, &tau_d, &tau_f, cl->buf), "set sls_solve args");
     return timed_launch(cl, k, pad16(cl->st_np), seconds);
   }
   case SLS_CL_STAGE_RESIDUAL:
     k = cl->st_prog->k[K_RESIDUAL];
-    CL_TRY(clSetKernelArg(k, 0, sizeof u_np, &u_np), "set arg");
-    CL_TRY(clSetKernelArg(k, 1, sizeof u_stride, &u_stride), "set arg");
-    CL_TRY(clSetKernelArg(k, 2, sizeof(cl_mem), &cl->buf[B_PROB_LOOP]), "set arg");
-    CL_TRY(clSetKernelArg(k, 3, sizeof(cl_mem), &cl->buf[B_LOOP_PAIR]), "set arg");
-    CL_TRY(clSetKernelArg(k, 4, sizeof(cl_mem), &cl->buf[B_X]), "set arg");
-    CL_TRY(clSetKernelArg(k, 5, sizeof(cl_mem), &cl->buf[B_Y]), "set arg");
-    CL_TRY(clSetKernelArg(k, 6, sizeof(cl_mem), &cl->buf[B_STATUS]), "set arg");
-    CL_TRY(clSetKernelArg(k, 7, sizeof(cl_mem), &cl->buf[B_MAP]), "set arg");
+    CL_TRY(args_residual(k, &u_np, &u_stride, cl->buf), "set sls_residual args");
     return timed_launch(cl, k, pad16(cl->st_np), seconds);
   case SLS_CL_STAGE_APPLY:
     if (!cl->st_ninner) {
@@ -1351,13 +1346,7 @@ sls_status_t sls_opencl_stage_run(sls_opencl_t *cl, sls_cl_stage_t stage, double
       return SLS_OK;
     }
     k = cl->st_prog->k[K_APPLY];
-    CL_TRY(clSetKernelArg(k, 0, sizeof u_ninner, &u_ninner), "set arg");
-    CL_TRY(clSetKernelArg(k, 1, sizeof u_stride, &u_stride), "set arg");
-    CL_TRY(clSetKernelArg(k, 2, sizeof(cl_mem), &cl->buf[B_OWNER]), "set arg");
-    CL_TRY(clSetKernelArg(k, 3, sizeof(cl_mem), &cl->buf[B_Z]), "set arg");
-    CL_TRY(clSetKernelArg(k, 4, sizeof(cl_mem), &cl->buf[B_STATUS]), "set arg");
-    CL_TRY(clSetKernelArg(k, 5, sizeof(cl_mem), &cl->buf[B_MAP]), "set arg");
-    CL_TRY(clSetKernelArg(k, 6, sizeof(cl_mem), &cl->buf[B_OUT]), "set arg");
+    CL_TRY(args_apply(k, &u_ninner, &u_stride, cl->buf), "set sls_apply args");
     return timed_launch(cl, k, pad16(cl->st_ninner), seconds);
   default:
     return SLS_ERR_INVALID_ARGUMENT;

@@ -17,6 +17,14 @@
 
 #include <sweepls/opencl.h>
 
+/* Device memory budget in bytes for one chunk, shared by every launcher
+ * (projector, sweep, quality): the smaller of half the device's global
+ * memory, opt->device_mem_cap (when set) and $SWEEPLS_DEVICE_MEM_CAP (bytes,
+ * k/M/G suffixes; a value that is no byte count is ignored with a warning).
+ * *max_alloc (when not NULL) gets the device's largest single allocation,
+ * never more than the budget. */
+size_t sls_cl_memory_budget(sls_opencl_t *cl, const sls_options_t *opt, size_t *max_alloc);
+
 typedef enum sls_cl_stage {
   SLS_CL_STAGE_MOMENTS = 0, /* sls_moments */
   SLS_CL_STAGE_SOLVE,       /* sls_solve_<functional> */

@@ -7,7 +7,7 @@
 
 #include "sls_io.h"
 #include "sls_kernels.h"
-#include "sweep_internal.h" /* sls_cl_memory_budget, shared by the launchers */
+#include "sweep_internal.h" /* sls_cl_local_size; sls_cl_memory_budget via opencl_internal.h */
 
 struct sls_quality_cl {
   sls_opencl_t *cl;

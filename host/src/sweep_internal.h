@@ -4,6 +4,8 @@
 
 #include <sweepls/sweep.h>
 
+#include "opencl_internal.h"
+
 typedef struct sls_sweep_plan {
   sls_volume_t *const *vols;
   size_t count;
@@ -22,10 +24,8 @@ typedef struct sls_sweep_plan {
 sls_status_t sls_sweep_inner_cl(sls_opencl_t *cl, const sls_sweep_plan_t *pl, const sls_options_t *opt,
                                 double *out);
 
-/* Device memory budget in bytes for one chunk (shared by every launcher):
- * the smaller of opt->device_mem_cap, $SWEEPLS_DEVICE_MEM_CAP and half the
- * device's global memory; also never more than max_alloc per buffer. */
-size_t sls_cl_memory_budget(sls_opencl_t *cl, const sls_options_t *opt, size_t *max_alloc);
+/* sls_cl_memory_budget (the device memory budget every launcher chunks
+ * by) is in opencl_internal.h. */
 
 /* Work-group size for a launch whose global size is a multiple of 64: want
  * (a power of two <= 64), halved until the kernel allows it on dev. */
