@@ -1083,7 +1083,12 @@ cleanup:
   return st;
 }
 
-sls_status_t sls_hexmesh_read_vtk(const char *path, sls_log_fn log, void *log_user, sls_hexmesh_t **out)
+typedef sls_status_t (*stream_reader_fn)(FILE *f, const char *name, sls_log_fn log, void *log_user,
+                                         sls_hexmesh_t **out);
+
+/* Opens path and hands it to a stream reader (the readers' one file front end). */
+static sls_status_t read_path(const char *path, stream_reader_fn rd, sls_log_fn log, void *log_user,
+                              sls_hexmesh_t **out)
 {
   sls_status_t st;
   FILE *f;
@@ -1095,9 +1100,14 @@ sls_status_t sls_hexmesh_read_vtk(const char *path, sls_log_fn log, void *log_us
     sls_io_logf(log, log_user, SLS_LOG_ERROR, "%s: cannot open", path);
     return SLS_ERR_IO;
   }
-  st = sls_hexmesh_read_vtk_stream(f, path, log, log_user, out);
+  st = rd(f, path, log, log_user, out);
   fclose(f);
   return st;
+}
+
+sls_status_t sls_hexmesh_read_vtk(const char *path, sls_log_fn log, void *log_user, sls_hexmesh_t **out)
+{
+  return read_path(path, sls_hexmesh_read_vtk_stream, log, log_user, out);
 }
 
 typedef struct tagidx {
@@ -1367,19 +1377,7 @@ cleanup:
 
 sls_status_t sls_hexmesh_read_msh(const char *path, sls_log_fn log, void *log_user, sls_hexmesh_t **out)
 {
-  sls_status_t st;
-  FILE *f;
-  if (!path || !out)
-    return SLS_ERR_INVALID_ARGUMENT;
-  *out = NULL;
-  f = fopen(path, "rb");
-  if (!f) {
-    sls_io_logf(log, log_user, SLS_LOG_ERROR, "%s: cannot open", path);
-    return SLS_ERR_IO;
-  }
-  st = sls_hexmesh_read_msh_stream(f, path, log, log_user, out);
-  fclose(f);
-  return st;
+  return read_path(path, sls_hexmesh_read_msh_stream, log, log_user, out);
 }
 
 sls_status_t sls_hexmesh_read(const char *path, sls_log_fn log, void *log_user, sls_hexmesh_t **out)
