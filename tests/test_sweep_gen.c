@@ -65,6 +65,9 @@ static sls_volume_t **gen(const char *name, int count, size_t *n)
   if (!strcmp(name, "bulk")) {
     p.res = 8;
     p.layers = 6;
+  } else if (!strcmp(name, "rotated")) {
+    p.res = 12;
+    p.layers = 12;
   }
   CHECK(sls_gen(name, &p, sls_test_log, NULL, &v, n) == SLS_OK, "gen %s", name);
   return v;
@@ -187,7 +190,7 @@ static double max_quality_diff(const sls_sweep_result_t *a, const sls_sweep_resu
 
 static void test_crosscheck(sls_test_ctx_t *ctx)
 {
-  static const char *const names[] = {"paper1", "paper2", "twist", "holes", "bulk"};
+  static const char *const names[] = {"paper1", "paper2", "twist", "holes", "bulk", "rotated"};
   size_t g;
   int mode, fu, prec;
   if (!ctx->cl)
