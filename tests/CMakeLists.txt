@@ -95,3 +95,9 @@ set_tests_properties(test_install PROPERTIES LABELS install)
 
 # --- writers' number formatting (issue 5 performance) --------------------
 sls_add_test(test_mesh_numbers SOURCES test_mesh_numbers.c TIMEOUT 120)
+
+# --- the float fallback of a device without cl_khr_fp64 (issue 2) ----------
+add_test(NAME test_no_fp64
+  COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_no_fp64.sh $<TARGET_FILE:sweepls_cli>
+          ${CMAKE_CURRENT_SOURCE_DIR}/data/sample.batch ${CMAKE_CURRENT_BINARY_DIR}/no_fp64_work)
+set_tests_properties(test_no_fp64 PROPERTIES SKIP_RETURN_CODE 77 LABELS "cli;opencl")

@@ -118,6 +118,13 @@ static void query_device(sls_opencl_t *cl)
     ext[n < sizeof ext ? n : sizeof ext - 1] = '\0';
     cl->has_fp64 = strstr(ext, "cl_khr_fp64") != NULL;
   }
+  {
+    /* SWEEPLS_NO_FP64=1 makes a device count as one without cl_khr_fp64, so
+     * the float fallback can be tested on devices that have fp64 */
+    const char *e = getenv("SWEEPLS_NO_FP64");
+    if (e && *e && strcmp(e, "0") != 0)
+      cl->has_fp64 = 0;
+  }
   cl->global_mem = 0;
   cl->max_alloc = 0;
   if (clGetDeviceInfo(cl->dev, CL_DEVICE_GLOBAL_MEM_SIZE, sizeof v, &v, NULL) == CL_SUCCESS)

@@ -21,16 +21,6 @@ struct sls_quality_cl {
   void *log_user;
 };
 
-static int device_fp64(cl_device_id dev)
-{
-  char ext[8192];
-  size_t n = 0;
-  if (clGetDeviceInfo(dev, CL_DEVICE_EXTENSIONS, sizeof ext - 1, ext, &n) != CL_SUCCESS)
-    return 0;
-  ext[n < sizeof ext ? n : sizeof ext - 1] = '\0';
-  return strstr(ext, "cl_khr_fp64") != NULL;
-}
-
 sls_status_t sls_quality_cl_new(sls_opencl_t *cl, sls_precision_t precision, sls_log_fn log,
                                 void *log_user, sls_quality_cl_t **out)
 {
@@ -55,9 +45,9 @@ sls_status_t sls_quality_cl_new(sls_opencl_t *cl, sls_precision_t precision, sls
   q->log_user = log_user;
   dev = sls_opencl_device(cl);
   q->precision = precision;
-  if (precision == SLS_PRECISION_DOUBLE && !device_fp64(dev)) {
-    sls_io_logf(log, log_user, SLS_LOG_WARNING,
-                "quality: device has no cl_khr_fp64, computing in float");
+  if (precision == SLS_PRECISION_DOUBLE && !sls_opencl_has_fp64(cl)) {
+    /* info only: the projector has said it once as a warning */
+    sls_io_logf(log, log_user, SLS_LOG_INFO, "quality: device has no cl_khr_fp64, computing in float");
     q->precision = SLS_PRECISION_FLOAT;
   }
   q->real_size = q->precision == SLS_PRECISION_DOUBLE ? sizeof(cl_double) : sizeof(cl_float);
