@@ -37,6 +37,12 @@
  * Sxx 6-11 (00 01 02 11 12 22), Syx 12-20 (row-major, Syx[r][c] =
  * sum yh_r xh_c), aX 21-23, aY 24-26, sX 27, sY 28, m 29. */
 #define SLS_MOM_FIELDS 30
+
+#ifdef SLS_DOUBLE
+typedef double8 real8_t;
+#else
+typedef float8 real8_t;
+#endif
 /* Map fields: A 0-8 (row-major), p 9-11, q 12-14 with phi(z) = A (z - p) + q,
  * uX 15-17, uY 18-20, sigma 21-23, rms 24. */
 #define SLS_MAP_FIELDS 25
@@ -82,8 +88,25 @@ __kernel void sls_moments(const uint nprob, const uint stride, __global const ui
     sx0 += a0 - ox0; sx1 += a1 - ox1; sx2 += a2 - ox2;
     sy0 += b0 - oy0; sy1 += b1 - oy1; sy2 += b2 - oy2;
   }
-  for (i = prob_inner[p]; i < prob_inner[p + 1]; i++)
-    fin &= isfinite(z[3 * i]) & isfinite(z[3 * i + 1]) & isfinite(z[3 * i + 2]);
+  {
+    /* The inner points are only checked here, and they are most of the
+     * bytes: scan them as one contiguous run, 8 values per vector load.
+     * v - v is 0 for a finite v and NaN for NaN or Inf (no fast-math, so it
+     * is not folded), so the sum is 0 exactly when every value is finite. */
+    __global const real_t *zp = z + 3 * (size_t)prob_inner[p];
+    const uint nz = 3 * (prob_inner[p + 1] - prob_inner[p]);
+    real8_t acc8 = (real8_t)0;
+    real_t acc = 0;
+    uint j = 0;
+    for (; j + 8 <= nz; j += 8) {
+      const real8_t v = vload8(0, zp + j);
+      acc8 += v - v;
+    }
+    for (; j < nz; j++)
+      acc += zp[j] - zp[j];
+    acc += acc8.s0 + acc8.s1 + acc8.s2 + acc8.s3 + acc8.s4 + acc8.s5 + acc8.s6 + acc8.s7;
+    fin &= acc == (real_t)0;
+  }
   if (!fin && st == SLS_ST_OK)
     st = SLS_ST_BAD_VALUE;
   inv_m = m > 0 ? (real_t)1 / (real_t)m : (real_t)0;

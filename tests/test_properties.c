@@ -431,7 +431,7 @@ static void test_statuses(sls_test_ctx_t *ctx)
   double line[3 * N], same[3 * N], eight[3 * N], nanp[3 * N], P[9];
   int cnt[1] = {N}, i, two[2] = {N - 2, 2}, three[1] = {2};
   sls_result_t res[16];
-  double mapped[3 * 16];
+  double mapped[3 * 64];
   sls_batch_t *b;
   sls_batch_view_t v;
   sls_options_t opt;
@@ -467,14 +467,25 @@ static void test_statuses(sls_test_ctx_t *ctx)
     double inf[3] = {INFINITY, 0, 0};
     add_problem(b, pts, cnt, 1, I, t, inf, 1);
   }
+  {                                                   /* 10, 11 bad_value: a NaN among 20 inner */
+    double in20[3 * 20];                              /* points, early and in the last one (the */
+    int w;                                            /* kernel scans them 8 values at a time) */
+    for (w = 0; w < 2; w++) {
+      for (i = 0; i < 60; i++)
+        in20[i] = 0.01 * i;
+      in20[w ? 58 : 16] = NAN;
+      add_problem(b, pts, cnt, 1, I, t, in20, 20);
+    }
+  }
   v = sls_batch_view(b);
   sls_options_init(&opt);
   CHECK(sls_test_project(ctx, &v, &opt, res, mapped) == SLS_OK, "status batch call");
   {
-    static const sls_status_t want[10] = {SLS_OK, SLS_TOO_FEW_POINTS, SLS_TOO_FEW_POINTS, SLS_BAD_VALUE,
+    static const sls_status_t want[12] = {SLS_OK, SLS_TOO_FEW_POINTS, SLS_TOO_FEW_POINTS, SLS_BAD_VALUE,
                                           SLS_DEGENERATE, SLS_DEGENERATE, SLS_NO_PSEUDO_NORMAL,
-                                          SLS_NO_ORIENTATION, SLS_OK, SLS_BAD_VALUE};
-    for (i = 0; i < 10; i++)
+                                          SLS_NO_ORIENTATION, SLS_OK, SLS_BAD_VALUE, SLS_BAD_VALUE,
+                                          SLS_BAD_VALUE};
+    for (i = 0; i < 12; i++)
       CHECK(res[i].status == want[i], "problem %d: status %s, expected %s", i, sls_status_string(res[i].status),
             sls_status_string(want[i]));
     CHECK(res[4].kase == SLS_CASE_3C, "collinear: case %s", sls_case_string(res[4].kase));
