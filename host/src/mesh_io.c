@@ -582,6 +582,18 @@ static void vtk_scalars(wbuf_t *w, const char *name, const double *a, size_t n)
   wb_lines(w, n, WB_LINE_ONE, line_real, a);
 }
 
+/* The temp file and its buffer, as every writer starts (on failure nothing
+ * is left behind). */
+static sls_status_t writer_open(const char *path, sls_atomic_file_t *a, wbuf_t *w, sls_log_fn log, void *user)
+{
+  sls_status_t st = sls_atomic_open(a, path, log, user);
+  if (st != SLS_OK)
+    return st;
+  if ((st = wb_open(w, a->f)) != SLS_OK)
+    return wb_finish(w, a, st, log, user);
+  return SLS_OK;
+}
+
 sls_status_t sls_hexmesh_write_vtk(const char *path, const sls_hexmesh_t *m, sls_log_fn log, void *log_user)
 {
   sls_atomic_file_t a;
@@ -590,10 +602,8 @@ sls_status_t sls_hexmesh_write_vtk(const char *path, const sls_hexmesh_t *m, sls
   size_t i;
   if (st != SLS_OK)
     return st;
-  if ((st = sls_atomic_open(&a, path, log, log_user)) != SLS_OK)
+  if ((st = writer_open(path, &a, &w, log, log_user)) != SLS_OK)
     return st;
-  if ((st = wb_open(&w, a.f)) != SLS_OK)
-    return wb_finish(&w, &a, st, log, log_user);
   wb_puts(&w, "# vtk DataFile Version 4.2\nsweepls hexahedral mesh\nASCII\nDATASET UNSTRUCTURED_GRID\n");
   wb_printf(&w, "POINTS %zu double\n", m->nnodes);
   wb_lines(&w, m->nnodes, WB_LINE_XYZ, line_xyz, m->nodes);
@@ -630,10 +640,8 @@ sls_status_t sls_hexmesh_write_vtu(const char *path, const sls_hexmesh_t *m, sls
   size_t i;
   if (st != SLS_OK)
     return st;
-  if ((st = sls_atomic_open(&a, path, log, log_user)) != SLS_OK)
+  if ((st = writer_open(path, &a, &w, log, log_user)) != SLS_OK)
     return st;
-  if ((st = wb_open(&w, a.f)) != SLS_OK)
-    return wb_finish(&w, &a, st, log, log_user);
   wb_puts(&w, "<?xml version=\"1.0\"?>\n"
               "<VTKFile type=\"UnstructuredGrid\" version=\"1.0\" byte_order=\"LittleEndian\" header_type=\"UInt64\">\n"
               "  <UnstructuredGrid>\n");
@@ -686,10 +694,8 @@ sls_status_t sls_hexmesh_write_msh(const char *path, const sls_hexmesh_t *m, sls
     if (i < 3 || m->nodes[i] > hi[i % 3])
       hi[i % 3] = m->nodes[i];
   }
-  if ((st = sls_atomic_open(&a, path, log, log_user)) != SLS_OK)
+  if ((st = writer_open(path, &a, &w, log, log_user)) != SLS_OK)
     return st;
-  if ((st = wb_open(&w, a.f)) != SLS_OK)
-    return wb_finish(&w, &a, st, log, log_user);
   wb_puts(&w, "$MeshFormat\n4.1 0 8\n$EndMeshFormat\n$Entities\n0 0 0 1\n1 ");
   {
     double box[6] = {lo[0], lo[1], lo[2], hi[0], hi[1], hi[2]};
