@@ -101,3 +101,9 @@ add_test(NAME test_no_fp64
   COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_no_fp64.sh $<TARGET_FILE:sweepls_cli>
           ${CMAKE_CURRENT_SOURCE_DIR}/data/sample.batch ${CMAKE_CURRENT_BINARY_DIR}/no_fp64_work)
 set_tests_properties(test_no_fp64 PROPERTIES SKIP_RETURN_CODE 77 LABELS "cli;opencl")
+
+# --- meshes other programs wrote: gmsh's .msh 4.1 / 2.2 and .vtk (issue 3) --
+add_test(NAME test_read_gmsh
+  COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_read_gmsh.sh $<TARGET_FILE:sweepls_cli>
+          ${PROJECT_SOURCE_DIR}/bench/peers/rotated.geo ${CMAKE_CURRENT_BINARY_DIR}/read_gmsh_work)
+set_tests_properties(test_read_gmsh PROPERTIES SKIP_RETURN_CODE 77 LABELS "cli;peers")
