@@ -7,6 +7,8 @@
 #endif
 #include <sweepls/batch_io.h>
 
+#include "sls_test.h"
+
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -22,17 +24,8 @@
 #define SWEEPLS_NO_RLIMIT 1
 #endif
 
-static int failures;
-
-#define CHECK(cond, ...)                                                                           \
-  do {                                                                                             \
-    if (!(cond)) {                                                                                 \
-      fprintf(stderr, "%s:%d: CHECK(%s) failed: ", __FILE__, __LINE__, #cond);                    \
-      fprintf(stderr, __VA_ARGS__);                                                                \
-      fputc('\n', stderr);                                                                         \
-      failures++;                                                                                  \
-    }                                                                                              \
-  } while (0)
+/* CHECK and its failure count come from sls_test.h */
+#define failures sls_test_failures
 
 static sls_batch_t *parse_ok(const char *text, unsigned flags)
 {

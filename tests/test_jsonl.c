@@ -3,6 +3,8 @@
  * tokens, and the per-status layout follows the spec. */
 #include <sweepls/jsonl.h>
 
+#include "sls_test.h"
+
 #include "json_lint.h"
 
 #include <float.h>
@@ -12,17 +14,8 @@
 #include <stdlib.h>
 #include <string.h>
 
-static int failures;
-
-#define CHECK(cond, ...)                                                                           \
-  do {                                                                                             \
-    if (!(cond)) {                                                                                 \
-      fprintf(stderr, "%s:%d: CHECK(%s) failed: ", __FILE__, __LINE__, #cond);                    \
-      fprintf(stderr, __VA_ARGS__);                                                                \
-      fputc('\n', stderr);                                                                         \
-      failures++;                                                                                  \
-    }                                                                                              \
-  } while (0)
+/* CHECK and its failure count come from sls_test.h */
+#define failures sls_test_failures
 
 static int same_bits(double a, double b) { return memcmp(&a, &b, sizeof a) == 0; }
 

@@ -4,7 +4,9 @@
 #ifndef SLS_FUZZ_COMMON_H
 #define SLS_FUZZ_COMMON_H
 
+#ifndef _POSIX_C_SOURCE
 #define _POSIX_C_SOURCE 200809L /* fmemopen */
+#endif
 
 #include <stddef.h>
 #include <stdint.h>
@@ -30,5 +32,30 @@ static inline FILE *sls_fuzz_stream(const uint8_t *data, size_t size)
     return NULL;
   return fmemopen((void *)data, size, "r");
 }
+
+/* The body of the mesh-reader targets: read, and a mesh read must index
+ * only nodes it has. */
+#ifdef SWEEPLS_MESH_IO_H
+#include <stdlib.h>
+typedef sls_status_t (*sls_fuzz_mesh_reader_t)(FILE *f, const char *name, sls_log_fn log, void *log_user,
+                                               sls_hexmesh_t **out);
+
+static inline int sls_fuzz_mesh(const uint8_t *data, size_t size, sls_fuzz_mesh_reader_t rd, const char *name)
+{
+  sls_hexmesh_t *m = NULL;
+  size_t i;
+  FILE *f = sls_fuzz_stream(data, size);
+  if (!f)
+    return 0;
+  if (rd(f, name, sls_fuzz_log, NULL, &m) == SLS_OK) {
+    for (i = 0; i < 8 * m->nhex; i++)
+      if (m->hex[i] >= m->nnodes)
+        abort();
+    sls_hexmesh_destroy(m);
+  }
+  fclose(f);
+  return 0;
+}
+#endif
 
 #endif
