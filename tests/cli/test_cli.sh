@@ -3,35 +3,7 @@
 # with the OpenCL loader pointed at an empty vendor folder).
 # usage: test_cli.sh SWEEPLS JSONL_LINT DATA_DIR WORK_DIR
 set -u
-SWEEPLS=$1
-LINT=$2
-DATA=$3
-WORK=$4
-rm -rf "$WORK"
-mkdir -p "$WORK" || exit 1
-fails=0
-
-fail() {
-  echo "FAIL: $*" >&2
-  fails=$((fails + 1))
-}
-
-# run EXPECTED_RC CMD...: runs with stdout to $WORK/out, stderr to $WORK/err
-run() {
-  want=$1
-  shift
-  "$@" >"$WORK/out" 2>"$WORK/err"
-  got=$?
-  if [ "$got" -ne "$want" ]; then
-    fail "'$*' exited $got, expected $want; stderr:"
-    cat "$WORK/err" >&2
-    return 1
-  fi
-  return 0
-}
-
-contains() { grep -q -- "$2" "$1" || fail "$1 does not contain '$2': $(head -c 600 "$1")"; }
-lacks() { if grep -q -- "$2" "$1"; then fail "$1 contains '$2'"; fi; }
+. "$(dirname "$0")/cli_lib.sh"
 no_temp_files() {
   leftovers=$(ls -A "$1" | grep -v -e '^out$' -e '^err$' -e '^keep$' -e '^good.jsonl$' -e '^ref.jsonl$')
   [ -z "$leftovers" ] || fail "files left in $1: $leftovers"

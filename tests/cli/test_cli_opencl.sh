@@ -2,30 +2,7 @@
 # CLI tests that need an OpenCL device: exit 77 (skipped) when there is none.
 # usage: test_cli_opencl.sh SWEEPLS JSONL_LINT DATA_DIR WORK_DIR
 set -u
-SWEEPLS=$1
-LINT=$2
-DATA=$3
-WORK=$4
-rm -rf "$WORK"
-mkdir -p "$WORK" || exit 1
-fails=0
-fail() {
-  echo "FAIL: $*" >&2
-  fails=$((fails + 1))
-}
-run() {
-  want=$1
-  shift
-  "$@" >"$WORK/out" 2>"$WORK/err"
-  got=$?
-  if [ "$got" -ne "$want" ]; then
-    fail "'$*' exited $got, expected $want; stdout/stderr:"
-    cat "$WORK/out" "$WORK/err" >&2
-    return 1
-  fi
-  return 0
-}
-contains() { grep -q -- "$2" "$1" || fail "$1 does not contain '$2': $(head -c 600 "$1")"; }
+. "$(dirname "$0")/cli_lib.sh"
 
 if ! "$SWEEPLS" devices >"$WORK/devices" 2>&1; then
   echo "no OpenCL device: skipped"
