@@ -188,7 +188,7 @@ static int needs_reverse(const sls_volume_t *v, const double *nodes)
   double total = 0;
   for (q = 0; q < v->nquads; q++) {
     const size_t *Qd = v->quads + 4 * q;
-    /* volume of the hex ~ corner determinant averaged over corners 0 and 6 */
+    /* the hex's volume has the sign of its corner-0 determinant, on a sound mesh */
     const double *p0 = nodes + 3 * Qd[0], *p1 = nodes + 3 * Qd[1], *p3 = nodes + 3 * Qd[3];
     const double *p4 = nodes + 3 * (N + Qd[0]);
     double a[3], b[3], c[3];
