@@ -1,10 +1,10 @@
-/* The writers' own number formatting (host/src/mesh_io.c: 17 significant
+/* The writers' own number formatting (host/src/sls_wbuf.c: 17 significant
  * digits without printf, several threads for long sections): every double
  * written reads back with the same bits, in all three formats, over the
  * whole range (random bit patterns, every binary exponent, subnormals,
  * +-0, powers of two and their neighbours, values at decade boundaries),
  * and the text has %.17g's layout (glibc's notation, exponent and digits
- * before the point; the last digit may differ, see mesh_io.c).
+ * before the point; the last digit may differ, see sls_wbuf.c).
  * Enough nodes that the sections go through the threaded path. */
 #include <sweepls/mesh_io.h>
 
