@@ -8,6 +8,10 @@
 
 #include <sweepls/sweepls.h>
 #include <sweepls/batch_io.h>
+#include <sweepls/mesh_io.h>
+#include <sweepls/model.h>
+#include <sweepls/msh.h>
+#include <sweepls/sweep.h>
 
 #include <stdio.h>
 
@@ -24,9 +28,8 @@ int sls_cli_sample(int argc, char **argv);
 int sls_cli_sweep(int argc, char **argv);
 int sls_cli_quality(int argc, char **argv);
 int sls_cli_gen(int argc, char **argv);
-/* check on a volume file (cmd_sweep.c): both backends, node and quality diffs */
+/* check on volumes (cmd_check.c): both backends, node and quality diffs */
 int sls_cli_check_volume(int argc, char **argv);
-int sls_cli_file_is_volume(const char *path);
 
 /* ---- built-in sample batch (cli_sample.c) -------------------------- */
 extern const char sls_cli_sample_batch[];
@@ -104,5 +107,47 @@ sls_status_t sls_cli_engine_project(sls_cli_engine_t *e, const sls_cli_proj_t *p
                                     double *mapped);
 void sls_cli_engine_close(sls_cli_engine_t *e);
 const char *sls_cli_engine_name(const sls_cli_engine_t *e);
+
+/* ---- volumes to sweep (cli_sweep.c) -------------------------------- */
+/* 1 when path is a volume file or a gmsh model (first line $MeshFormat). */
+int sls_cli_file_is_volume(const char *path);
+
+typedef struct sls_cli_model {
+  const char *path;
+  sls_msh_t *msh;     /* as read, until prepared */
+  sls_model_t *model; /* prepared */
+  size_t first;       /* its volumes' place among the inputs */
+  size_t *index;      /* [model->nvolumes]: a volume's index in v[], or (size_t)-1 when not swept */
+} sls_cli_model_t;
+
+typedef struct sls_cli_inputs {
+  sls_volume_t **v; /* every volume to sweep, in the order of the inputs */
+  const char **src; /* the file each came from */
+  long *model;      /* the model (index into models) owning it, or -1 (owned here) */
+  size_t n, cap;
+  sls_cli_model_t *models;
+  size_t nmodels;
+  size_t nfailed;   /* model volumes that could not be prepared (named on stderr) */
+} sls_cli_inputs_t;
+
+/* Reads the files (volume files and gmsh models) and the built-in set gen
+ * (or paper2 when there is no file).  Prints the error and returns -1 on failure. */
+int sls_cli_inputs_read(sls_cli_inputs_t *in, char **files, size_t nfiles, const char *gen);
+/* Prepares the models (their made caps use e's backend; auto falls back
+ * to the reference) and adds their ready volumes; names the others. */
+int sls_cli_inputs_prepare(sls_cli_inputs_t *in, sls_cli_engine_t *e, const sls_cli_proj_t *p);
+void sls_cli_inputs_free(sls_cli_inputs_t *in);
+/* With models: the one conforming mesh (sls_model_output of each model,
+ * then the other volumes as their own entities). */
+sls_status_t sls_cli_inputs_mesh(const sls_cli_inputs_t *in, const sls_sweep_result_t *r, sls_msh_t **out);
+
+/* --mode and --correction: 1 consumed, 0 not ours, -1 bad (printed). */
+int sls_cli_sweep_option(int argc, char **argv, int *i, sls_sweep_options_t *so);
+/* The swept mesh of the volumes that succeeded, renumbered compactly;
+ * steal != 0 and every volume swept: r's arrays move into the mesh. */
+sls_hexmesh_t *sls_cli_ok_mesh(sls_sweep_result_t *r, int steal);
+/* f_shape and shape of every hex: the kernel with a device, else the
+ * reference; auto falls back on a kernel failure. */
+sls_status_t sls_cli_mesh_quality(sls_cli_engine_t *e, const sls_cli_proj_t *p, sls_hexmesh_t *m);
 
 #endif

@@ -12,6 +12,8 @@
 
 #include <sweepls/opencl.h>
 
+#include <sweepls/sweep.h>
+
 #include <float.h>
 #include <math.h>
 #include <stdlib.h>
@@ -260,5 +262,156 @@ cleanup:
   free(mc);
   free(mr);
   sls_batch_destroy(b);
+  return rc;
+}
+
+/* ---- check VOLUME: both backends sweep the same volumes ---------------- */
+
+/* Tolerances of `check VOLUME`, relative to the volume's size (its
+ * bounding-box diagonal) for node positions, absolute for the qualities
+ * (which are in [0, 1]).  Double: both routes agree to ~1e-13 of the size
+ * on the generated volumes; 1e-9 leaves room for worse-conditioned fits.
+ * Float: the kernels round every coordinate to 24 bits after shifting to
+ * the volume's first node (6e-8 of the size) and the layer fits lose up
+ * to ~1e-6 of the size; paper2 shows 8e-8; 1e-5 of the size bounds that.  A position
+ * error e moves a quality by about e / h (h the element size, ~size/res),
+ * so the quality tolerances are the node ones times 100. */
+#define VCHECK_NODE_DOUBLE 1e-9
+#define VCHECK_NODE_FLOAT 1e-5
+#define VCHECK_QUALITY_DOUBLE 1e-7
+#define VCHECK_QUALITY_FLOAT 1e-3
+
+int sls_cli_check_volume(int argc, char **argv)
+{
+  sls_cli_proj_t p, pref;
+  sls_cli_engine_t eng, ref;
+  sls_sweep_options_t so;
+  sls_sweep_result_t *rc_ = NULL, *rr = NULL;
+  sls_hexmesh_t *mc = NULL, *mr = NULL;
+  sls_cli_inputs_t set;
+  char **files = NULL;
+  const char *gen = NULL, *val;
+  size_t nfiles = 0, v, i, worst_v = 0;
+  int k, m, rc = SLS_CLI_EXIT_USAGE, have_eng = 0, is_float, mism = 0;
+  double dn = 0, df = 0, ds = 0, ntol, qtol;
+
+  memset(&eng, 0, sizeof eng);
+  memset(&ref, 0, sizeof ref);
+  memset(&set, 0, sizeof set);
+  sls_cli_proj_init(&p);
+  sls_sweep_options_init(&so);
+  files = calloc((size_t)argc + 1, sizeof *files);
+  if (!files)
+    goto cleanup;
+  for (k = 1; k < argc; k++) {
+    if ((m = sls_cli_proj_option(argc, argv, &k,
+                                 SLS_CLI_OPT_FUNCTIONAL | SLS_CLI_OPT_TAU | SLS_CLI_OPT_PRECISION | SLS_CLI_OPT_DEVICE,
+                                 &p)) != 0) {
+      if (m < 0)
+        goto cleanup;
+      continue;
+    }
+    if ((m = sls_cli_sweep_option(argc, argv, &k, &so)) != 0) {
+      if (m < 0)
+        goto cleanup;
+      continue;
+    }
+    if ((m = sls_cli_opt(argc, argv, &k, "--gen", NULL, &val)) != 0) {
+      if (m < 0)
+        goto cleanup;
+      gen = val;
+      continue;
+    }
+    if ((m = sls_cli_opt(argc, argv, &k, "--tol", NULL, &val)) != 0) {
+      if (m < 0)
+        goto cleanup;
+      continue; /* batches only; check (cmd_check.c) has warned */
+    }
+    if (argv[k][0] == '-' && argv[k][1] != '\0') {
+      sls_cli_error("check: unknown option '%s' for a volume (see 'sweepls check --help')", argv[k]);
+      goto cleanup;
+    }
+    files[nfiles++] = argv[k];
+  }
+  if (sls_cli_inputs_read(&set, files, nfiles, gen))
+    goto cleanup;
+  p.backend = SLS_CLI_BACKEND_OPENCL;
+  if (sls_cli_engine_open(&eng, &p))
+    goto cleanup;
+  have_eng = 1;
+  /* a model's made caps come from the device; both sweeps take the same volumes */
+  if (sls_cli_inputs_prepare(&set, &eng, &p))
+    goto cleanup;
+  pref = p;
+  pref.backend = SLS_CLI_BACKEND_REFERENCE;
+  is_float = p.opt.precision == SLS_PRECISION_FLOAT || !sls_opencl_has_fp64(eng.cl);
+  ntol = is_float ? VCHECK_NODE_FLOAT : VCHECK_NODE_DOUBLE;
+  qtol = is_float ? VCHECK_QUALITY_FLOAT : VCHECK_QUALITY_DOUBLE;
+  so.proj = p.opt;
+  if (sls_sweep(set.v, set.n, &so, eng.cl, &rc_) != SLS_OK || sls_sweep(set.v, set.n, &so, NULL, &rr) != SLS_OK) {
+    sls_cli_error("check: a sweep failed as a whole");
+    goto cleanup;
+  }
+  for (v = 0; v < set.n; v++) {
+    const sls_volume_t *vol = set.v[v];
+    double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY}, size = 0;
+    if (rc_->status[v] != rr->status[v]) {
+      mism++;
+      printf("volume %zu '%s': status opencl %s, reference %s\n", v, vol->name, sls_status_string(rc_->status[v]),
+             sls_status_string(rr->status[v]));
+      continue;
+    }
+    if (rr->status[v] != SLS_OK)
+      continue;
+    for (i = rr->node_off[v]; i < rr->node_off[v + 1]; i++)
+      for (k = 0; k < 3; k++) {
+        lo[k] = fmin(lo[k], rr->nodes[3 * i + k]);
+        hi[k] = fmax(hi[k], rr->nodes[3 * i + k]);
+      }
+    for (k = 0; k < 3; k++)
+      size += (hi[k] - lo[k]) * (hi[k] - lo[k]);
+    size = sqrt(size);
+    for (i = 3 * rr->node_off[v]; i < 3 * rr->node_off[v + 1]; i++) {
+      double d = fabs(rc_->nodes[i] - rr->nodes[i]) / (size > 0 ? size : 1);
+      if (!(d <= dn)) {
+        dn = isnan(d) ? INFINITY : d;
+        worst_v = v;
+      }
+    }
+  }
+  mc = sls_cli_ok_mesh(rc_, 0);
+  mr = sls_cli_ok_mesh(rr, 0);
+  if (!mc || !mr || mc->nhex != mr->nhex) {
+    sls_cli_error("check: the two meshes differ in size");
+    goto cleanup;
+  }
+  if (sls_cli_mesh_quality(&eng, &p, mc) != SLS_OK || sls_cli_mesh_quality(&ref, &pref, mr) != SLS_OK) {
+    sls_cli_error("check: quality failed");
+    goto cleanup;
+  }
+  for (i = 0; i < mr->nhex; i++) {
+    double a = fabs(mc->f_shape[i] - mr->f_shape[i]), b = fabs(mc->shape[i] - mr->shape[i]);
+    df = (a > df || isnan(a)) ? (isnan(a) ? INFINITY : a) : df;
+    ds = (b > ds || isnan(b)) ? (isnan(b) ? INFINITY : b) : ds;
+  }
+  printf("sweepls check: %zu volume(s), %zu hexes; opencl on '%s' (%s) against the reference (double)\n", set.n,
+         mr->nhex, sls_opencl_device_name(eng.cl), is_float ? "float" : "double");
+  printf("%-8s %12s %10s  %s\n", "field", "max_diff", "tol", "verdict");
+  printf("%-8s %12.3e %10.1e  %s   (relative to the volume's size; worst volume %zu)\n", "nodes", dn, ntol,
+         dn <= ntol ? "ok" : "FAIL", worst_v);
+  printf("%-8s %12.3e %10.1e  %s\n", "f_shape", df, qtol, df <= qtol ? "ok" : "FAIL");
+  printf("%-8s %12.3e %10.1e  %s\n", "shape", ds, qtol, ds <= qtol ? "ok" : "FAIL");
+  printf("status mismatches: %d\n", mism);
+  rc = (dn <= ntol && df <= qtol && ds <= qtol && !mism) ? SLS_CLI_EXIT_OK : SLS_CLI_EXIT_FAILED;
+  printf("result: %s\n", rc == SLS_CLI_EXIT_OK ? "PASS" : "FAIL");
+cleanup:
+  if (have_eng)
+    sls_cli_engine_close(&eng);
+  sls_sweep_result_destroy(rc_);
+  sls_sweep_result_destroy(rr);
+  sls_hexmesh_destroy(mc);
+  sls_hexmesh_destroy(mr);
+  sls_cli_inputs_free(&set);
+  free(files);
   return rc;
 }

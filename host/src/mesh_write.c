@@ -44,6 +44,7 @@ void sls_hexmesh_destroy(sls_hexmesh_t *m)
   free(m->hex);
   free(m->f_shape);
   free(m->shape);
+  free(m->cell_volume);
   free(m);
 }
 
@@ -88,12 +89,16 @@ sls_status_t sls_hexmesh_write_vtk(const char *path, const sls_hexmesh_t *m, sls
   sls_wb_printf(&w, "CELL_TYPES %zu\n", m->nhex);
   for (i = 0; i < m->nhex; i++)
     sls_wb_puts(&w, "12\n");
-  if (m->f_shape || m->shape) {
+  if (m->f_shape || m->shape || m->cell_volume) {
     sls_wb_printf(&w, "CELL_DATA %zu\n", m->nhex);
     if (m->f_shape)
       vtk_scalars(&w, "f_shape", m->f_shape, m->nhex);
     if (m->shape)
       vtk_scalars(&w, "shape", m->shape, m->nhex);
+    if (m->cell_volume) {
+      sls_wb_puts(&w, "SCALARS volume int 1\nLOOKUP_TABLE default\n");
+      sls_wb_lines(&w, m->nhex, SLS_WB_LINE_ONE, sls_line_int, m->cell_volume);
+    }
   }
   return sls_wb_finish(&w, &a, SLS_OK, log, log_user);
 }
@@ -133,12 +138,17 @@ sls_status_t sls_hexmesh_write_vtu(const char *path, const sls_hexmesh_t *m, sls
   for (i = 0; i < m->nhex; i++)
     sls_wb_puts(&w, "12\n");
   sls_wb_puts(&w, "        </DataArray>\n      </Cells>\n");
-  if (m->f_shape || m->shape) {
-    sls_wb_printf(&w, "      <CellData Scalars=\"%s\">\n", m->f_shape ? "f_shape" : "shape");
+  if (m->f_shape || m->shape || m->cell_volume) {
+    sls_wb_printf(&w, "      <CellData Scalars=\"%s\">\n", m->f_shape ? "f_shape" : m->shape ? "shape" : "volume");
     if (m->f_shape)
       vtu_array(&w, "f_shape", m->f_shape, m->nhex);
     if (m->shape)
       vtu_array(&w, "shape", m->shape, m->nhex);
+    if (m->cell_volume) {
+      sls_wb_puts(&w, "        <DataArray type=\"Int32\" Name=\"volume\" format=\"ascii\">\n");
+      sls_wb_lines(&w, m->nhex, SLS_WB_LINE_ONE, sls_line_int, m->cell_volume);
+      sls_wb_puts(&w, "        </DataArray>\n");
+    }
     sls_wb_puts(&w, "      </CellData>\n");
   }
   sls_wb_puts(&w, "    </Piece>\n  </UnstructuredGrid>\n</VTKFile>\n");

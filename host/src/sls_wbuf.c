@@ -432,6 +432,18 @@ size_t sls_line_real(const void *ctx, size_t i, char *o, const sls_fmt_tab_t *t)
   return k + 1;
 }
 
+size_t sls_line_int(const void *ctx, size_t i, char *o, const sls_fmt_tab_t *t)
+{
+  int v = ((const int *)ctx)[i];
+  size_t k = 0;
+  (void)t;
+  if (v < 0)
+    o[k++] = '-';
+  k += sls_fmt_u64(o + k, v < 0 ? (uint64_t)(-(long long)v) : (uint64_t)v);
+  o[k] = '\n';
+  return k + 1;
+}
+
 size_t sls_line_tag(const void *ctx, size_t i, char *o, const sls_fmt_tab_t *t)
 {
   size_t k = sls_fmt_u64(o, (uint64_t)(i + 1));

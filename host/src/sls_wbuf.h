@@ -58,6 +58,7 @@ void sls_wb_lines(sls_wbuf_t *w, size_t n, size_t maxlen, sls_wb_line_fn fn, con
  * after the tag i + 1 (tagged_real). */
 size_t sls_line_xyz(const void *ctx, size_t i, char *o, const sls_fmt_tab_t *t);
 size_t sls_line_real(const void *ctx, size_t i, char *o, const sls_fmt_tab_t *t);
+size_t sls_line_int(const void *ctx, size_t i, char *o, const sls_fmt_tab_t *t); /* ctx an int[n] */
 size_t sls_line_tag(const void *ctx, size_t i, char *o, const sls_fmt_tab_t *t);
 size_t sls_line_offset(const void *ctx, size_t i, char *o, const sls_fmt_tab_t *t);
 /* The 8 indices of hex i (+ add), after lead (a fixed prefix) or after the

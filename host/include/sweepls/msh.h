@@ -1,0 +1,148 @@
+/* gmsh models in memory: what a .msh file holds (its entities with their
+ * topology and physical groups, nodes with their tags and entities,
+ * element blocks, periodic links), its reader and its writer.
+ *
+ * Reader (sls_msh_read_file / _stream): MSH 4.1 ASCII and binary (data
+ * size 8, either byte order), MSH 2.2 ASCII.  Sections read: $MeshFormat,
+ * $PhysicalNames, $Entities, $Nodes, $Elements, $Periodic; any other
+ * section is skipped.  A 2.2 file has no $Entities: its entities are made
+ * from the elements' elementary tags (with no bounding entities; a single
+ * volume is assumed by the sweep, see model.h) and each node is put on the
+ * lowest-dimensional entity whose elements use it.  Counts in headers are
+ * checked against the bytes left in the file before anything is
+ * allocated for them.  Errors are logged as "FILE:LINE: ..." (ASCII) or
+ * "FILE: byte N: ..." (binary) and returned as SLS_ERR_PARSE, or
+ * SLS_ERR_UNSUPPORTED for another format version or data size.
+ *
+ * Writer (sls_msh_write_file): MSH 4.1 ASCII, nodes and coordinates in
+ * 17 significant digits (read back bit for bit), under a temporary name
+ * renamed when complete.  Only the nodes some element uses are written.
+ */
+#ifndef SWEEPLS_MSH_H
+#define SWEEPLS_MSH_H
+
+#include <stdio.h>
+
+#include <sweepls/sweepls.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* gmsh element types the sweep uses (the reader knows the node counts of
+ * types 1..31, 92 and 93). */
+#define SLS_MSH_LINE 1
+#define SLS_MSH_TRIANGLE 2
+#define SLS_MSH_QUAD 3
+#define SLS_MSH_HEX 5
+#define SLS_MSH_POINT 15
+
+typedef struct sls_msh_entity {
+  int tag;
+  double box[6];  /* min x y z, max x y z (a point: its x y z twice) */
+  size_t nphys;
+  int *phys;      /* [nphys] physical tags */
+  size_t nbound;
+  int *bound;     /* [nbound] signed tags of the bounding entities (dimension - 1) */
+} sls_msh_entity_t;
+
+typedef struct sls_msh_physical {
+  int dim;
+  int tag;
+  char *name;     /* never NULL ("" when the file gives none) */
+} sls_msh_physical_t;
+
+typedef struct sls_msh_block {
+  int dim, tag;   /* the entity the elements are on */
+  int type;       /* gmsh element type */
+  size_t nper;    /* nodes per element */
+  size_t count;
+  size_t *etag;   /* [count] element tags */
+  size_t *nodes;  /* [count * nper] node indices (0-based, into the node arrays) */
+  size_t where;   /* line (ASCII) or byte offset (binary) of the block, for messages */
+} sls_msh_block_t;
+
+typedef struct sls_msh_periodic {
+  int dim, tag, master;
+  size_t npairs;
+  size_t *pairs;  /* [2 npairs] node indices: node, its master's node */
+} sls_msh_periodic_t;
+
+typedef struct sls_msh {
+  char *name;            /* the file's name, for messages */
+  double version;        /* 4.1 or 2.2 */
+  int binary;
+  int has_entities;      /* 0 for 2.2: entities made from the elements */
+  size_t nnodes;
+  size_t *node_tag;      /* [nnodes] */
+  double *xyz;           /* [3 nnodes] */
+  int *node_dim;         /* [nnodes] entity of each node: dimension (-1: none) */
+  int *node_ent;         /* [nnodes] and tag */
+  size_t nent[4];
+  sls_msh_entity_t *ent[4]; /* entities by dimension, in file order */
+  size_t nphys;
+  sls_msh_physical_t *phys;
+  size_t nblocks;
+  sls_msh_block_t *blocks;
+  size_t nperiodic;
+  sls_msh_periodic_t *periodic;
+} sls_msh_t;
+
+/* An empty model (name copied; NULL gives "model"). */
+sls_status_t sls_msh_new(const char *name, sls_msh_t **out);
+void sls_msh_destroy(sls_msh_t *m);
+
+/* Read a .msh file.
+ *   path [in]   the file
+ *   log  [in]   messages (may be NULL)
+ *   out  [out]  the model (destroy with sls_msh_destroy); NULL on error
+ * Returns SLS_OK, SLS_ERR_IO (cannot open), SLS_ERR_PARSE or
+ * SLS_ERR_UNSUPPORTED (logged with the file and line or byte), or
+ * SLS_ERR_NO_MEMORY. */
+sls_status_t sls_msh_read_file(const char *path, sls_log_fn log, void *log_user, sls_msh_t **out);
+/* The same from an open stream (read to its end, not closed); name is used
+ * in messages (NULL gives "<input>"). */
+sls_status_t sls_msh_read_stream(FILE *f, const char *name, sls_log_fn log, void *log_user, sls_msh_t **out);
+/* The same from memory (len bytes at data). */
+sls_status_t sls_msh_read_memory(const char *data, size_t len, const char *name, sls_log_fn log, void *log_user,
+                                 sls_msh_t **out);
+
+/* 1 when the file's first line is "$MeshFormat" (a gmsh file). */
+int sls_msh_file_is_msh(const char *path);
+
+/* The entity (dim, tag), or NULL. */
+const sls_msh_entity_t *sls_msh_entity(const sls_msh_t *m, int dim, int tag);
+/* The name of physical group (dim, tag), or NULL. */
+const char *sls_msh_physical_name(const sls_msh_t *m, int dim, int tag);
+/* Largest node tag and element tag (0 for none). */
+size_t sls_msh_max_node_tag(const sls_msh_t *m);
+size_t sls_msh_max_element_tag(const sls_msh_t *m);
+
+/* Append n nodes (tags, coordinates, entity) and return the index of the
+ * first in *first.  The arrays are copied. */
+sls_status_t sls_msh_add_nodes(sls_msh_t *m, size_t n, const size_t *tags, const double *xyz, int dim, int ent,
+                               size_t *first);
+/* Append an element block (arrays copied; where = 0). */
+sls_status_t sls_msh_add_block(sls_msh_t *m, int dim, int tag, int type, size_t nper, size_t count,
+                               const size_t *etag, const size_t *nodes);
+/* Remove block b (the later ones move down by one). */
+void sls_msh_remove_block(sls_msh_t *m, size_t b);
+/* Append an entity (copies phys and bound). */
+sls_status_t sls_msh_add_entity(sls_msh_t *m, int dim, const sls_msh_entity_t *e);
+/* Append a physical name (dim, tag, name copied). */
+sls_status_t sls_msh_add_physical(sls_msh_t *m, int dim, int tag, const char *name);
+
+/* Write as MSH 4.1 ASCII (see above).  Nodes no element uses are left
+ * out, and periodic pairs that name them.
+ *   path [in] ending in .msh or not: the format is always MSH 4.1
+ * Returns SLS_OK, SLS_ERR_IO (logged; nothing left under path),
+ * SLS_ERR_INVALID_ARGUMENT (an element uses a node out of range). */
+sls_status_t sls_msh_write_file(const char *path, const sls_msh_t *m, sls_log_fn log, void *log_user);
+
+/* Nodes per element of a gmsh type, 0 when unknown. */
+size_t sls_msh_type_nodes(int type);
+
+#ifdef __cplusplus
+}
+#endif
+#endif
