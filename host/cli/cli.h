@@ -28,6 +28,7 @@ int sls_cli_sample(int argc, char **argv);
 int sls_cli_sweep(int argc, char **argv);
 int sls_cli_quality(int argc, char **argv);
 int sls_cli_gen(int argc, char **argv);
+int sls_cli_convert(int argc, char **argv);
 /* check on volumes (cmd_check.c): both backends, node and quality diffs */
 int sls_cli_check_volume(int argc, char **argv);
 

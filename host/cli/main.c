@@ -12,7 +12,8 @@ typedef struct sls_cli_command {
 /* One line per subcommand. */
 static const sls_cli_command_t commands[] = {
   {"project", sls_cli_project, "project a batch of layers (JSON Lines out)"},
-  {"sweep", sls_cli_sweep, "sweep volumes into a hexahedral mesh, with quality"},
+  {"sweep", sls_cli_sweep, "sweep volumes and gmsh models into a hexahedral mesh, with quality"},
+  {"convert", sls_cli_convert, "write the volumes of gmsh models as sweepls-volume files"},
   {"check", sls_cli_check, "compare the OpenCL and reference backends on a batch or volume"},
   {"quality", sls_cli_quality, "quality summary of a .vtk or .msh hex mesh"},
   {"gen", sls_cli_gen, "write built-in volumes (paper1, paper2, twist, holes, bulk)"},
