@@ -107,3 +107,12 @@ add_test(NAME test_read_gmsh
   COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_read_gmsh.sh $<TARGET_FILE:sweepls_cli>
           ${PROJECT_SOURCE_DIR}/bench/peers/rotated.geo ${CMAKE_CURRENT_BINARY_DIR}/read_gmsh_work)
 set_tests_properties(test_read_gmsh PROPERTIES SKIP_RETURN_CODE 77 LABELS "cli;peers")
+
+# --- gmsh models (issue 8): built with gmsh's Python API, swept, checked --
+foreach(be reference opencl)
+  add_test(NAME test_models_${be}
+    COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/model/test_models.py $<TARGET_FILE:sweepls_cli>
+            ${CMAKE_CURRENT_BINARY_DIR}/models_work_${be} ${be})
+  set_tests_properties(test_models_${be} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300 LABELS "cli;python;models")
+endforeach()
+set_tests_properties(test_models_opencl PROPERTIES LABELS "cli;python;models;opencl")

@@ -170,11 +170,15 @@ static sls_status_t volume_roles(sls_model_t *M, size_t v)
         (r == 2 && (st = add_surf(&V->target_surf, &V->ntarget, s)) != SLS_OK))
       return st;
   }
-  if (!V->nsource || !V->ntarget)
+  if (!V->nsource || !V->ntarget) {
+    const char *r = V->nsource ? "target" : "source";
     sls_mvol_fail(V, SLS_ERR_INVALID_ARGUMENT,
-                  "volume has no %s surface: put its %s face in the physical surface group \"%s\" or \"%s:%s\"",
-                  V->nsource ? "target" : "source", V->nsource ? "target" : "source", V->nsource ? "target" : "source",
-                  V->nsource ? "target" : "source", V->name);
+                  "volume has no %s surface: put its %s face in the physical surface group \"%s\" or \"%s:%s\"%s", r,
+                  r, r, r, V->name,
+                  m->has_entities ? ""
+                                  : " (a MSH 2.2 file keeps physical tags only when written without Mesh.SaveAll: "
+                                    "put every surface in a physical group instead)");
+  }
   return SLS_OK;
 }
 

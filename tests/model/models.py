@@ -18,6 +18,7 @@ def _start(name):
     gmsh.option.setNumber("Mesh.SaveAll", 1)
     gmsh.option.setNumber("Mesh.MshFileVersion", 4.1)
     gmsh.option.setNumber("Mesh.Binary", 0)
+    gmsh.option.setNumber("Mesh.MeshSizeMax", 1e22)  # options outlive gmsh.clear()
 
 
 def _phys(dim, tags, name):
@@ -58,10 +59,11 @@ def _cap_curves(surf):
     return [abs(t) for d, t in gmsh.model.getBoundary([(2, surf)], oriented=False)]
 
 
-def _sweep_setup(vol, source, target, layers, ncap, periodic=None, recombine_source=True):
+def _sweep_setup(vol, source, target, layers, ncap, periodic=None, recombine_source=True, tri_side=None):
     """Transfinite counts: the source/target curves get ncap nodes, the
     other curves of the volume (the rulings) layers + 1; sides transfinite
-    and recombined; the source recombined; target periodic when asked."""
+    and recombined (but tri_side(s) true: left to triangles); the source
+    recombined; target periodic when asked."""
     gmsh.model.occ.synchronize()
     surfs = [t for d, t in gmsh.model.getBoundary([(3, vol)], oriented=False)]
     cap_curves = set(_cap_curves(source)) | set(_cap_curves(target))
@@ -71,7 +73,7 @@ def _sweep_setup(vol, source, target, layers, ncap, periodic=None, recombine_sou
     for c in curves:
         gmsh.model.mesh.setTransfiniteCurve(c, ncap if c in cap_curves else layers + 1)
     sides = [s for s in surfs if s not in (source, target)]
-    _transfinite_sides(sides, layers)
+    _transfinite_sides([s for s in sides if not (tri_side and tri_side(s))], layers)
     if recombine_source:
         gmsh.model.mesh.setRecombine(2, source)
     if periodic is not None:
@@ -90,14 +92,17 @@ def _rot_z(a, sx=1.0, sy=1.0):
     return [[c * sx, -s * sy, 0], [s * sx, c * sy, 0], [0, 0, 1]]
 
 
-def loft(out, made=False, name=None):
+def loft(out, made=False, name=None, source_quads=True, save_all=True, version=4.1, binary=False):
     """A loft between a circle (z = 0, r = 1) and an ellipse (semi-axes
     1.4, 0.8) turned by 30 degrees and shifted by (0.3, 0.2, 2).  The
     circle and the ellipse are four arcs each, so that the loft has four
     side faces, each four-sided.  The ellipse is an affine image of the
     circle and the loft is ruled, so every layer is an affine image of the
     source cap.  made=True: the target meshed with triangles (sweepls
-    makes the cap)."""
+    makes the cap).  Error cases: source_quads=False leaves the source in
+    triangles; save_all=False writes only the physical groups' elements
+    (gmsh's default), so the sides have none.  version, binary: the file's
+    format."""
     name = name or ("loft_made" if made else "loft")
     _start(name)
     occ = gmsh.model.occ
@@ -112,12 +117,17 @@ def loft(out, made=False, name=None):
     surfs = [t for d, t in gmsh.model.getBoundary([(3, vol)], oriented=False)]
     src = [s for s in surfs if abs(_com(2, s)[2]) < 1e-9][0]
     tgt = [s for s in surfs if abs(_com(2, s)[2] - 2) < 1e-9][0]
-    _sweep_setup(vol, src, tgt, L, ncap, periodic=None if made else _affine(A, [0.3, 0.2, 2]))
+    _sweep_setup(vol, src, tgt, L, ncap, periodic=None if made else _affine(A, [0.3, 0.2, 2]),
+                 recombine_source=source_quads)
     _phys(2, [src], "source")
     _phys(2, [tgt], "target")
     _phys(3, [vol], "loft")
+    if version < 3:  # MSH 2.2 keeps physical tags only without SaveAll: the sides get a group
+        _phys(2, [t for t in surfs if t not in (src, tgt)], "sides")
+        save_all = False
     gmsh.model.mesh.generate(2)
-    path = _write(out, name + ".msh")
+    gmsh.option.setNumber("Mesh.SaveAll", 1 if save_all else 0)
+    path = _write(out, name + ".msh", binary=binary, version=version)
     nq = len(gmsh.model.mesh.getElementsByType(3, src)[0])
     return {"path": path, "hexes": nq * L, "affine": True, "made": made, "layers": L, "volumes": ["loft"]}
 
@@ -302,11 +312,13 @@ def plate(out):
     return {"path": path, "hexes": nq * L, "layers": L, "volumes": ["plate"]}
 
 
-def block(out, transfinite_volume=False, name="block"):
+def block(out, transfinite_volume=False, name="block", clear_target=False):
     """The unit cube with its top face bulging up (four splines through
     points 0.25 above the edges' middles, a filling surface between them),
     every surface transfinite.  transfinite_volume: gmsh's transfinite
-    volume (its hexes are the peer to compare with)."""
+    volume (its hexes are the peer to compare with).  clear_target (an
+    error case): the curved top left unmeshed, so there is no shape to make
+    a cap on."""
     _start(name)
     occ = gmsh.model.occ
     n, L = 9, 8
@@ -336,6 +348,8 @@ def block(out, transfinite_volume=False, name="block"):
         gmsh.model.mesh.generate(3)
     else:
         gmsh.model.mesh.generate(2)
+    if clear_target:
+        gmsh.model.mesh.clear([(2, st)])
     path = _write(out, name + ".msh")
     return {"path": path, "hexes": (n - 1) ** 2 * L, "layers": L, "volumes": ["block"]}
 
@@ -377,11 +391,12 @@ def stack(out):
             "shared": mid}
 
 
-def side(out, drop_target_of=None, name="side"):
+def side(out, drop_target_of=None, name="side", tri_side_of=None):
     """Two boxes side by side, [0,1]^3 and [1,2] x [0,1]^2, sharing the
     face x = 1 (a linking side of both); bottoms "source", tops "target"
-    (periodic copies).  drop_target_of: that volume's top left out of
-    "target" (an error case: the other volume must still be swept)."""
+    (periodic copies).  Error cases, where the other volume must still be
+    swept: drop_target_of leaves that volume's top out of "target";
+    tri_side_of meshes that volume's side y = 0 with triangles."""
     _start(name)
     occ = gmsh.model.occ
     L, ncap = 4, 6
@@ -395,10 +410,11 @@ def side(out, drop_target_of=None, name="side"):
     for vol in vols:
         surfs = [t for d, t in gmsh.model.getBoundary([(3, vol)], oriented=False)]
         s0, s1 = _by_z(surfs, 0)[0], _by_z(surfs, 1)[0]
-        _sweep_setup(vol, s0, s1, L, ncap)
+        nm = "left" if _com(3, vol)[0] < 1 else "right"
+        tri = (lambda t: abs(_com(2, t)[1]) < 1e-9) if nm == tri_side_of else None
+        _sweep_setup(vol, s0, s1, L, ncap, tri_side=tri)
         gmsh.model.mesh.setPeriodic(2, [s1], [s0], _affine([[1, 0, 0], [0, 1, 0], [0, 0, 1]], [0, 0, 1]))
         gmsh.model.mesh.setRecombine(2, s1)
-        nm = "left" if _com(3, vol)[0] < 1 else "right"
         names[vol] = nm
         bots.append(s0)
         if nm != drop_target_of:
@@ -505,6 +521,12 @@ MODELS = {
     "extruded": extruded,
     "revolved": lambda out: extruded(out, revolve=True),
     "notch": notch,
+    "loft_binary": lambda out: loft(out, name="loft_binary", binary=True),
+    "loft_v22": lambda out: loft(out, name="loft_v22", version=2.2),
+    "loft_tri_source": lambda out: loft(out, name="loft_tri_source", source_quads=False),
+    "loft_saveall0": lambda out: loft(out, name="loft_saveall0", save_all=False),
+    "side_tri": lambda out: side(out, tri_side_of="left", name="side_tri"),
+    "block_no_shape": lambda out: block(out, name="block_no_shape", clear_target=True),
 }
 if __name__ == "__main__":
     out = sys.argv[1]
