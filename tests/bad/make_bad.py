@@ -152,3 +152,33 @@ w("ten_one_bad.batch", ten())
 # regression (fuzz_msh): an unknown section that never ends; the message
 # used to print the section name from a reused line buffer
 w("mesh_unclosed_section.msh", "$MeshFormat\n2.2 0 8\n$EndMeshFormat\n$Foo\n" + "x " * 300 + "\n1 2 3\n")
+
+# ---- gmsh models (issue 8): edits of the box model tests/data/models/ keeps
+# (a periodic 3 x 3 x 3 box gmsh wrote, ASCII and binary) ----
+BOX = open("../data/models/box.msh").read()
+BOXB = open("../data/models/box_bin.msh", "rb").read()
+
+def edit(text, old, new):
+    assert text.count(old) == 1, old
+    return text.replace(old, new)
+
+w("model_truncated.msh", "\n".join(BOX.split("\n")[:200]) + "\n")
+w("model_version.msh", edit(BOX, "4.1 0 8", "3.0 0 8"))
+w("model_elem_type.msh", edit(BOX, "\n2 5 3 9\n", "\n2 5 99 9\n"))
+w("model_node_tag.msh", edit(BOX, "\n1 2 11 25 17 \n", "\n1 2 11 25 999 \n"))
+w("model_dup_entity.msh", edit(BOX, "\n6 -9.999999994736442e-08 -9.999999994736442e-08 1.9999999",
+                               "\n5 -9.999999994736442e-08 -9.999999994736442e-08 1.9999999"))
+w("model_quote.msh", edit(BOX, '2 1 "source"', '2 1 "source'))
+w("model_nodes_huge.msh", edit(BOX, "$Nodes\n27 56 1 56\n0 1 0 1\n", "$Nodes\n27 56 1 56\n0 1 0 999999999999\n"))
+# two more source quads on the edge (2, 11): three quads on one edge
+w("model_nonmanifold.msh", edit(edit(BOX, "\n2 5 3 9\n", "\n2 5 3 11\n97 2 11 29 19 \n98 11 2 30 20 \n"),
+                                "$Elements\n26 98 1 98\n", "$Elements\n26 100 1 98\n"))
+w("model_no_source.msh", edit(BOX, '2 1 "source"', '2 1 "sourc"'))
+# binary: cut inside the nodes; a node block of dimension 7; data size 4
+nodes_at = BOXB.index(b"$Nodes\n") + 7
+with open("model_bin_truncated.msh", "wb") as f:
+    f.write(BOXB[:nodes_at + 200])
+with open("model_bin_dim.msh", "wb") as f:
+    f.write(BOXB[:nodes_at + 32] + b"\x07\x00\x00\x00" + BOXB[nodes_at + 36:])
+with open("model_bin_datasize.msh", "wb") as f:
+    f.write(BOXB.replace(b"4.1 1 8", b"4.1 1 4", 1))
