@@ -1,7 +1,8 @@
 #!/bin/sh
 # valgrind memcheck of the CLI (reference backend; PoCL under valgrind is
 # noisy): the sample batch, a small generated volume swept to a .vtk and a
-# .msh, and those meshes read back by `sweepls quality`.  Each run must
+# .msh, those meshes read back by `sweepls quality`, and gmsh models (matched
+# and made targets, binary, mixed with a volume file, bad ones).  Each run must
 # have 0 errors and 0 bytes definitely lost.  Exit 77 without valgrind.
 # usage: test_valgrind.sh SWEEPLS DATA_DIR WORK_DIR
 set -u
@@ -35,5 +36,13 @@ vg 0 "sweep --gen paper2 to .msh" sweep --backend reference --gen paper2 -o "$WO
 vg 0 "quality .vtk" quality "$WORK/p2.vtk"
 vg 0 "quality .msh" quality "$WORK/p2.msh"
 vg 2 "sweep bad input" sweep --backend reference "$DATA/../bad/vol_nonmanifold.vol"
+# gmsh models: matched target (ASCII and binary), a made target, a mix with a volume file, a bad model
+vg 0 "sweep model box.msh to .msh" sweep --backend reference -o "$WORK/box.msh" "$DATA/models/box.msh"
+vg 0 "sweep model box_bin.msh + volume file to .vtu" sweep --backend reference -o "$WORK/mix.vtu" \
+  "$DATA/models/box_bin.msh" "$WORK/p2.vol"
+vg 0 "sweep model box_tri.msh (made cap) to .vtk" sweep --backend reference -o "$WORK/tri.vtk" "$DATA/models/box_tri.msh"
+vg 0 "convert model box_tri.msh" convert --backend reference -o "$WORK/tri.vol" "$DATA/models/box_tri.msh"
+vg 1 "sweep non-manifold model" sweep --backend reference "$DATA/../bad/model_nonmanifold.msh"
+vg 2 "sweep truncated binary model" sweep --backend reference "$DATA/../bad/model_bin_truncated.msh"
 echo "test_valgrind: $n runs, $fails failure(s)"
 [ "$fails" -eq 0 ]
