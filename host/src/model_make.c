@@ -105,6 +105,18 @@ static sls_status_t shape_triangles(const sls_msh_t *m, const sls_model_volume_t
   return SLS_OK;
 }
 
+/* The grid cell along axis a of coordinate x, clamped to the grid (a
+ * non-finite x, from data near the limits of double, goes to cell 0). */
+static size_t cell_index(const shape_t *s, int a, double x)
+{
+  double f = floor((x - s->lo[a]) / s->h);
+  if (!(f > 0))
+    return 0;
+  if (f >= (double)s->dim[a])
+    return s->dim[a] - 1;
+  return (size_t)f;
+}
+
 static void cell_range(const shape_t *s, const double *tri, size_t lo[3], size_t hi[3])
 {
   int a, c;
@@ -114,12 +126,8 @@ static void cell_range(const shape_t *s, const double *tri, size_t lo[3], size_t
       mn = fmin(mn, tri[3 * c + a]);
       mx = fmax(mx, tri[3 * c + a]);
     }
-    lo[a] = (size_t)fmax(0.0, floor((mn - s->lo[a]) / s->h));
-    hi[a] = (size_t)fmax(0.0, floor((mx - s->lo[a]) / s->h));
-    if (lo[a] >= s->dim[a])
-      lo[a] = s->dim[a] - 1;
-    if (hi[a] >= s->dim[a])
-      hi[a] = s->dim[a] - 1;
+    lo[a] = cell_index(s, a, mn);
+    hi[a] = cell_index(s, a, mx);
   }
 }
 
@@ -147,16 +155,22 @@ static sls_status_t shape_grid(shape_t *s)
   for (a = 0; a < 3; a++)
     ext = fmax(ext, hi[a] - s->lo[a]);
   s->h = area > 0 ? 1.5 * sqrt(area / (double)s->ntri) : (ext > 0 ? ext : 1.0);
-  for (;;) {
-    total = 1;
-    for (a = 0; a < 3; a++) {
-      s->dim[a] = (size_t)((hi[a] - s->lo[a]) / s->h) + 1;
-      total *= s->dim[a];
+  if (!isfinite(ext) || !isfinite(s->h) || !(s->h > 0)) { /* data near the limits of double: one cell */
+    s->h = 1.0;
+    s->dim[0] = s->dim[1] = s->dim[2] = 1;
+  } else
+    for (;;) { /* sized in double: the ratios may be far beyond size_t */
+      double dims[3], t = 1;
+      for (a = 0; a < 3; a++)
+        t *= dims[a] = floor((hi[a] - s->lo[a]) / s->h) + 1;
+      if (t <= (double)(8 * s->ntri + 64)) {
+        for (a = 0; a < 3; a++)
+          s->dim[a] = (size_t)dims[a];
+        break;
+      }
+      s->h *= 1.5;
     }
-    if (total <= 8 * s->ntri + 64)
-      break;
-    s->h *= 1.5;
-  }
+  total = s->dim[0] * s->dim[1] * s->dim[2];
   s->cell_ptr = calloc(total + 1, sizeof *s->cell_ptr);
   if (!s->cell_ptr)
     return SLS_ERR_NO_MEMORY;
@@ -262,8 +276,8 @@ static size_t shape_closest(shape_t *s, const double *p, double *o)
   }
   s->query++;
   for (a = 0; a < 3; a++) {
-    double f = floor((p[a] - s->lo[a]) / s->h), q;
-    c[a] = f < 0 ? 0 : f >= (double)s->dim[a] ? s->dim[a] - 1 : (size_t)f;
+    double q;
+    c[a] = cell_index(s, a, p[a]);
     q = fmax(0.0, fmax(s->lo[a] + (double)c[a] * s->h - p[a], p[a] - (s->lo[a] + (double)(c[a] + 1) * s->h)));
     dout += q * q;
     rmax = s->dim[a] > rmax ? s->dim[a] : rmax;
