@@ -116,3 +116,7 @@ foreach(be reference opencl)
   set_tests_properties(test_models_${be} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300 LABELS "cli;python;models")
 endforeach()
 set_tests_properties(test_models_opencl PROPERTIES LABELS "cli;python;models;opencl")
+add_test(NAME test_example
+  COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_example.sh $<TARGET_FILE:sweepls_cli>
+          ${PROJECT_SOURCE_DIR}/examples ${CMAKE_CURRENT_BINARY_DIR}/example_work)
+set_tests_properties(test_example PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120 LABELS "cli;python;models")

@@ -256,6 +256,9 @@ def good_model(info, affine=False):
 
 
 def main():
+    if BACKEND == "opencl" and subprocess.run([SWEEPLS, "devices"], capture_output=True).returncode != 0:
+        print("no OpenCL device: skipped")
+        return 77
     os.makedirs(WORK, exist_ok=True)
     gmsh.initialize(["gmsh", "-v", "0"])
     built = {}
