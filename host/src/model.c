@@ -184,68 +184,168 @@ static sls_status_t volume_roles(sls_model_t *M, size_t v)
 
 /* ---- the order the caps need --------------------------------------------- */
 
-static int share(const int *a, size_t na, const int *b, size_t nb)
+typedef struct surfvol {
+  int surf;
+  size_t vol;
+} surfvol_t;
+
+static int cmp_surfvol(const void *pa, const void *pb)
 {
-  size_t i, j;
-  for (i = 0; i < na; i++)
-    for (j = 0; j < nb; j++)
-      if (a[i] == b[j])
-        return 1;
-  return 0;
+  const surfvol_t *a = pa, *b = pb;
+  if (a->surf != b->surf)
+    return a->surf < b->surf ? -1 : 1;
+  return a->vol < b->vol ? -1 : a->vol > b->vol;
 }
 
-/* u must be prepared before v: v's source is u's target (u may make it),
- * or both end on the same face (the first makes it, the second matches). */
-static int waits_for(const sls_model_t *M, size_t v, size_t u)
+/* The (u, v, kind) triples where u must be prepared before v: v's source is u's
+ * target (u may make it), or both end on the same face and u comes first
+ * (the first makes it, the second matches it).  From a sorted list of
+ * (target surface, volume), so the cost grows with the faces, not with
+ * the square of the volumes. */
+static sls_status_t dependencies(const sls_model_t *M, size_t **edges, size_t *nedges)
 {
-  const sls_model_volume_t *V = &M->vols[v], *U = &M->vols[u];
-  return u != v && (share(V->source_surf, V->nsource, U->target_surf, U->ntarget) ||
-                    (u < v && share(V->target_surf, V->ntarget, U->target_surf, U->ntarget)));
+  size_t n = 0, cap = 0, v, i, t, ne = 0, cape = 0;
+  surfvol_t *tv = NULL;
+  for (v = 0; v < M->nvolumes; v++)
+    for (i = 0; i < M->vols[v].ntarget; i++) {
+      if (sls_grow((void **)&tv, &cap, n + 1, sizeof *tv))
+        goto oom;
+      tv[n].surf = M->vols[v].target_surf[i];
+      tv[n++].vol = v;
+    }
+  if (n)
+    qsort(tv, n, sizeof *tv, cmp_surfvol);
+  *edges = NULL;
+  for (v = 0; v < M->nvolumes; v++) {
+    const sls_model_volume_t *V = &M->vols[v];
+    int pass;
+    for (pass = 0; pass < 2; pass++) {
+      const int *surf = pass ? V->target_surf : V->source_surf;
+      size_t ns = pass ? V->ntarget : V->nsource;
+      for (i = 0; i < ns; i++) {
+        size_t lo = 0, hi = n;
+        while (lo < hi) { /* first pair of this surface */
+          size_t mid = lo + (hi - lo) / 2;
+          if (tv[mid].surf < surf[i])
+            lo = mid + 1;
+          else
+            hi = mid;
+        }
+        for (t = lo; t < n && tv[t].surf == surf[i]; t++) {
+          size_t u = tv[t].vol;
+          if (u == v || (pass && u > v))
+            continue;
+          if (sls_grow((void **)edges, &cape, 3 * ne + 3, sizeof **edges))
+            goto oom;
+          (*edges)[3 * ne] = u;
+          (*edges)[3 * ne + 1] = v;
+          (*edges)[3 * ne + 2] = (size_t)pass; /* 0: v's source is u's target */
+          ne++;
+        }
+      }
+    }
+  }
+  free(tv);
+  *nedges = ne;
+  return SLS_OK;
+oom:
+  free(tv);
+  free(*edges);
+  *edges = NULL;
+  return SLS_ERR_NO_MEMORY;
 }
 
 /* level[v]: 0 for a volume that waits for none, else one more than the
- * highest it waits for.  Volumes on a cycle fail. */
-static size_t levels(sls_model_t *M, size_t *level)
+ * highest it waits for (Kahn's order).  Volumes on a cycle fail.  *top:
+ * the highest level.  src[src_ptr[v] ..]: the volumes whose target is v's
+ * source (a failure there is v's too). */
+static sls_status_t levels(sls_model_t *M, size_t *level, size_t *top, size_t **src_ptr, size_t **src)
 {
-  size_t n = M->nvolumes, v, u, round, top = 0;
-  int changed = 1;
-  for (v = 0; v < n; v++)
-    level[v] = 0;
-  for (round = 0; changed && round <= n; round++) {
-    changed = 0;
-    for (v = 0; v < n; v++)
-      for (u = 0; u < n; u++)
-        if (waits_for(M, v, u) && level[v] < level[u] + 1) {
-          level[v] = level[u] + 1;
-          changed = 1;
-        }
+  size_t n = M->nvolumes, *edges = NULL, ne = 0, *indeg = NULL, *queue = NULL, *first = NULL, *adj = NULL;
+  size_t v, e, qh = 0, qt = 0;
+  sls_status_t st = dependencies(M, &edges, &ne);
+  if (st != SLS_OK)
+    return st;
+  st = SLS_ERR_NO_MEMORY;
+  indeg = calloc(n + 1, sizeof *indeg);
+  first = calloc(n + 1, sizeof *first);
+  queue = malloc((n + 1) * sizeof *queue);
+  adj = malloc((ne + 1) * sizeof *adj);
+  if (!indeg || !first || !queue || !adj)
+    goto done;
+  *src_ptr = calloc(n + 2, sizeof **src_ptr);
+  *src = malloc((ne + 1) * sizeof **src);
+  if (!*src_ptr || !*src)
+    goto done;
+  for (e = 0; e < ne; e++) { /* adjacency u -> v by counting sort on u */
+    first[edges[3 * e] + 1]++;
+    indeg[edges[3 * e + 1]]++;
+    if (!edges[3 * e + 2])
+      (*src_ptr)[edges[3 * e + 1] + 1]++;
   }
   for (v = 0; v < n; v++) {
-    if (level[v] >= n) {
-      level[v] = n;
+    first[v + 1] += first[v];
+    (*src_ptr)[v + 1] += (*src_ptr)[v];
+  }
+  for (e = 0; e < ne; e++) {
+    adj[first[edges[3 * e]]++] = edges[3 * e + 1];
+    if (!edges[3 * e + 2])
+      (*src)[(*src_ptr)[edges[3 * e + 1]]++] = edges[3 * e];
+  }
+  for (v = n; v > 0; v--)
+    (*src_ptr)[v] = (*src_ptr)[v - 1];
+  (*src_ptr)[0] = 0;
+  for (v = n; v > 0; v--)
+    first[v] = first[v - 1];
+  first[0] = 0;
+  *top = 0;
+  for (v = 0; v < n; v++) {
+    level[v] = 0;
+    if (!indeg[v])
+      queue[qt++] = v;
+  }
+  while (qh < qt) {
+    size_t u = queue[qh++];
+    *top = level[u] > *top ? level[u] : *top;
+    for (e = first[u]; e < first[u + 1]; e++) {
+      size_t w = adj[e];
+      if (level[w] < level[u] + 1)
+        level[w] = level[u] + 1;
+      if (--indeg[w] == 0)
+        queue[qt++] = w;
+    }
+  }
+  for (v = 0; v < n; v++)
+    if (indeg[v]) {
+      level[v] = 0;
       sls_mvol_fail(&M->vols[v], SLS_ERR_INVALID_ARGUMENT,
                     "its caps wait for each other in a cycle of volumes (source and target faces)");
     }
-    top = level[v] > top ? level[v] : top;
-  }
-  return top;
+  st = SLS_OK;
+done:
+  free(edges);
+  free(indeg);
+  free(first);
+  free(queue);
+  free(adj);
+  return st;
 }
 
 /* A volume whose source is the target of a volume that failed fails too. */
-static void inherit_failure(sls_model_t *M, size_t v)
+static void inherit_failure(sls_model_t *M, size_t v, const size_t *src_ptr, const size_t *src)
 {
-  size_t u;
+  size_t i;
   sls_model_volume_t *V = &M->vols[v];
-  for (u = 0; u < M->nvolumes && V->status == SLS_OK; u++)
-    if (M->vols[u].status != SLS_OK && u != v &&
-        share(V->source_surf, V->nsource, M->vols[u].target_surf, M->vols[u].ntarget))
+  for (i = src_ptr[v]; i < src_ptr[v + 1] && V->status == SLS_OK; i++)
+    if (M->vols[src[i]].status != SLS_OK)
       sls_mvol_fail(V, SLS_ERR_INVALID_ARGUMENT, "its source cap is the target of volume '%s', which failed",
-                    M->vols[u].name);
+                    M->vols[src[i]].name);
 }
 
 /* ---- the driver ------------------------------------------------------------ */
 
-static sls_status_t prepare_level(sls_mprep_t *P, const size_t *level, size_t lvl, size_t *make)
+static sls_status_t prepare_level(sls_mprep_t *P, const size_t *level, size_t lvl, const size_t *src_ptr,
+                                  const size_t *src, size_t *make)
 {
   sls_model_t *M = P->M;
   size_t v, nmake = 0;
@@ -253,7 +353,7 @@ static sls_status_t prepare_level(sls_mprep_t *P, const size_t *level, size_t lv
   for (v = 0; v < M->nvolumes; v++) {
     if (level[v] != lvl)
       continue;
-    inherit_failure(M, v);
+    inherit_failure(M, v, src_ptr, src);
     if (M->vols[v].status != SLS_OK)
       continue;
     st = sls_mcap_source(P, v);
@@ -278,7 +378,7 @@ sls_status_t sls_model_prepare(sls_msh_t *msh, const sls_options_t *opt, sls_ope
 {
   sls_mprep_t P;
   sls_model_t *M = NULL;
-  size_t *level = NULL, *make = NULL, top, lvl, v;
+  size_t *level = NULL, *make = NULL, *src_ptr = NULL, *src = NULL, top, lvl, v;
   sls_status_t st = SLS_ERR_NO_MEMORY;
   memset(&P, 0, sizeof P);
   if (!out || !msh) {
@@ -321,9 +421,10 @@ sls_status_t sls_model_prepare(sls_msh_t *msh, const sls_options_t *opt, sls_ope
   P.cl = cl;
   P.next_node_tag = sls_msh_max_node_tag(msh) + 1;
   P.next_elem_tag = sls_msh_max_element_tag(msh) + 1;
-  top = levels(M, level);
+  if ((st = levels(M, level, &top, &src_ptr, &src)) != SLS_OK)
+    goto done;
   for (lvl = 0; lvl <= top; lvl++)
-    if ((st = prepare_level(&P, level, lvl, make)) != SLS_OK)
+    if ((st = prepare_level(&P, level, lvl, src_ptr, src, make)) != SLS_OK)
       goto done;
   st = SLS_OK;
 done:
@@ -331,6 +432,9 @@ done:
     for (v = 0; v < M->nvolumes; v++)
       sls_mwork_free(&P.work[v]);
   free(P.work);
+  free(P.scratch);
+  free(src_ptr);
+  free(src);
   free(level);
   free(make);
   if (st != SLS_OK)

@@ -15,6 +15,21 @@
 
 #define NONE ((size_t)-1)
 
+size_t *sls_mprep_scratch(sls_mprep_t *P)
+{
+  size_t n = P->m->nnodes, i;
+  if (n > P->scratch_n) {
+    size_t *s = realloc(P->scratch, n * sizeof *s);
+    if (!s)
+      return NULL;
+    for (i = P->scratch_n; i < n; i++)
+      s[i] = NONE;
+    P->scratch = s;
+    P->scratch_n = n;
+  }
+  return P->scratch;
+}
+
 void sls_mwork_free(sls_mwork_t *w)
 {
   if (!w)
@@ -380,12 +395,13 @@ static sls_status_t walk(sls_mprep_t *P, size_t v, const sidemesh_t *S, size_t a
 }
 
 /* 1 when model node n is on a target surface's closure: a node of its
- * elements, or (no elements) on an entity bounding it. */
-static int on_target(const sls_msh_t *m, const sls_model_volume_t *V, const unsigned char *tnode, size_t n)
+ * elements (tnode: marks, or NULL when it has none), or else on an entity
+ * bounding it. */
+static int on_target(const sls_msh_t *m, const sls_model_volume_t *V, const size_t *tnode, size_t n)
 {
   size_t s, i, j;
   if (tnode)
-    return tnode[n];
+    return tnode[n] != NONE;
   if (!m->has_entities || m->node_dim[n] < 0)
     return 1; /* nothing to check against */
   for (s = 0; s < V->ntarget; s++) {
@@ -405,25 +421,38 @@ static int on_target(const sls_msh_t *m, const sls_model_volume_t *V, const unsi
   return 0;
 }
 
-/* Marks of the nodes of the target surfaces' elements, NULL when they have none. */
-static unsigned char *target_nodes(const sls_msh_t *m, const sls_model_volume_t *V, int *oom)
+/* Marks (in the scratch) on the nodes of the target surfaces' elements;
+ * returns the scratch, or NULL when they have none (*oom on failure).
+ * unmark_targets clears them. */
+static size_t *mark_targets(sls_mprep_t *P, const sls_model_volume_t *V, int *oom)
 {
-  unsigned char *t = NULL;
-  size_t b, i, s;
-  *oom = 0;
-  for (s = 0; s < V->ntarget; s++)
+  const sls_msh_t *m = P->m;
+  size_t *t = sls_mprep_scratch(P), b, i, s;
+  int any = 0;
+  *oom = !t;
+  for (s = 0; t && s < V->ntarget; s++)
     for (b = 0; b < m->nblocks; b++) {
       const sls_msh_block_t *bl = &m->blocks[b];
       if (bl->dim != 2 || bl->tag != V->target_surf[s] || !bl->count)
         continue;
-      if (!t && !(t = calloc(m->nnodes ? m->nnodes : 1, 1))) {
-        *oom = 1;
-        return NULL;
-      }
+      any = 1;
       for (i = 0; i < bl->count * bl->nper; i++)
         t[bl->nodes[i]] = 1;
     }
-  return t;
+  return any ? t : NULL;
+}
+
+static void unmark_targets(sls_mprep_t *P, const sls_model_volume_t *V)
+{
+  const sls_msh_t *m = P->m;
+  size_t b, i, s;
+  for (s = 0; P->scratch && s < V->ntarget; s++)
+    for (b = 0; b < m->nblocks; b++) {
+      const sls_msh_block_t *bl = &m->blocks[b];
+      if (bl->dim == 2 && bl->tag == V->target_surf[s])
+        for (i = 0; i < bl->count * bl->nper; i++)
+          P->scratch[bl->nodes[i]] = NONE;
+    }
 }
 
 static sls_status_t side_mesh(sls_mprep_t *P, size_t v, sidemesh_t *S)
@@ -468,8 +497,7 @@ sls_status_t sls_mcap_sides(sls_mprep_t *P, size_t v)
   const size_t *tag = P->m->node_tag;
   sidemesh_t S;
   hedge_t *h = NULL;
-  size_t *ca = NULL, *cb = NULL, *have = NULL, cap, i, k, len = 0, L = 0;
-  unsigned char *tnode = NULL;
+  size_t *ca = NULL, *cb = NULL, *have = NULL, *tnode = NULL, cap, i, k, len = 0, L = 0;
   int surf, surf0 = 0, oom;
   sls_status_t st = side_mesh(P, v, &S);
   if (st != SLS_OK)
@@ -480,7 +508,7 @@ sls_status_t sls_mcap_sides(sls_mprep_t *P, size_t v)
   ca = malloc(cap * sizeof *ca);
   cb = malloc(cap * sizeof *cb);
   have = calloc(W->B, sizeof *have);
-  tnode = target_nodes(P->m, V, &oom);
+  tnode = mark_targets(P, V, &oom);
   if (!h || !ca || !cb || !have || oom)
     goto done;
   for (i = 0; i < 4 * W->F;) {
@@ -546,7 +574,7 @@ done:
   free(ca);
   free(cb);
   free(have);
-  free(tnode);
+  unmark_targets(P, V);
   return st;
 }
 
@@ -605,15 +633,13 @@ static int match_quads(sls_mprep_t *P, size_t v, const size_t *tq, size_t ntq, i
   sls_mwork_t *W = &P->work[v];
   hedge_t *th = make_hedges(tq, ntq), *sh = make_hedges(W->quads, W->F);
   size_t *queue = malloc((W->F ? 2 * W->F + 1 : 1) * sizeof *queue);
-  size_t *inv = malloc((P->m->nnodes ? P->m->nnodes : 1) * sizeof *inv);
+  size_t *inv = sls_mprep_scratch(P); /* target node -> cap node */
   unsigned char *used = calloc(ntq ? ntq : 1, 1), *state = calloc(W->F ? W->F : 1, 1); /* 1 queued, 2 matched */
   size_t i, qh = 0, qt = 0, nmatched = 0, n4 = 4 * ntq, s4 = 4 * W->F, cap = 2 * W->F + 1, stall = 0;
   int ok = 0;
   *oom = !th || !sh || !queue || !inv || !used || !state;
   if (*oom)
     goto done;
-  for (i = 0; i < P->m->nnodes; i++)
-    inv[i] = NONE;
   for (i = 0; i < W->N; i++)
     if (W->tmap[i] != NONE)
       inv[W->tmap[i]] = i;
@@ -664,10 +690,12 @@ static int match_quads(sls_mprep_t *P, size_t v, const size_t *tq, size_t ntq, i
   for (i = 0; ok && i < W->N; i++)
     ok = W->tmap[i] != NONE;
 done:
+  for (i = 0; inv && i < W->N; i++) /* every entry set is a tmap value */
+    if (W->tmap[i] != NONE)
+      inv[W->tmap[i]] = NONE;
   free(th);
   free(sh);
   free(queue);
-  free(inv);
   free(used);
   free(state);
   return ok;

@@ -31,7 +31,13 @@ typedef struct sls_mprep {
   size_t next_node_tag; /* tags for new nodes and elements */
   size_t next_elem_tag;
   sls_mwork_t *work;    /* [M->nvolumes] */
+  size_t *scratch;      /* [scratch_n] one entry per model node, (size_t)-1 between uses */
+  size_t scratch_n;
 } sls_mprep_t;
+
+/* P->scratch for every model node (grown as made caps add nodes); NULL
+ * when out of memory.  A user sets entries and resets them before it returns. */
+size_t *sls_mprep_scratch(sls_mprep_t *P);
 
 /* Mark volume v failed with a message (printf-style); returns st. */
 sls_status_t sls_mvol_fail(sls_model_volume_t *v, sls_status_t st, const char *fmt, ...)
