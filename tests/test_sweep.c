@@ -280,6 +280,34 @@ static void test_bad_volume(sls_test_ctx_t *ctx)
   sls_volume_destroy(v[1]);
 }
 
+/* A volume of one element layer has no inner layer: no fit, the hexes
+ * join the caps directly; beside a volume of several layers, one call. */
+static void test_one_layer(sls_test_ctx_t *ctx)
+{
+  sls_volume_t *v[2];
+  sls_sweep_result_t *r = NULL;
+  int n = 5;
+  size_t N = (size_t)n * n, i;
+  v[0] = make_volume(n, 1, 0.1, 0, 1.0);
+  v[1] = make_volume(n, 3, 0.1, 0, 1.0);
+  CHECK(v[0] && v[1], "volumes");
+  if (!v[0] || !v[1])
+    return;
+  CHECK(sls_sweep(v, 2, NULL, ctx->cl, &r) == SLS_OK, "one-layer sweep call");
+  if (r) {
+    CHECK(r->status[0] == SLS_OK && r->status[1] == SLS_OK, "statuses %s %s", sls_status_string(r->status[0]),
+          sls_status_string(r->status[1]));
+    CHECK(r->hex_off[1] == v[0]->nquads && r->node_off[1] == 2 * N, "one layer: %zu hexes, %zu nodes",
+          r->hex_off[1], r->node_off[1]);
+    CHECK(r->nproblems == 4, "fits %zu (the one-layer volume has none)", r->nproblems);
+    for (i = 0; i < 3 * N; i++)
+      CHECK(r->nodes[i] == v[0]->source[i] && r->nodes[3 * N + i] == v[0]->target[i], "caps kept at %zu", i);
+  }
+  sls_sweep_result_destroy(r);
+  sls_volume_destroy(v[0]);
+  sls_volume_destroy(v[1]);
+}
+
 int main(int argc, char **argv)
 {
   sls_test_ctx_t ctx;
@@ -288,6 +316,7 @@ int main(int argc, char **argv)
   test_weights();
   test_correction(&ctx);
   test_bad_volume(&ctx);
+  test_one_layer(&ctx);
   sls_test_done(&ctx);
   return sls_test_report(ctx.kind == SLS_TB_OPENCL ? "test_sweep opencl" : "test_sweep reference");
 }

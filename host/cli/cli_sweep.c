@@ -150,9 +150,11 @@ static int take_model_volumes(sls_cli_inputs_t *in, size_t k)
     nready += M->vols[v].status == SLS_OK;
   if (reserve(in, nready))
     return -1;
-  memmove(in->v + at + nready, in->v + at, (in->n - at) * sizeof *in->v);
-  memmove(in->src + at + nready, in->src + at, (in->n - at) * sizeof *in->src);
-  memmove(in->model + at + nready, in->model + at, (in->n - at) * sizeof *in->model);
+  if (nready && in->n > at) { /* the later inputs move up */
+    memmove(in->v + at + nready, in->v + at, (in->n - at) * sizeof *in->v);
+    memmove(in->src + at + nready, in->src + at, (in->n - at) * sizeof *in->src);
+    memmove(in->model + at + nready, in->model + at, (in->n - at) * sizeof *in->model);
+  }
   in->n += nready;
   for (i = k + 1; i < in->nmodels; i++)
     in->models[i].first += nready;

@@ -240,7 +240,7 @@ sls_status_t sls_sweep(sls_volume_t *const *vols, size_t count, const sls_sweep_
     opt = &defaults;
   }
   for (v = 0; v < count; v++)
-    if (!vols[v] || !vols[v]->boundary || !vols[v]->layers || vols[v]->nlayers < 1)
+    if (!vols[v] || !vols[v]->boundary || vols[v]->nlayers < 1 || (vols[v]->nlayers > 1 && !vols[v]->layers))
       return SLS_ERR_INVALID_ARGUMENT;
 
   r = calloc(1, sizeof *r);
@@ -307,7 +307,7 @@ sls_status_t sls_sweep(sls_volume_t *const *vols, size_t count, const sls_sweep_
     goto cleanup;
   if ((st = build_batch(vols, count, opt->mode, batch)) != SLS_OK)
     goto cleanup;
-  {
+  if (nslots) { /* volumes of one layer have no inner layer to fit */
     sls_batch_view_t bv = sls_batch_view(batch);
     st = cl ? sls_project_opencl(cl, &bv, &opt->proj, fits, NULL) : sls_project_reference(&bv, &opt->proj, fits, NULL);
     if (st != SLS_OK)
@@ -352,11 +352,11 @@ sls_status_t sls_sweep(sls_volume_t *const *vols, size_t count, const sls_sweep_
 
   /* 3. inner nodes of every layer */
   progress(opt, "inner", 0.0);
-  if (cl) {
+  if (cl && nout) {
     st = sls_sweep_inner_cl(cl, &pl, &opt->proj, inner);
     if (st != SLS_OK)
       goto cleanup;
-  } else {
+  } else if (!cl) {
     for (v = 0; v < count; v++) {
       inner_reference(&pl, v, inner);
       progress(opt, "inner", (double)(v + 1) / (double)count);
