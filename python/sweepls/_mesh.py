@@ -1,0 +1,453 @@
+"""Hex meshes: sweepls.quality, sweepls.sweep, sweepls.read_mesh,
+sweepls.summarize, sweepls.sweep_layers and sweepls.to_pyvista."""
+from __future__ import annotations
+
+import ctypes
+import os
+import warnings
+from dataclasses import dataclass
+from typing import Dict, List, Optional, Sequence, Tuple, Union
+
+import numpy as np
+
+from . import _lib
+from ._lib import SweeplsError, SweeplsWarning
+from ._project import choice, points, tau_value
+
+PathLike = Union[str, os.PathLike]
+VTK_HEXAHEDRON = 12
+
+
+def _indices(name: str, a, ncols: int, nnodes: int, what: str) -> np.ndarray:
+    """a as a C-contiguous size_t (k, ncols) array of node indices < nnodes;
+    int64 / uint64 C-contiguous input is used in place."""
+    try:
+        arr = np.asarray(a)
+    except Exception as e:
+        raise ValueError(f"{name}: not an (n, {ncols}) array of node indices ({e})") from None
+    if arr.ndim != 2 or arr.shape[1] != ncols:
+        raise ValueError(f"{name}: expected shape (n, {ncols}), got {arr.shape}")
+    if arr.dtype.kind not in "iu":
+        raise ValueError(f"{name}: expected integer node indices, got dtype {arr.dtype}")
+    if arr.size:
+        bad = (arr >= nnodes) | ((arr < 0) if arr.dtype.kind == "i" else False)
+        if np.any(bad):
+            e, c = np.argwhere(bad)[0]
+            raise ValueError(f"{name}: {what} {e} has node index {arr[e, c]}, outside 0 .. {nnodes - 1}")
+    if arr.dtype.itemsize == _lib.SIZE_T.itemsize and arr.flags.c_contiguous:
+        return arr.view(_lib.SIZE_T)
+    return np.ascontiguousarray(arr, dtype=_lib.SIZE_T)
+
+
+# ---------------------------------------------------------------- quality
+
+
+def _quality_c(cl: Optional[int], backend: str, precision: str, nodes: np.ndarray, hexes: np.ndarray,
+               f: np.ndarray, s: np.ndarray) -> str:
+    """Fills f, s; returns the backend that ran."""
+    n, nh = len(nodes), len(hexes)
+    with _lib.Messages() as m:
+        if cl:
+            q = ctypes.c_void_p()
+            st = _lib.lib.sls_quality_cl_new(cl, _lib.PRECISIONS[precision], _lib.LOG_CB, None, ctypes.byref(q))
+            if st == _lib.SLS_OK:
+                st = _lib.lib.sls_quality_cl_run(q, _lib.ptr(nodes), n, _lib.ptr(hexes), nh, _lib.ptr(f), _lib.ptr(s))
+            _lib.lib.sls_quality_cl_destroy(q)
+            if st == _lib.SLS_OK:
+                return "opencl"
+            if backend != "auto":
+                m.check(st, "OpenCL quality kernel")
+            warnings.warn(f"OpenCL quality kernel failed ({_lib.status_name(st)}); using the reference",
+                          SweeplsWarning, stacklevel=3)
+        m.check(_lib.lib.sls_hex_quality_reference(_lib.ptr(nodes), n, _lib.ptr(hexes), nh, _lib.ptr(f), _lib.ptr(s)),
+                "quality")
+    return "reference"
+
+
+def quality(points_: np.ndarray, hexes: np.ndarray, backend: str = "auto", precision: str = "double",
+            *, device: Optional[int] = None) -> Tuple[np.ndarray, np.ndarray]:
+    """Knupp's f_shape and Verdict's shape of every hex.
+
+    points_ : (n, 3) array of node coordinates.
+    hexes : (nhex, 8) integer array of node indices, in the VTK_HEXAHEDRON
+        (= gmsh type 5) order.
+    backend : "auto" (default: the OpenCL kernel when a device builds it,
+        else the reference with a SweeplsWarning), "opencl" or "reference".
+    precision : "double" (default) or "float" (the kernel in float; the
+        reference is always double).
+    device : OpenCL device index (None: the library's pick).
+
+    Returns (f_shape, shape), two (nhex,) float64 arrays in [0, 1]; 0 for
+    an inverted hex.  C-contiguous float64 points and int64 / uint64 hexes
+    are passed without a copy.  Raises ValueError naming the argument for a
+    wrong shape or an index out of range.
+    """
+    choice("backend", backend, _lib.BACKENDS)
+    choice("precision", precision, tuple(_lib.PRECISIONS))
+    nodes = points("points", points_)
+    hx = _indices("hexes", hexes, 8, len(nodes), "hex")
+    f = np.empty(len(hx))
+    s = np.empty(len(hx))
+    cl = _lib.engine(backend, device, precision)
+    _quality_c(cl, backend, precision, nodes, hx, f, s)
+    return f, s
+
+
+def summarize(f_shape: np.ndarray, shape: Optional[np.ndarray] = None) -> Dict:
+    """The library's quality summary of per-hex f_shape (and shape) values,
+    in the layout of ``sweepls sweep --quality-json``:
+    ``{"elements", "inverted", "f_shape": {"min", "max", "mean", "std"},
+    "shape": {"min", "max", "mean"}, "histogram": [20 counts]}``
+    (histogram bin b counts b/20 <= f < (b+1)/20, f = 1 in the last; NaN
+    where a statistic has no value, e.g. for no elements)."""
+    f = np.ascontiguousarray(f_shape, dtype=np.float64).reshape(-1)
+    s = None if shape is None else np.ascontiguousarray(shape, dtype=np.float64).reshape(-1)
+    if s is not None and s.shape != f.shape:
+        raise ValueError(f"shape: expected {len(f)} values like f_shape, got {len(s)}")
+    q = _lib.QualitySummary()
+    with _lib.Messages() as m:
+        m.check(_lib.lib.sls_quality_summarize(_lib.ptr(f), _lib.ptr(s), len(f), ctypes.byref(q)), "summary")
+    return {
+        "elements": int(q.elements),
+        "inverted": int(q.inverted),
+        "f_shape": {"min": q.f_min, "max": q.f_max, "mean": q.f_mean, "std": q.f_std},
+        "shape": {"min": q.s_min, "max": q.s_max, "mean": q.s_mean},
+        "histogram": [int(c) for c in q.histogram],
+    }
+
+
+# ---------------------------------------------------------------- meshes
+
+
+def _meshio():
+    import meshio  # imported late: project() and quality() do not need it
+
+    return meshio
+
+
+def _hex_blocks(mesh) -> Tuple[np.ndarray, Dict[str, np.ndarray]]:
+    """The hexahedra of a meshio.Mesh (all hexahedron blocks, in order) and
+    their cell data."""
+    idx = [i for i, c in enumerate(mesh.cells) if c.type == "hexahedron"]
+    if not idx:
+        return np.empty((0, 8), dtype=np.int64), {}
+    hexes = np.concatenate([mesh.cells[i].data for i in idx]).astype(np.int64, copy=False)
+    data = {}
+    for name, blocks in mesh.cell_data.items():
+        try:
+            data[name] = np.concatenate([np.asarray(blocks[i]).reshape(len(mesh.cells[i].data), -1).squeeze(1)
+                                         for i in idx])
+        except (ValueError, IndexError):
+            continue  # vector-valued or inconsistent data: not ours
+    return hexes, data
+
+
+def hexes_of(mesh) -> np.ndarray:
+    """The (nhex, 8) int64 hexahedra of a meshio.Mesh."""
+    return _hex_blocks(mesh)[0]
+
+
+def read_mesh(path: PathLike):
+    """Read a hex mesh into a meshio.Mesh (hexahedra only).
+
+    ``.vtk`` (legacy ASCII) and ``.msh`` (gmsh 4.1 / 2.2 ASCII) go through
+    the library's readers (errors name the file and line, SweeplsError);
+    other formats (``.vtu``, ...) through meshio, keeping the hexahedra's
+    cell data.  Other cell types are dropped.
+    """
+    meshio = _meshio()
+    p = os.fspath(path)
+    ext = os.path.splitext(p)[1].lower()
+    if ext in (".vtk", ".msh"):
+        mp = ctypes.POINTER(_lib.HexMesh)()
+        with _lib.Messages() as m:
+            m.check(_lib.lib.sls_hexmesh_read(os.fsencode(p), _lib.LOG_CB, None, ctypes.byref(mp)), p)
+        try:
+            c = mp.contents
+            nodes = _lib.as_array(c.nodes, 3 * c.nnodes, np.float64, (c.nnodes, 3))
+            hexes = _lib.as_array(c.hex, 8 * c.nhex, _lib.SIZE_T, (c.nhex, 8)).astype(np.int64)
+        finally:
+            _lib.lib.sls_hexmesh_destroy(mp)
+        return meshio.Mesh(nodes, [("hexahedron", hexes)])
+    m = meshio.read(p)
+    hexes, data = _hex_blocks(m)
+    if len(hexes) == 0:
+        raise SweeplsError("parse_error", [f"{p}: no hexahedra in the mesh"])
+    return meshio.Mesh(np.asarray(m.points, dtype=np.float64)[:, :3], [("hexahedron", hexes)],
+                       cell_data={k: [v] for k, v in data.items()})
+
+
+def to_pyvista(mesh):
+    """A pyvista.UnstructuredGrid of a meshio.Mesh's hexahedra with their
+    cell data (f_shape, shape, sweep_layer, ...).  Needs PyVista."""
+    try:
+        import pyvista
+    except ImportError as e:
+        raise ImportError("sweepls.to_pyvista needs PyVista (pip install pyvista)") from e
+    hexes, data = _hex_blocks(mesh)
+    cells = np.hstack([np.full((len(hexes), 1), 8, dtype=np.int64), hexes]).ravel()
+    types = np.full(len(hexes), VTK_HEXAHEDRON, dtype=np.uint8)
+    grid = pyvista.UnstructuredGrid(cells, types, np.asarray(mesh.points, dtype=np.float64))
+    for name, values in data.items():
+        grid.cell_data[name] = values
+    return grid
+
+
+def sweep_layers(hexes: np.ndarray, nnodes: int) -> Optional[Tuple[np.ndarray, np.ndarray]]:
+    """(layer, volume) of every hex when the mesh has the numbering
+    ``sweepls sweep`` writes, else None.
+
+    That numbering: volume by volume, node (k, j) of a volume (layer k, cap
+    node j of N) is off + k*N + j, and the hexes of layer k are those of
+    layer 0 plus k*N, layer by layer.  It is recognised from the
+    connectivity alone, so it works for any file format; every hex and every
+    node must fit the pattern, else None.
+    """
+    hexes = np.asarray(hexes, dtype=np.int64)
+    nh = len(hexes)
+    if nh == 0:
+        return None
+    d = hexes[:, 4:8] - hexes[:, 0:4]
+    if np.any(d != d[:, :1]):
+        return None
+    layer = np.empty(nh, dtype=np.int64)
+    vol = np.empty(nh, dtype=np.int64)
+    s = off = v = 0
+    while s < nh:
+        N = int(d[s, 0])
+        if N <= 0 or off + 2 * N > nnodes:
+            return None
+        win = hexes[s:s + N + 1]
+        in0 = np.all((win[:, :4] >= off) & (win[:, :4] < off + N), axis=1)
+        F = int(np.argmin(in0)) if not np.all(in0) else len(win)
+        if F == 0:
+            return None
+        base = hexes[s:s + F]
+        Lmax = min((nh - s) // F, (nnodes - off) // N - 1)
+        blocks = hexes[s:s + Lmax * F].reshape(Lmax, F, 8) - (np.arange(Lmax) * N)[:, None, None]
+        match = np.all(blocks == base, axis=(1, 2))
+        L = int(np.argmin(match)) if not np.all(match) else Lmax
+        layer[s:s + L * F] = np.repeat(np.arange(L), F)
+        vol[s:s + L * F] = v
+        s += L * F
+        off += (L + 1) * N
+        v += 1
+    if off != nnodes:
+        return None
+    return layer, vol
+
+
+# ---------------------------------------------------------------- sweep
+
+
+@dataclass
+class Volume:
+    """One sweep volume as arrays (what a ``sweepls-volume 1`` block holds).
+
+    source : (N, 3) the source cap's nodes; quads : (F, 4) 0-based node
+    indices, consistently oriented; target : (N, 3) the target cap's nodes,
+    same numbering; layers : (L-1, B, 3) the cap's B boundary nodes on the
+    inner layers 1 .. L-1, in increasing order of their source node index
+    (L element layers; shape (0, B, 3) or (0, 3) for L = 1).
+    """
+
+    source: np.ndarray
+    quads: np.ndarray
+    target: np.ndarray
+    layers: np.ndarray
+    name: Optional[str] = None
+
+
+VolumeSource = Union[PathLike, Volume, Tuple, Sequence]
+
+
+class _CVolumes:
+    """The C volumes of a sweep and who frees them."""
+
+    def __init__(self):
+        self.ptrs: List = []
+        self.lists: List[Tuple] = []  # (array from the reader, count)
+        self.single: List = []
+        self.src: List[str] = []
+
+    def free(self):
+        for arr, n in self.lists:
+            _lib.lib.sls_volume_list_destroy(arr, n)
+        for v in self.single:
+            _lib.lib.sls_volume_destroy(v)
+        self.lists, self.single, self.ptrs = [], [], []
+
+
+def _add_path(cv: _CVolumes, path: PathLike) -> None:
+    """Every volume of a file.  The one place where a path's format is
+    decided: a ``sweepls-volume 1`` file here; gmsh models go here too."""
+    p = os.fspath(path)
+    arr = _lib.VolumePP()
+    n = ctypes.c_size_t()
+    with _lib.Messages() as m:
+        m.check(_lib.lib.sls_volume_read_file(os.fsencode(p), _lib.LOG_CB, None, ctypes.byref(arr), ctypes.byref(n)), p)
+    cv.lists.append((arr, n.value))
+    for i in range(n.value):
+        cv.ptrs.append(arr[i])
+        cv.src.append(p)
+
+
+def _add_arrays(cv: _CVolumes, vol: Volume, index: int) -> None:
+    what = f"volume {index}"
+    src = points(f"{what}: source", vol.source)
+    tgt = points(f"{what}: target", vol.target)
+    if tgt.shape != src.shape:
+        raise ValueError(f"{what}: target: expected {len(src)} nodes like source, got {len(tgt)}")
+    quads = _indices(f"{what}: quads", vol.quads, 4, len(src), "quad")
+    lay = np.asarray(vol.layers, dtype=np.float64)
+    if lay.ndim == 2 and lay.shape == (0, 3):
+        lay = lay.reshape(0, 0, 3)
+    if lay.ndim != 3 or lay.shape[2] != 3:
+        raise ValueError(f"{what}: layers: expected shape (L-1, B, 3), got {lay.shape}")
+    L = lay.shape[0] + 1
+    v = ctypes.POINTER(_lib.Volume)()
+    name = (vol.name or f"volume{index}").encode()
+    with _lib.Messages() as m:
+        m.check(_lib.lib.sls_volume_new(name, len(src), len(quads), L, ctypes.byref(v)), what)
+        cv.single.append(v)
+        c = v.contents
+        ctypes.memmove(c.source, src.ctypes.data, src.nbytes)
+        ctypes.memmove(c.target, tgt.ctypes.data, tgt.nbytes)
+        ctypes.memmove(c.quads, quads.ctypes.data, quads.nbytes)
+        m.check(_lib.lib.sls_volume_analyse(v, _lib.LOG_CB, None), what)
+        B = c.nboundary
+        if L > 1:
+            if lay.shape[1] != B:
+                raise ValueError(f"{what}: layers: the cap has {B} boundary nodes, so layers must have shape "
+                                 f"({L - 1}, {B}, 3), got {lay.shape}")
+            lay = np.ascontiguousarray(lay)
+            ctypes.memmove(c.layers, lay.ctypes.data, lay.nbytes)
+        m.check(_lib.lib.sls_volume_check_layers(v, _lib.LOG_CB, None), what)
+    cv.ptrs.append(v)
+    cv.src.append("<arrays>")
+
+
+def _volumes(source: VolumeSource) -> _CVolumes:
+    cv = _CVolumes()
+    items = source if isinstance(source, list) else [source]
+    try:
+        for i, it in enumerate(items):
+            if isinstance(it, (str, os.PathLike)):
+                _add_path(cv, it)
+            elif isinstance(it, Volume):
+                _add_arrays(cv, it, i)
+            elif isinstance(it, tuple) and len(it) in (4, 5):
+                _add_arrays(cv, Volume(*it), i)
+            else:
+                raise ValueError(f"source: expected a path, a sweepls.Volume, a tuple (source, quads, target, layers) "
+                                 f"or a list of those, got {type(it).__name__}")
+        if not cv.ptrs:
+            raise ValueError("source: no volume to sweep")
+    except BaseException:
+        cv.free()
+        raise
+    return cv
+
+
+def _mesh_of_result(r: _lib.SweepResult, cv: _CVolumes):
+    """Nodes, hexes, sweep_layer, sweep_volume of the volumes that swept,
+    renumbered compactly (as the CLI writes them), and the volume table."""
+    nv = r.nvolumes
+    node_off = _lib.as_array(r.node_off, nv + 1, _lib.SIZE_T).astype(np.int64)
+    hex_off = _lib.as_array(r.hex_off, nv + 1, _lib.SIZE_T).astype(np.int64)
+    status = _lib.as_array(r.status, nv, np.intc)
+    failed = _lib.as_array(r.failed_layer, nv, _lib.SIZE_T)
+    nodes = _lib.as_array(r.nodes, 3 * r.nnodes, np.float64, (r.nnodes, 3))
+    hexes = _lib.as_array(r.hexes, 8 * r.nhexes, _lib.SIZE_T, (r.nhexes, 8)).astype(np.int64)
+    keep_n, keep_h, lay, vols, table = [], [], [], [], []
+    on = 0
+    for v in range(nv):
+        c = cv.ptrs[v].contents
+        entry = {"name": c.name.decode("utf-8", "replace"), "source": cv.src[v], "status": _lib.status_name(status[v]),
+                 "failed_layer": int(failed[v]) if status[v] else None, "layers": int(c.nlayers),
+                 "nodes": int(node_off[v + 1] - node_off[v]), "hexes": int(hex_off[v + 1] - hex_off[v])}
+        table.append(entry)
+        if status[v] != _lib.SLS_OK:
+            continue
+        n0, n1, h0, h1 = node_off[v], node_off[v + 1], hex_off[v], hex_off[v + 1]
+        keep_n.append(nodes[n0:n1])
+        keep_h.append(hexes[h0:h1] - n0 + on)
+        lay.append(np.repeat(np.arange(c.nlayers, dtype=np.int64), c.nquads)[: h1 - h0])
+        vols.append(np.full(h1 - h0, v, dtype=np.int64))
+        on += n1 - n0
+    cat = lambda a, shape, dt: np.concatenate(a) if a else np.empty(shape, dtype=dt)  # noqa: E731
+    return (cat(keep_n, (0, 3), np.float64), cat(keep_h, (0, 8), np.int64), cat(lay, (0,), np.int64),
+            cat(vols, (0,), np.int64), table)
+
+
+def sweep(source: VolumeSource, functional: str = "H", mode: str = "caps", correction: bool = True,
+          tau: float = 1e-6, backend: str = "auto", precision: str = "double", *, device: Optional[int] = None):
+    """Sweep volumes into a hexahedral mesh, as ``sweepls sweep`` does.
+
+    source : a path to a ``sweepls-volume 1`` file (every volume in it), a
+        sweepls.Volume, a tuple (source, quads, target, layers) of arrays
+        (see Volume), or a list of these; all are swept in one run.
+    functional : "H" (default), "F" or "G".
+    mode : "caps" (default: weighted projection from both caps) or
+        "advancing" (layer by layer from both caps).
+    correction : boundary error correction (inverse squared distance),
+        default True.
+    tau, backend, precision, device : as for sweepls.project; the quality
+        runs on the same backend (the OpenCL kernel or the reference).
+
+    Returns (mesh, summary).  mesh: a meshio.Mesh with one "hexahedron"
+    block (VTK_HEXAHEDRON node order, numbered as the CLI writes it) and
+    cell data "f_shape", "shape", "sweep_layer" (the element layer k, 0 at
+    the source cap) and "sweep_volume" (the volume's index in the input).
+    summary: the quality summary (see sweepls.summarize) plus "volumes", one
+    dict per input volume (name, source, status, failed_layer, layers, nodes,
+    hexes), and "backend".  A volume whose layer fit fails is left out of
+    the mesh with a SweeplsWarning naming it and the layer (its status in
+    summary["volumes"]), as the CLI does.
+
+    Raises ValueError for bad arguments or arrays (naming them),
+    SweeplsError with the library's message for a file that does not read
+    or a volume whose topology is wrong.
+    """
+    meshio = _meshio()
+    choice("functional", functional, ("H", "F", "G"))
+    choice("mode", mode, ("caps", "advancing"))
+    choice("backend", backend, _lib.BACKENDS)
+    choice("precision", precision, tuple(_lib.PRECISIONS))
+    tau = tau_value(tau)
+    cv = _volumes(source)
+    r = ctypes.POINTER(_lib.SweepResult)()
+    try:
+        so = _lib.SweepOptions()
+        _lib.lib.sls_sweep_options_init(ctypes.byref(so))
+        so.proj = _lib.make_options(functional, tau, precision)
+        so.mode = 1 if mode == "advancing" else 0
+        so.correction = 1 if correction else 0
+        arr = (ctypes.POINTER(_lib.Volume) * len(cv.ptrs))(*cv.ptrs)
+        cl = _lib.engine(backend, device, precision)
+        with _lib.Messages() as m:
+            st = _lib.lib.sls_sweep(arr, len(cv.ptrs), ctypes.byref(so), cl, ctypes.byref(r))
+            if st != _lib.SLS_OK and cl and backend == "auto":
+                warnings.warn(f"OpenCL sweep failed ({_lib.status_name(st)}); using the reference backend",
+                              SweeplsWarning, stacklevel=2)
+                cl = None
+                st = _lib.lib.sls_sweep(arr, len(cv.ptrs), ctypes.byref(so), None, ctypes.byref(r))
+            m.check(st, "sweep")
+        nodes, hexes, layer, volume, table = _mesh_of_result(r.contents, cv)
+    finally:
+        if r:
+            _lib.lib.sls_sweep_result_destroy(r)
+        cv.free()
+    for i, e in enumerate(table):
+        if e["status"] != "ok":
+            warnings.warn(f"{e['source']}: volume {i} '{e['name']}': the layer fit to layer {e['failed_layer']} "
+                          f"failed: {e['status']}; volume left out", SweeplsWarning, stacklevel=2)
+    f = np.empty(len(hexes))
+    s = np.empty(len(hexes))
+    ran = _quality_c(cl, backend, precision, nodes, hexes.view(_lib.SIZE_T), f, s)
+    summary = summarize(f, s)
+    summary["volumes"] = table
+    summary["backend"] = ran
+    mesh = meshio.Mesh(nodes, [("hexahedron", hexes)],
+                       cell_data={"f_shape": [f], "shape": [s], "sweep_layer": [layer], "sweep_volume": [volume]})
+    return mesh, summary
