@@ -17,6 +17,13 @@ option(SWEEPLS_BUILD_SHARED "Build the shared library too" ON)
 option(SWEEPLS_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
 option(SWEEPLS_FUZZ "Build libFuzzer targets (needs clang)" OFF)
 
+# pip install . -Ccmake.define.SWEEPLS_PYTHON_LIBRARY=installed: the Python
+# package alone, over an installed sweepls (cmake/python.cmake)
+if(SKBUILD AND SWEEPLS_PYTHON_LIBRARY STREQUAL "installed")
+  include(cmake/python.cmake)
+  return()
+endif()
+
 find_package(OpenCL REQUIRED)
 find_library(SWEEPLS_LIBM m)
 find_package(Threads REQUIRED) # the mesh writers format with several threads
@@ -86,6 +93,9 @@ add_executable(sweepls_cli ${SWEEPLS_CLI_SOURCES})
 set_target_properties(sweepls_cli PROPERTIES OUTPUT_NAME sweepls)
 target_include_directories(sweepls_cli PRIVATE ${PROJECT_SOURCE_DIR}/host/cli ${PROJECT_SOURCE_DIR}/host/src)
 target_link_libraries(sweepls_cli PRIVATE sweepls_static)
+
+# --- Python package (python/sweepls) and the CLI's report command --------
+include(cmake/python.cmake)
 
 # --- install -----------------------------------------------------------
 install(TARGETS ${SWEEPLS_INSTALL_TARGETS} EXPORT sweeplsTargets

@@ -107,3 +107,16 @@ add_test(NAME test_read_gmsh
   COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_read_gmsh.sh $<TARGET_FILE:sweepls_cli>
           ${PROJECT_SOURCE_DIR}/bench/peers/rotated.geo ${CMAKE_CURRENT_BINARY_DIR}/read_gmsh_work)
 set_tests_properties(test_read_gmsh PROPERTIES SKIP_RETURN_CODE 77 LABELS "cli;peers")
+
+# --- the Python package (issue 11): pytest over the build tree's library ----
+# (not in the sanitizer build: it has no shared library, and python cannot
+# load an ASan one without preloading the runtime)
+if(TARGET sweepls_shared AND NOT SWEEPLS_SANITIZE)
+  foreach(t project sweep report pip_install)
+    add_test(NAME test_python_${t}
+      COMMAND ${SWEEPLS_PYTHON} -m pytest -q -p no:cacheprovider --basetemp=${CMAKE_CURRENT_BINARY_DIR}/pytest_${t}
+              ${CMAKE_CURRENT_SOURCE_DIR}/python/test_${t}.py)
+    set_tests_properties(test_python_${t} PROPERTIES LABELS python TIMEOUT 900 ENVIRONMENT
+      "SWEEPLS_LIBRARY=$<TARGET_FILE:sweepls_shared>;SWEEPLS_CLI=$<TARGET_FILE:sweepls_cli>;SWEEPLS_BUILD_DIR=${PROJECT_BINARY_DIR};PYTHONPATH=${PROJECT_SOURCE_DIR}/python")
+  endforeach()
+endif()

@@ -24,6 +24,7 @@ int sls_cli_sample(int argc, char **argv);
 int sls_cli_sweep(int argc, char **argv);
 int sls_cli_quality(int argc, char **argv);
 int sls_cli_gen(int argc, char **argv);
+int sls_cli_report(int argc, char **argv); /* runs python -m sweepls report */
 /* check on a volume file (cmd_sweep.c): both backends, node and quality diffs */
 int sls_cli_check_volume(int argc, char **argv);
 int sls_cli_file_is_volume(const char *path);
