@@ -169,7 +169,12 @@ def read_mesh(path: PathLike):
         finally:
             _lib.lib.sls_hexmesh_destroy(mp)
         return meshio.Mesh(nodes, [("hexahedron", hexes)])
-    m = meshio.read(p)
+    if not os.path.isfile(p):
+        raise SweeplsError("io_error", [f"{p}: cannot open: no such file"])
+    try:
+        m = meshio.read(p)
+    except Exception as e:  # meshio's ReadError and whatever its readers raise
+        raise SweeplsError("parse_error", [f"{p}: {e}"]) from e
     hexes, data = _hex_blocks(m)
     if len(hexes) == 0:
         raise SweeplsError("parse_error", [f"{p}: no hexahedra in the mesh"])
