@@ -25,10 +25,10 @@ b = sweepls.read_batch(sys.argv[2])
 r = sweepls.project(b, backend="reference")
 ref = np.load(sys.argv[3])
 assert np.array_equal(r.A.view(np.uint64), ref.view(np.uint64)), "A differs from the build tree's"
-vol = sweepls.Volume(np.array([[0,0,0],[1,0,0],[1,1,0],[0,1,0]], float), np.array([[0,1,2,3]]),
-                     np.array([[0,0,1],[1,0,1],[1,1,1],[0,1,1]], float), np.empty((0, 4, 3)))
+sq = np.array([[0,0,0],[1,0,0],[1,1,0],[0,1,0]], float)
+vol = sweepls.Volume(sq, np.array([[0,1,2,3]]), sq + [0, 0, 1], (sq + [0, 0, 0.5])[None])
 mesh, summary = sweepls.sweep(vol, backend="reference")
-assert summary["elements"] == 1 and abs(summary["f_shape"]["min"] - 1) < 1e-12, summary
+assert summary["elements"] == 2 and abs(summary["f_shape"]["min"] - 3 * 0.5 ** (2 / 3) / 2.25) < 1e-12, summary
 print("venv ok", sweepls.version, sweepls.library_path)
 """
 
@@ -90,8 +90,8 @@ def test_pip_install_over_an_installed_sweepls(clone):
     prefix = d / "prefix"
     p = sh("cmake", "--install", BUILD, "--prefix", prefix)
     assert p.returncode == 0, p.stderr
-    py = pip_install(d / "venv-installed", src, "-Ccmake.define.SWEEPLS_PYTHON_LIBRARY=installed",
-                     f"-Ccmake.define.CMAKE_PREFIX_PATH={prefix}")
+    py = pip_install(d / "venv-installed", src, "--config-settings=cmake.define.SWEEPLS_PYTHON_LIBRARY=installed",
+                     f"--config-settings=cmake.define.CMAKE_PREFIX_PATH={prefix}")
     site = sh(py, "-c", "import sweepls, os; print(os.listdir(os.path.dirname(sweepls.__file__)))",
               env=clean_env(), cwd="/")
     assert "libsweepls.so" not in site.stdout and "_config.py" in site.stdout, site.stdout + site.stderr
