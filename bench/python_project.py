@@ -9,7 +9,10 @@ once, as sweepls-bench does) in the same process and run.
 
 Rows (median, min, max of --reps timed repetitions after one warm-up; the
 variants alternate within each repetition so that drift hits all alike):
-  layer           the C call on the prebuilt batch view (the reference point)
+  layer           the C call on the prebuilt batch view (the reference point),
+                  its output buffers allocated once and reused, as sweepls-bench does
+  layer_fresh     the same C call writing into a freshly allocated (q, 3) array each
+                  time, as a program that allocates its output per call does
   python_project  sweepls.project(x, y, loop_ptr, problem_ptr, inner, inner_ptr):
                   argument checks, result arrays allocated, records unpacked
   python_project_out  the same with out= (the mapped points' array reused)
@@ -65,15 +68,16 @@ def c_layer(cl, arrays):
     mapped = np.empty((q, 3))
     mapped.fill(0)  # touch the pages once, as a reused buffer is
 
-    def run():
+    def run(fresh=False):
+        out = np.empty((q, 3)) if fresh else mapped
         if cl:
             st = _lib.lib.sls_project_opencl(cl, ctypes.byref(view), ctypes.byref(opt), res.ctypes.data,
-                                             mapped.ctypes.data)
+                                             out.ctypes.data)
         else:
             st = _lib.lib.sls_project_reference(ctypes.byref(view), ctypes.byref(opt), res.ctypes.data,
-                                                mapped.ctypes.data)
+                                                out.ctypes.data)
         assert st == 0, st
-        return mapped
+        return out
 
     return run
 
@@ -94,6 +98,7 @@ def main():
         out = np.empty_like(arrays[4])
         variants = {
             "layer": layer,
+            "layer_fresh": lambda: layer(fresh=True),
             "python_project": lambda: sweepls.project(*arrays, backend=backend).inner,
             "python_project_out": lambda: sweepls.project(*arrays, backend=backend, out=out).inner,
         }
@@ -116,9 +121,11 @@ def main():
             rows.append({"stage": k, "backend": backend, "precision": "double", "median_s": statistics.median(t),
                          "min_s": min(t), "max_s": max(t), "items": P, "items_per_s": P / statistics.median(t)})
         med = {k: statistics.median(t) for k, t in times.items()}
-        print(f"{backend:9s} layer {med['layer']:.4f} s  python_project {med['python_project']:.4f} s "
-              f"({med['python_project'] / med['layer']:.3f}x)  python_project_out {med['python_project_out']:.4f} s "
-              f"({med['python_project_out'] / med['layer']:.3f}x)  target <= 1.10x")
+        print(f"{backend:9s} layer {med['layer']:.4f} s, layer_fresh {med['layer_fresh']:.4f} s; "
+              f"python_project {med['python_project']:.4f} s ({med['python_project'] / med['layer']:.3f}x layer, "
+              f"{med['python_project'] / med['layer_fresh']:.3f}x layer_fresh); python_project_out "
+              f"{med['python_project_out']:.4f} s ({med['python_project_out'] / med['layer']:.3f}x layer); "
+              f"target <= 1.10x")
     doc = {"machine": {"cpu": platform.processor() or platform.machine(), "cores": os.cpu_count(),
                        "opencl_device": _lib.device_name(_lib._cl_handles.get(-1, [None])[0]), "size": a.size,
                        "P": P, "m": m, "q": q, "reps": a.reps, "sweepls_version": sweepls.version,

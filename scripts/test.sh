@@ -10,7 +10,11 @@ JOBS=${SWEEPLS_JOBS:-$(nproc 2>/dev/null || echo 2)}
 # vtkMeshQuality (Verdict) and gmsh read what sweepls writes.
 # Hardening (issue 4): clang + compiler-rt for the libFuzzer targets,
 # valgrind for the memcheck test.
-"$ROOT/scripts/setup.sh" python3-numpy python3-meshio python3-vtk9 gmsh clang libclang-rt-14-dev valgrind
+# The Python package's tests (tests/python): pytest, matplotlib for the
+# report's pictures, chromium to look at the report, python3-venv and git
+# for the pip install from a clean clone (scikit-build-core from PyPI).
+"$ROOT/scripts/setup.sh" python3-numpy python3-meshio python3-vtk9 gmsh clang libclang-rt-14-dev valgrind \
+  python3-pytest python3-matplotlib python3-venv git chromium
 "$ROOT/scripts/build.sh"
 if [ "${CI:-}" = "true" ]; then
   ndev=$(clinfo -l 2>/dev/null | grep -c 'Device #' || true)
