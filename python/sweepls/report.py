@@ -291,6 +291,8 @@ def fig_cut(data: Sequence[MeshData], origin, n, e_u, e_v, focus) -> Tuple[str, 
         pad = 0.03 * (hi - lo).max()
         c = np.array([origin @ e_u, origin @ e_v])
         r = max(3 * focus, 0.02 * (hi - lo).max())
+        # keep the window inside the section where it fits (a worst hex on the cap)
+        c = np.where(hi - lo > 2 * r, np.clip(c, lo + r, hi - r), (lo + hi) / 2)
         for ax, az in zip(top, bottom):
             ax.set_xlim(lo[0] - pad, hi[0] + pad)
             ax.set_ylim(lo[1] - pad, hi[1] + pad)
