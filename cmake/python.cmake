@@ -47,11 +47,11 @@ target_compile_definitions(sweepls_cli PRIVATE
   SLS_CLI_PYTHON="${SWEEPLS_PYTHON}"
   SLS_CLI_BUILD_DIR="$<TARGET_FILE_DIR:sweepls_cli>"
   SLS_CLI_PY_BUILD_DIR="${PROJECT_SOURCE_DIR}/python"
-  SLS_CLI_PY_INSTALL_DIR="${CMAKE_INSTALL_FULL_DATADIR}/sweepls/python")
+  SLS_CLI_PY_INSTALL_REL="${CMAKE_INSTALL_DATADIR}/sweepls/python")
 if(TARGET sweepls_shared)
   target_compile_definitions(sweepls_cli PRIVATE
     SLS_CLI_LIB_BUILD="$<TARGET_FILE:sweepls_shared>"
-    SLS_CLI_LIB_INSTALL="${CMAKE_INSTALL_FULL_LIBDIR}/$<TARGET_FILE_NAME:sweepls_shared>")
+    SLS_CLI_LIB_INSTALL_REL="${CMAKE_INSTALL_LIBDIR}/$<TARGET_FILE_NAME:sweepls_shared>")
 endif()
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/python/sweepls DESTINATION ${CMAKE_INSTALL_DATADIR}/sweepls/python
         PATTERN __pycache__ EXCLUDE)

@@ -5,10 +5,11 @@
  *
  *   interpreter: $SWEEPLS_PYTHON, else SLS_CLI_PYTHON (CMake's SWEEPLS_PYTHON)
  *   package:     the build tree's python/ when this is the build tree's
- *                binary, else the installed share/sweepls/python; prepended
- *                to PYTHONPATH
+ *                binary, else PREFIX/share/sweepls/python, PREFIX being the
+ *                folder above this binary's (so a relocated install works);
+ *                prepended to PYTHONPATH
  *   library:     $SWEEPLS_LIBRARY when set, else the shared library built
- *                or installed with this binary */
+ *                or installed with this binary (PREFIX/lib/...) */
 #define _XOPEN_SOURCE 700 /* realpath, setenv, readlink */
 #include "cli.h"
 
@@ -46,26 +47,35 @@ static void usage(FILE *f)
           SLS_CLI_PYTHON);
 }
 
-/* 1 when this process is the build tree's binary. */
-static int in_build_tree(void)
+/* The folder of this binary (exe) and 1 when it is the build tree's. */
+static int exe_dir(char *exe, size_t cap)
 {
-#ifdef SLS_CLI_BUILD_DIR
-  char exe[PATH_MAX], dir[PATH_MAX];
-  ssize_t n = readlink("/proc/self/exe", exe, sizeof exe - 1);
+  char dir[PATH_MAX];
+  ssize_t n = readlink("/proc/self/exe", exe, cap - 1);
   char *slash;
   if (n <= 0)
-    return 0;
+    return -1;
   exe[n] = '\0';
   slash = strrchr(exe, '/');
   if (!slash)
-    return 0;
+    return -1;
   *slash = '\0';
-  if (!realpath(SLS_CLI_BUILD_DIR, dir))
-    return 0;
-  return strcmp(exe, dir) == 0;
+#ifdef SLS_CLI_BUILD_DIR
+  if (realpath(SLS_CLI_BUILD_DIR, dir) && strcmp(exe, dir) == 0)
+    return 1;
 #else
-  return 0;
+  (void)dir;
 #endif
+  return 0;
+}
+
+/* PREFIX/rel for the binary in PREFIX/bin (dir), into out. */
+static const char *under_prefix(const char *dir, const char *rel, char *out, size_t cap)
+{
+  const char *slash = strrchr(dir, '/');
+  size_t n = slash ? (size_t)(slash - dir) : 0;
+  snprintf(out, cap, "%.*s/%s", (int)n, dir, rel);
+  return out;
 }
 
 static int prepend_env(const char *name, const char *dir)
@@ -86,8 +96,8 @@ int sls_cli_report(int argc, char **argv)
 {
   const char *python = getenv("SWEEPLS_PYTHON");
   const char *pkg = NULL, *libpath = NULL;
-  char **args;
-  int i, build = in_build_tree();
+  char **args, dir[PATH_MAX], pkgbuf[PATH_MAX + 64], libbuf[PATH_MAX + 64];
+  int i, build = exe_dir(dir, sizeof dir);
 
   for (i = 1; i < argc; i++)
     if (sls_cli_is_help(argv[i])) {
@@ -96,11 +106,13 @@ int sls_cli_report(int argc, char **argv)
     }
   if (!python || !*python)
     python = SLS_CLI_PYTHON;
-#if defined(SLS_CLI_PY_BUILD_DIR) && defined(SLS_CLI_PY_INSTALL_DIR)
-  pkg = build ? SLS_CLI_PY_BUILD_DIR : SLS_CLI_PY_INSTALL_DIR;
+#if defined(SLS_CLI_PY_BUILD_DIR) && defined(SLS_CLI_PY_INSTALL_REL)
+  if (build >= 0)
+    pkg = build ? SLS_CLI_PY_BUILD_DIR : under_prefix(dir, SLS_CLI_PY_INSTALL_REL, pkgbuf, sizeof pkgbuf);
 #endif
-#if defined(SLS_CLI_LIB_BUILD) && defined(SLS_CLI_LIB_INSTALL)
-  libpath = build ? SLS_CLI_LIB_BUILD : SLS_CLI_LIB_INSTALL;
+#if defined(SLS_CLI_LIB_BUILD) && defined(SLS_CLI_LIB_INSTALL_REL)
+  if (build >= 0)
+    libpath = build ? SLS_CLI_LIB_BUILD : under_prefix(dir, SLS_CLI_LIB_INSTALL_REL, libbuf, sizeof libbuf);
 #endif
   if (pkg && access(pkg, R_OK) == 0 && prepend_env("PYTHONPATH", pkg) != 0) {
     sls_cli_error("report: out of memory");
