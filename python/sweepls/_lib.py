@@ -350,6 +350,7 @@ def make_options(functional: str = "H", tau: float = 1e-6, precision: str = "dou
 # the process (building the kernels costs far more than a small batch).
 
 _cl_handles: dict = {}
+_cl_failed: dict = {}  # device key -> the SweeplsError it gave (not retried)
 _cl_lock = threading.Lock()
 
 
@@ -358,14 +359,20 @@ def opencl(device: Optional[int], precision: str) -> int:
     kernels of a precision built; raises SweeplsError when there is none."""
     key = -1 if device is None else int(device)
     with _cl_lock, Messages() as m:
-        h = _cl_handles.get(key)
-        if h is None:
-            p = ctypes.c_void_p()
-            m.check(lib.sls_opencl_new_auto(key, LOG_CB, None, ctypes.byref(p)), "OpenCL backend")
-            h = _cl_handles[key] = [p.value, set()]
-        if precision not in h[1]:
-            m.check(lib.sls_opencl_build(h[0], PRECISIONS[precision]), "OpenCL backend")
-            h[1].add(precision)
+        if (key, precision) in _cl_failed:
+            raise _cl_failed[key, precision]
+        try:
+            h = _cl_handles.get(key)
+            if h is None:
+                p = ctypes.c_void_p()
+                m.check(lib.sls_opencl_new_auto(key, LOG_CB, None, ctypes.byref(p)), "OpenCL backend")
+                h = _cl_handles[key] = [p.value, set()]
+            if precision not in h[1]:
+                m.check(lib.sls_opencl_build(h[0], PRECISIONS[precision]), "OpenCL backend")
+                h[1].add(precision)
+        except SweeplsError as e:
+            _cl_failed[key, precision] = e
+            raise
         return h[0]
 
 

@@ -12,7 +12,8 @@ import numpy as np
 
 from . import _lib
 from ._lib import SweeplsError, SweeplsWarning
-from ._project import choice, points, tau_value
+from ._project import choice, tau_value
+from ._project import points as as_points
 
 PathLike = Union[str, os.PathLike]
 VTK_HEXAHEDRON = 12
@@ -64,11 +65,11 @@ def _quality_c(cl: Optional[int], backend: str, precision: str, nodes: np.ndarra
     return "reference"
 
 
-def quality(points_: np.ndarray, hexes: np.ndarray, backend: str = "auto", precision: str = "double",
+def quality(points: np.ndarray, hexes: np.ndarray, backend: str = "auto", precision: str = "double",
             *, device: Optional[int] = None) -> Tuple[np.ndarray, np.ndarray]:
     """Knupp's f_shape and Verdict's shape of every hex.
 
-    points_ : (n, 3) array of node coordinates.
+    points : (n, 3) array of node coordinates.
     hexes : (nhex, 8) integer array of node indices, in the VTK_HEXAHEDRON
         (= gmsh type 5) order.
     backend : "auto" (default: the OpenCL kernel when a device builds it,
@@ -84,7 +85,7 @@ def quality(points_: np.ndarray, hexes: np.ndarray, backend: str = "auto", preci
     """
     choice("backend", backend, _lib.BACKENDS)
     choice("precision", precision, tuple(_lib.PRECISIONS))
-    nodes = points("points", points_)
+    nodes = as_points("points", points)
     hx = _indices("hexes", hexes, 8, len(nodes), "hex")
     f = np.empty(len(hx))
     s = np.empty(len(hx))
@@ -299,8 +300,8 @@ def _add_path(cv: _CVolumes, path: PathLike) -> None:
 
 def _add_arrays(cv: _CVolumes, vol: Volume, index: int) -> None:
     what = f"volume {index}"
-    src = points(f"{what}: source", vol.source)
-    tgt = points(f"{what}: target", vol.target)
+    src = as_points(f"{what}: source", vol.source)
+    tgt = as_points(f"{what}: target", vol.target)
     if tgt.shape != src.shape:
         raise ValueError(f"{what}: target: expected {len(src)} nodes like source, got {len(tgt)}")
     quads = _indices(f"{what}: quads", vol.quads, 4, len(src), "quad")
