@@ -16,7 +16,14 @@ variants alternate within each repetition so that drift hits all alike):
   python_project  sweepls.project(x, y, loop_ptr, problem_ptr, inner, inner_ptr):
                   argument checks, result arrays allocated, records unpacked
   python_project_out  the same with out= (the mapped points' array reused)
-Target: python_project within 10% of layer (ratio <= 1.10).
+  python_binding  of python_project's time, what is spent outside the library
+                  call (checks, allocations, unpacking): the binding's own cost,
+                  measured inside the same calls, so the machine's noise and the
+                  page faults of the fresh output array stay out of it
+Target: python_project within 10% of layer (ratio <= 1.10).  On this VM a
+fresh 491 MB output array costs 0.1-0.5 s of page faults (first touch),
+inside the library call, whoever allocates it: compare python_project with
+layer_fresh, python_project_out with layer, and python_binding with layer.
 """
 import argparse
 import ctypes
@@ -96,13 +103,30 @@ def main():
         cl = _lib.opencl(None, "double") if backend == "opencl" else None
         layer = c_layer(cl, arrays)
         out = np.empty_like(arrays[4])
+        name = "sls_project_opencl" if cl else "sls_project_reference"
+        real = getattr(_lib.lib, name)
+        inside = []
+
+        def timed(*a):
+            t0 = time.perf_counter()
+            st = real(*a)
+            inside.append(time.perf_counter() - t0)
+            return st
+
+        def py_project():
+            setattr(_lib.lib, name, timed)
+            try:
+                return sweepls.project(*arrays, backend=backend).inner
+            finally:
+                setattr(_lib.lib, name, real)
         variants = {
             "layer": layer,
             "layer_fresh": lambda: layer(fresh=True),
-            "python_project": lambda: sweepls.project(*arrays, backend=backend).inner,
+            "python_project": py_project,
             "python_project_out": lambda: sweepls.project(*arrays, backend=backend, out=out).inner,
         }
         times = {k: [] for k in variants}
+        binding = []
         ref = None
         for rep in range(a.reps + 1):
             names = list(variants) if rep % 2 == 0 else list(variants)[::-1]
@@ -112,6 +136,8 @@ def main():
                 dt = time.perf_counter() - t0
                 if rep:
                     times[k].append(dt)
+                    if k == "python_project":
+                        binding.append(dt - inside[-1])
                 if ref is None:
                     ref = got.copy()
                 elif not np.array_equal(got, ref):  # same library call: the same bits
@@ -120,12 +146,17 @@ def main():
         for k, t in times.items():
             rows.append({"stage": k, "backend": backend, "precision": "double", "median_s": statistics.median(t),
                          "min_s": min(t), "max_s": max(t), "items": P, "items_per_s": P / statistics.median(t)})
+        times["python_binding"] = binding
+        rows.append({"stage": "python_binding", "backend": backend, "precision": "double",
+                     "median_s": statistics.median(binding), "min_s": min(binding), "max_s": max(binding),
+                     "items": P, "items_per_s": None})
         med = {k: statistics.median(t) for k, t in times.items()}
         print(f"{backend:9s} layer {med['layer']:.4f} s, layer_fresh {med['layer_fresh']:.4f} s; "
               f"python_project {med['python_project']:.4f} s ({med['python_project'] / med['layer']:.3f}x layer, "
               f"{med['python_project'] / med['layer_fresh']:.3f}x layer_fresh); python_project_out "
               f"{med['python_project_out']:.4f} s ({med['python_project_out'] / med['layer']:.3f}x layer); "
-              f"target <= 1.10x")
+              f"python_binding {med['python_binding'] * 1e3:.1f} ms ({100 * med['python_binding'] / med['layer']:.1f}% "
+              f"of layer); target <= 1.10x")
     doc = {"machine": {"cpu": platform.processor() or platform.machine(), "cores": os.cpu_count(),
                        "opencl_device": _lib.device_name(_lib._cl_handles.get(-1, [None])[0]), "size": a.size,
                        "P": P, "m": m, "q": q, "reps": a.reps, "sweepls_version": sweepls.version,

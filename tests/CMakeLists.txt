@@ -119,4 +119,10 @@ if(TARGET sweepls_shared AND NOT SWEEPLS_SANITIZE)
     set_tests_properties(test_python_${t} PROPERTIES LABELS python TIMEOUT 900 ENVIRONMENT
       "SWEEPLS_LIBRARY=$<TARGET_FILE:sweepls_shared>;SWEEPLS_CLI=$<TARGET_FILE:sweepls_cli>;SWEEPLS_BUILD_DIR=${PROJECT_BINARY_DIR};PYTHONPATH=${PROJECT_SOURCE_DIR}/python")
   endforeach()
+  # the bench stage python_project runs (tiny size; it asserts no timing)
+  add_test(NAME bench_python_smoke
+    COMMAND ${SWEEPLS_PYTHON} ${PROJECT_SOURCE_DIR}/bench/python_project.py --size tiny --reps 2
+            --json ${CMAKE_CURRENT_BINARY_DIR}/bench_python_smoke.json)
+  set_tests_properties(bench_python_smoke PROPERTIES LABELS "bench;python" TIMEOUT 300 ENVIRONMENT
+    "SWEEPLS_LIBRARY=$<TARGET_FILE:sweepls_shared>")
 endif()
