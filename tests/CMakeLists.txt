@@ -120,3 +120,21 @@ add_test(NAME test_example
   COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_example.sh $<TARGET_FILE:sweepls_cli>
           ${PROJECT_SOURCE_DIR}/examples ${CMAKE_CURRENT_BINARY_DIR}/example_work)
 set_tests_properties(test_example PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120 LABELS "cli;python;models")
+# --- the Python package (issue 11): pytest over the build tree's library ----
+# (not in the sanitizer build: it has no shared library, and python cannot
+# load an ASan one without preloading the runtime)
+if(TARGET sweepls_shared AND NOT SWEEPLS_SANITIZE)
+  foreach(t project sweep report pip_install)
+    add_test(NAME test_python_${t}
+      COMMAND ${SWEEPLS_PYTHON} -m pytest -q -p no:cacheprovider --basetemp=${CMAKE_CURRENT_BINARY_DIR}/pytest_${t}
+              ${CMAKE_CURRENT_SOURCE_DIR}/python/test_${t}.py)
+    set_tests_properties(test_python_${t} PROPERTIES LABELS python TIMEOUT 900 ENVIRONMENT
+      "SWEEPLS_LIBRARY=$<TARGET_FILE:sweepls_shared>;SWEEPLS_CLI=$<TARGET_FILE:sweepls_cli>;SWEEPLS_BUILD_DIR=${PROJECT_BINARY_DIR};PYTHONPATH=${PROJECT_SOURCE_DIR}/python")
+  endforeach()
+  # the bench stage python_project runs (tiny size; it asserts no timing)
+  add_test(NAME bench_python_smoke
+    COMMAND ${SWEEPLS_PYTHON} ${PROJECT_SOURCE_DIR}/bench/python_project.py --size tiny --reps 2
+            --json ${CMAKE_CURRENT_BINARY_DIR}/bench_python_smoke.json)
+  set_tests_properties(bench_python_smoke PROPERTIES LABELS "bench;python" TIMEOUT 300 ENVIRONMENT
+    "SWEEPLS_LIBRARY=$<TARGET_FILE:sweepls_shared>")
+endif()

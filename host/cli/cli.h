@@ -29,7 +29,8 @@ int sls_cli_sweep(int argc, char **argv);
 int sls_cli_quality(int argc, char **argv);
 int sls_cli_gen(int argc, char **argv);
 int sls_cli_convert(int argc, char **argv);
-/* check on volumes (cmd_check.c): both backends, node and quality diffs */
+int sls_cli_report(int argc, char **argv); /* runs python -m sweepls report */
+/* check on volumes and models (cmd_check.c): both backends, node and quality diffs */
 int sls_cli_check_volume(int argc, char **argv);
 
 /* ---- built-in sample batch (cli_sample.c) -------------------------- */
