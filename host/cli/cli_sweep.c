@@ -247,7 +247,7 @@ sls_status_t sls_cli_inputs_mesh(const sls_cli_inputs_t *in, const sls_sweep_res
   }
   for (v = 0; st == SLS_OK && v < in->n; v++)
     if (in->model[v] < 0 && r->status[v] == SLS_OK)
-      st = sls_msh_add_swept_volume(all, in->v[v]->name, r, v);
+      st = sls_msh_add_swept_volume(all, in->v[v], r, v);
   if (st != SLS_OK) {
     sls_msh_destroy(all);
     return st;

@@ -45,6 +45,7 @@ void sls_hexmesh_destroy(sls_hexmesh_t *m)
   free(m->f_shape);
   free(m->shape);
   free(m->cell_volume);
+  free(m->cell_layer);
   free(m);
 }
 
@@ -89,7 +90,7 @@ sls_status_t sls_hexmesh_write_vtk(const char *path, const sls_hexmesh_t *m, sls
   sls_wb_printf(&w, "CELL_TYPES %zu\n", m->nhex);
   for (i = 0; i < m->nhex; i++)
     sls_wb_puts(&w, "12\n");
-  if (m->f_shape || m->shape || m->cell_volume) {
+  if (m->f_shape || m->shape || m->cell_volume || m->cell_layer) {
     sls_wb_printf(&w, "CELL_DATA %zu\n", m->nhex);
     if (m->f_shape)
       vtk_scalars(&w, "f_shape", m->f_shape, m->nhex);
@@ -98,6 +99,10 @@ sls_status_t sls_hexmesh_write_vtk(const char *path, const sls_hexmesh_t *m, sls
     if (m->cell_volume) {
       sls_wb_puts(&w, "SCALARS volume int 1\nLOOKUP_TABLE default\n");
       sls_wb_lines(&w, m->nhex, SLS_WB_LINE_ONE, sls_line_int, m->cell_volume);
+    }
+    if (m->cell_layer) {
+      sls_wb_puts(&w, "SCALARS sweep_layer int 1\nLOOKUP_TABLE default\n");
+      sls_wb_lines(&w, m->nhex, SLS_WB_LINE_ONE, sls_line_int, m->cell_layer);
     }
   }
   return sls_wb_finish(&w, &a, SLS_OK, log, log_user);
@@ -138,8 +143,9 @@ sls_status_t sls_hexmesh_write_vtu(const char *path, const sls_hexmesh_t *m, sls
   for (i = 0; i < m->nhex; i++)
     sls_wb_puts(&w, "12\n");
   sls_wb_puts(&w, "        </DataArray>\n      </Cells>\n");
-  if (m->f_shape || m->shape || m->cell_volume) {
-    sls_wb_printf(&w, "      <CellData Scalars=\"%s\">\n", m->f_shape ? "f_shape" : m->shape ? "shape" : "volume");
+  if (m->f_shape || m->shape || m->cell_volume || m->cell_layer) {
+    sls_wb_printf(&w, "      <CellData Scalars=\"%s\">\n",
+                  m->f_shape ? "f_shape" : m->shape ? "shape" : m->cell_volume ? "volume" : "sweep_layer");
     if (m->f_shape)
       vtu_array(&w, "f_shape", m->f_shape, m->nhex);
     if (m->shape)
@@ -147,6 +153,11 @@ sls_status_t sls_hexmesh_write_vtu(const char *path, const sls_hexmesh_t *m, sls
     if (m->cell_volume) {
       sls_wb_puts(&w, "        <DataArray type=\"Int32\" Name=\"volume\" format=\"ascii\">\n");
       sls_wb_lines(&w, m->nhex, SLS_WB_LINE_ONE, sls_line_int, m->cell_volume);
+      sls_wb_puts(&w, "        </DataArray>\n");
+    }
+    if (m->cell_layer) {
+      sls_wb_puts(&w, "        <DataArray type=\"Int32\" Name=\"sweep_layer\" format=\"ascii\">\n");
+      sls_wb_lines(&w, m->nhex, SLS_WB_LINE_ONE, sls_line_int, m->cell_layer);
       sls_wb_puts(&w, "        </DataArray>\n");
     }
     sls_wb_puts(&w, "      </CellData>\n");

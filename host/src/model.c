@@ -59,6 +59,17 @@ void sls_model_destroy(sls_model_t *M)
   free(M);
 }
 
+void sls_model_ready(const sls_model_t *m, sls_volume_t **vols, size_t *index, size_t *n)
+{
+  size_t v;
+  *n = 0;
+  for (v = 0; m && v < m->nvolumes; v++) {
+    index[v] = m->vols[v].status == SLS_OK ? *n : (size_t)-1;
+    if (m->vols[v].status == SLS_OK)
+      vols[(*n)++] = m->vols[v].vol;
+  }
+}
+
 /* ---- volumes and roles ------------------------------------------------ */
 
 /* 1 when entity e (of dimension dim) is in a physical group named want. */

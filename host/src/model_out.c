@@ -35,6 +35,7 @@ static sls_status_t copy_model(const sls_msh_t *src, sls_msh_t *dst, const sls_m
       continue;
     if ((st = sls_msh_add_block(dst, bl->dim, bl->tag, bl->type, bl->nper, bl->count, bl->etag, bl->nodes)) != SLS_OK)
       return st;
+    dst->blocks[dst->nblocks - 1].layer_quads = bl->layer_quads;
   }
   if (src->nperiodic) {
     dst->periodic = calloc(src->nperiodic, sizeof *dst->periodic);
@@ -89,7 +90,8 @@ static sls_status_t add_volume(sls_msh_t *out, const sls_model_volume_t *V, cons
   }
   for (i = 0; i < nh; i++)
     etag[i] = (*next_elem)++;
-  st = sls_msh_add_block(out, 3, V->tag, SLS_MSH_HEX, 8, nh, etag, hex);
+  if ((st = sls_msh_add_block(out, 3, V->tag, SLS_MSH_HEX, 8, nh, etag, hex)) == SLS_OK)
+    out->blocks[out->nblocks - 1].layer_quads = vol->nquads;
 done:
   free(pos);
   free(tags);
@@ -200,6 +202,7 @@ sls_status_t sls_msh_append(sls_msh_t *dst, const sls_msh_t *src, int *shifted)
                                 bl->nodes)) != SLS_OK)
       return st;
     nb = &dst->blocks[b0 + i];
+    nb->layer_quads = bl->layer_quads;
     for (k = 0; k < nb->count; k++)
       nb->etag[k] += es;
     for (k = 0; k < nb->count * nb->nper; k++)
@@ -226,14 +229,14 @@ sls_status_t sls_msh_append(sls_msh_t *dst, const sls_msh_t *src, int *shifted)
   return SLS_OK;
 }
 
-sls_status_t sls_msh_add_swept_volume(sls_msh_t *dst, const char *name, const sls_sweep_result_t *r, size_t v)
+sls_status_t sls_msh_add_swept_volume(sls_msh_t *dst, const sls_volume_t *vol, const sls_sweep_result_t *r, size_t v)
 {
   size_t n0, nn, h0, nh, i, next_node, next_elem, first;
   size_t *tags = NULL, *hex = NULL, *etag = NULL;
   sls_msh_entity_t e;
   int phys, k;
   sls_status_t st = SLS_ERR_NO_MEMORY;
-  if (!dst || !r || v >= r->nvolumes)
+  if (!dst || !vol || !r || v >= r->nvolumes)
     return SLS_ERR_INVALID_ARGUMENT;
   n0 = r->node_off[v];
   nn = r->node_off[v + 1] - n0;
@@ -259,7 +262,7 @@ sls_status_t sls_msh_add_swept_volume(sls_msh_t *dst, const char *name, const sl
   etag = malloc((nh + 1) * sizeof *etag);
   if (!tags || !hex || !etag)
     goto done;
-  if ((st = sls_msh_add_entity(dst, 3, &e)) != SLS_OK || (st = sls_msh_add_physical(dst, 3, phys, name)) != SLS_OK)
+  if ((st = sls_msh_add_entity(dst, 3, &e)) != SLS_OK || (st = sls_msh_add_physical(dst, 3, phys, vol->name)) != SLS_OK)
     goto done;
   for (i = 0; i < nn; i++)
     tags[i] = next_node + i;
@@ -269,7 +272,8 @@ sls_status_t sls_msh_add_swept_volume(sls_msh_t *dst, const char *name, const sl
     hex[i] = r->hexes[8 * h0 + i] - n0 + first;
   for (i = 0; i < nh; i++)
     etag[i] = next_elem + i;
-  st = sls_msh_add_block(dst, 3, e.tag, SLS_MSH_HEX, 8, nh, etag, hex);
+  if ((st = sls_msh_add_block(dst, 3, e.tag, SLS_MSH_HEX, 8, nh, etag, hex)) == SLS_OK)
+    dst->blocks[dst->nblocks - 1].layer_quads = vol->nquads;
 done:
   free(tags);
   free(hex);
@@ -305,7 +309,8 @@ sls_status_t sls_msh_hexmesh(const sls_msh_t *m, sls_hexmesh_t **out)
   if ((st = sls_hexmesh_new(nn, nh, 1, &h)) != SLS_OK)
     goto done;
   h->cell_volume = malloc((nh ? nh : 1) * sizeof *h->cell_volume);
-  if (!h->cell_volume) {
+  h->cell_layer = malloc((nh ? nh : 1) * sizeof *h->cell_layer);
+  if (!h->cell_volume || !h->cell_layer) {
     st = SLS_ERR_NO_MEMORY;
     goto done;
   }
@@ -320,6 +325,7 @@ sls_status_t sls_msh_hexmesh(const sls_msh_t *m, sls_hexmesh_t **out)
       for (k = 0; k < 8; k++)
         h->hex[8 * nh + k] = idx[bl->nodes[8 * i + k]];
       h->cell_volume[nh] = bl->tag;
+      h->cell_layer[nh] = bl->layer_quads ? (int)(i / bl->layer_quads) : -1;
     }
   }
   *out = h;

@@ -223,6 +223,7 @@ class HexMesh(ctypes.Structure):  # sls_hexmesh_t
         ("f_shape", c_double_p),
         ("shape", c_double_p),
         ("cell_volume", ctypes.POINTER(ctypes.c_int)),
+        ("cell_layer", ctypes.POINTER(ctypes.c_int)),
     ]
 
 

@@ -39,11 +39,7 @@ static void sweep_model(sls_msh_t *msh)
   index = malloc((M->nvolumes + 1) * sizeof *index);
   if (!vols || !index)
     goto done;
-  for (v = 0; v < M->nvolumes; v++) {
-    index[v] = M->vols[v].status == SLS_OK ? n : (size_t)-1;
-    if (M->vols[v].status == SLS_OK)
-      vols[n++] = M->vols[v].vol;
-  }
+  sls_model_ready(M, vols, index, &n);
   sls_sweep_options_init(&so);
   so.proj = o;
   if (sls_sweep(vols, n, &so, NULL, &r) != SLS_OK)

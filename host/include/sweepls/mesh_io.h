@@ -5,8 +5,8 @@
  * significant digits in %.17g's layout, by the library's own formatter:
  * they read back bit for bit; the last digit may differ from printf's):
  *   .vtk  legacy ASCII, version 4.2, classic CELLS / CELL_TYPES (12), so
- *         that gmsh reads it too; cell data f_shape, shape and volume when
- *         present.
+ *         that gmsh reads it too; cell data f_shape, shape, volume and
+ *         sweep_layer when present.
  *   .vtu  VTK XML UnstructuredGrid, ASCII, with the same cell data.
  *   .msh  gmsh 4.1 ASCII: one volume entity, type-5 hexes, node and element
  *         tags 1..n; f_shape and shape as $ElementData when present.
@@ -38,6 +38,8 @@ typedef struct sls_hexmesh {
   double *shape;   /* [nhex] or NULL */
   int *cell_volume; /* [nhex] or NULL: the volume (entity tag) of each hex,
                      * written by the VTK writers as cell data "volume" */
+  int *cell_layer;  /* [nhex] or NULL: the element layer of each hex (0 at the
+                     * source cap, -1 unknown), cell data "sweep_layer" */
 } sls_hexmesh_t;
 
 /* Arrays for nnodes nodes and nhex hexes (zeroed); with_quality also

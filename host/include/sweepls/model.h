@@ -99,15 +99,23 @@ sls_status_t sls_model_output(const sls_model_t *m, const sls_sweep_result_t *r,
  * Returns SLS_OK or SLS_ERR_NO_MEMORY. */
 sls_status_t sls_msh_append(sls_msh_t *dst, const sls_msh_t *src, int *shifted);
 
-/* Add volume v of r (a volume not from a model) to a mesh: a new volume
- * entity and a physical volume group named name, its nodes (new tags) on
- * that entity, its hexes in one block.  Returns SLS_OK or SLS_ERR_NO_MEMORY. */
-sls_status_t sls_msh_add_swept_volume(sls_msh_t *dst, const char *name, const sls_sweep_result_t *r, size_t v);
+/* Add vol, swept as volume v of r (a volume not from a model), to a mesh:
+ * a new volume entity and a physical volume group named as vol, its nodes
+ * (new tags) on that entity, its hexes in one block.
+ * Returns SLS_OK, SLS_ERR_INVALID_ARGUMENT or SLS_ERR_NO_MEMORY. */
+sls_status_t sls_msh_add_swept_volume(sls_msh_t *dst, const sls_volume_t *vol, const sls_sweep_result_t *r, size_t v);
+
+/* The volumes of a prepared model that are ready to sweep, for sls_sweep.
+ *   vols  [out] [m->nvolumes]: the first *n are filled
+ *   index [out] [m->nvolumes]: volume v's place in vols, or (size_t)-1
+ *   n     [out] how many are ready */
+void sls_model_ready(const sls_model_t *m, sls_volume_t **vols, size_t *index, size_t *n);
 
 /* The hexahedra of a mesh as an sls_hexmesh_t for the quality and the VTK
  * writers: the nodes some element uses, in the mesh's node order, every
- * type-5 element in block order, cell_volume the entity tag of each, and
- * f_shape and shape allocated (zero).
+ * type-5 element in block order, cell_volume the entity tag of each,
+ * cell_layer its element layer (from the blocks' layer_quads; -1 for hexes
+ * that were not swept), and f_shape and shape allocated (zero).
  * Returns SLS_OK or SLS_ERR_NO_MEMORY. */
 sls_status_t sls_msh_hexmesh(const sls_msh_t *m, sls_hexmesh_t **out);
 

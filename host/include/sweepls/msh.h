@@ -60,6 +60,7 @@ typedef struct sls_msh_block {
   size_t *etag;   /* [count] element tags */
   size_t *nodes;  /* [count * nper] node indices (0-based, into the node arrays) */
   size_t where;   /* line (ASCII) or byte offset (binary) of the block, for messages */
+  size_t layer_quads; /* a swept volume's hexes: hex i is on element layer i / layer_quads; 0 otherwise */
 } sls_msh_block_t;
 
 typedef struct sls_msh_periodic {
