@@ -232,12 +232,17 @@ void sls_cli_inputs_free(sls_cli_inputs_t *in)
 sls_status_t sls_cli_inputs_mesh(const sls_cli_inputs_t *in, const sls_sweep_result_t *r, sls_msh_t **out)
 {
   sls_msh_t *all = NULL, *one = NULL;
-  size_t k, v;
-  sls_status_t st = sls_msh_new("sweep", &all);
+  size_t k, v, n = 0, *which = NULL;
+  sls_status_t st = SLS_OK;
   for (k = 0; st == SLS_OK && k < in->nmodels; k++) {
     int shifted = 0;
     if ((st = sls_model_output(in->models[k].model, r, in->models[k].index, &one)) != SLS_OK)
       break;
+    if (!all) { /* the first model's mesh is the start: no copy */
+      all = one;
+      one = NULL;
+      continue;
+    }
     st = sls_msh_append(all, one, &shifted);
     sls_msh_destroy(one);
     one = NULL;
@@ -245,9 +250,16 @@ sls_status_t sls_cli_inputs_mesh(const sls_cli_inputs_t *in, const sls_sweep_res
       sls_cli_warning("%s: its node, element, entity and physical tags are shifted above the earlier model's",
                       in->models[k].path);
   }
+  if (st == SLS_OK && !all)
+    st = sls_msh_new("sweep", &all);
+  if (st == SLS_OK && !(which = malloc((in->n + 1) * sizeof *which)))
+    st = SLS_ERR_NO_MEMORY;
   for (v = 0; st == SLS_OK && v < in->n; v++)
-    if (in->model[v] < 0 && r->status[v] == SLS_OK)
-      st = sls_msh_add_swept_volume(all, in->v[v], r, v);
+    if (in->model[v] < 0)
+      which[n++] = v;
+  if (st == SLS_OK)
+    st = sls_msh_add_swept_volumes(all, in->v, r, which, n);
+  free(which);
   if (st != SLS_OK) {
     sls_msh_destroy(all);
     return st;

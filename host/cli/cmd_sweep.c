@@ -103,14 +103,14 @@ static size_t report_failures(const sls_cli_inputs_t *in, const sls_sweep_result
   return n;
 }
 
-static void print_summary(const sls_cli_inputs_t *in, size_t nfailed, const sls_sweep_result_t *r,
+static void print_summary(const sls_cli_inputs_t *in, size_t nfailed, size_t nproblems,
                           const sls_hexmesh_t *mesh, const sls_cli_engine_t *eng, const sls_cli_proj_t *p,
                           const sls_sweep_options_t *so)
 {
   size_t k, made = 0;
   for (k = 0; k < in->nmodels; k++)
     made += in->models[k].model->nmade;
-  printf("sweepls sweep: %zu volume(s), %zu failed; %zu layer fits", in->n + in->nfailed, nfailed, r->nproblems);
+  printf("sweepls sweep: %zu volume(s), %zu failed; %zu layer fits", in->n + in->nfailed, nfailed, nproblems);
   if (in->nmodels)
     printf("; %zu target cap(s) made", made);
   printf("; %zu nodes, %zu hexes; backend %s%s, functional %s, mode %s, correction %s\n", mesh->nnodes, mesh->nhex,
@@ -134,7 +134,7 @@ int sls_cli_sweep(int argc, char **argv)
   progress_state_t ps = {0, 0};
   const char *out = NULL, *qjson = NULL, *gen = NULL, *val;
   char **files = NULL;
-  size_t nfiles = 0, nfailed = 0;
+  size_t nfiles = 0, nfailed = 0, nproblems = 0;
   int i, m, rc = SLS_CLI_EXIT_USAGE, have_eng = 0;
   sls_status_t st;
 
@@ -224,6 +224,12 @@ int sls_cli_sweep(int argc, char **argv)
     sls_cli_error("out of memory for the mesh");
     goto cleanup;
   }
+  if (model_mesh) { /* the model mesh holds what is needed of the sweep now */
+    nproblems = r->nproblems;
+    sls_sweep_result_destroy(r);
+    r = NULL;
+  } else
+    nproblems = r->nproblems;
   st = sls_cli_mesh_quality(&eng, &p, mesh);
   if (st != SLS_OK) {
     sls_cli_error("quality: %s", sls_status_string(st));
@@ -233,7 +239,7 @@ int sls_cli_sweep(int argc, char **argv)
     sls_cli_error("quality summary failed");
     goto cleanup;
   }
-  print_summary(&in, nfailed, r, mesh, &eng, &p, &so);
+  print_summary(&in, nfailed, nproblems, mesh, &eng, &p, &so);
   sls_quality_print(stdout, &qs);
   fflush(stdout);
   if (qjson && sls_quality_write_json_file(qjson, &qs, sls_cli_log, NULL) != SLS_OK)

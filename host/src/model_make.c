@@ -443,18 +443,23 @@ static sls_status_t install(sls_mprep_t *P, size_t v, shape_t *s, const double *
   etag = malloc((W->F ? W->F : 1) * sizeof *etag);
   if (!qs || !quads || !etag)
     goto done;
-  for (j = 0; j < W->N; j++) {
-    double o[3];
-    size_t tag = P->next_node_tag, first;
-    int surf;
-    if (W->bpos[j] != NONE)
-      continue;
-    t = s->plane ? NONE : shape_closest(s, pos + 3 * j, o);
-    surf = t == NONE ? s->plane_surf : s->surf[t];
-    if ((st = sls_msh_add_nodes(m, 1, &tag, pos + 3 * j, 2, surf, &first)) != SLS_OK)
+  {
+    size_t first, ninner = 0, o;
+    for (j = 0; j < W->N; j++)
+      ninner += W->bpos[j] == NONE;
+    if ((st = sls_msh_grow_nodes(m, ninner, &first)) != SLS_OK) /* one growth for the cap's nodes */
       goto done;
-    P->next_node_tag++;
-    W->tmap[j] = first;
+    for (j = 0, o = first; j < W->N; j++) {
+      double c[3];
+      if (W->bpos[j] != NONE)
+        continue;
+      t = s->plane ? NONE : shape_closest(s, pos + 3 * j, c);
+      m->node_tag[o] = P->next_node_tag++;
+      memcpy(m->xyz + 3 * o, pos + 3 * j, 3 * sizeof(double));
+      m->node_dim[o] = 2;
+      m->node_ent[o] = t == NONE ? s->plane_surf : s->surf[t];
+      W->tmap[j] = o++;
+    }
   }
   for (q = 0; q < W->F; q++) {
     const size_t *Q = W->quads + 4 * q;

@@ -55,49 +55,53 @@ static sls_status_t copy_model(const sls_msh_t *src, sls_msh_t *dst, const sls_m
 }
 
 /* Volume V of the model, swept as volume w of r: its inner layers' nodes
- * and its hexes into out. */
+ * and its hexes into out.  Hex h of layer k has its first four nodes on
+ * layer k and the others on layer k + 1 (sls_sweep's numbering). */
 static sls_status_t add_volume(sls_msh_t *out, const sls_model_volume_t *V, const sls_sweep_result_t *r, size_t w,
                                size_t *next_node, size_t *next_elem)
 {
   const sls_volume_t *vol = V->vol;
-  size_t N = vol->nnodes, L = vol->nlayers, B = vol->nboundary, Q = vol->ninner, k, i, first = out->nnodes;
-  size_t n0 = r->node_off[w], h0 = r->hex_off[w], nh = r->hex_off[w + 1] - h0;
-  size_t *pos = malloc(N * sizeof *pos), *tags = malloc(((L - 1) * Q + 1) * sizeof *tags);
-  size_t *hex = malloc((8 * nh + 1) * sizeof *hex), *etag = malloc((nh + 1) * sizeof *etag);
-  double *xyz = malloc((3 * (L - 1) * Q + 1) * sizeof *xyz);
+  size_t N = vol->nnodes, L = vol->nlayers, B = vol->nboundary, Q = vol->ninner, F = vol->nquads, k, i, first;
+  size_t n0 = r->node_off[w], h0 = r->hex_off[w], nh = r->hex_off[w + 1] - h0, *pos = NULL, *hex = NULL, *etag = NULL;
   sls_status_t st = SLS_ERR_NO_MEMORY;
-  if (!pos || !tags || !hex || !etag || !xyz)
-    goto done;
+  pos = malloc(N * sizeof *pos);
+  hex = malloc((8 * nh + 1) * sizeof *hex);
+  etag = malloc((nh + 1) * sizeof *etag);
+  if (!pos || !hex || !etag || (st = sls_msh_grow_nodes(out, (L - 1) * Q, &first)) != SLS_OK)
+    goto fail;
   for (i = 0; i < Q; i++)
     pos[vol->inner[i]] = i;
   for (k = 1; k < L; k++)
     for (i = 0; i < Q; i++) {
-      tags[(k - 1) * Q + i] = (*next_node)++;
-      memcpy(xyz + 3 * ((k - 1) * Q + i), r->nodes + 3 * (n0 + k * N + vol->inner[i]), 3 * sizeof(double));
+      size_t o = first + (k - 1) * Q + i;
+      out->node_tag[o] = (*next_node)++;
+      memcpy(out->xyz + 3 * o, r->nodes + 3 * (n0 + k * N + vol->inner[i]), 3 * sizeof(double));
+      out->node_dim[o] = 3;
+      out->node_ent[o] = V->tag;
     }
-  if ((st = sls_msh_add_nodes(out, (L - 1) * Q, tags, xyz, 3, V->tag, NULL)) != SLS_OK)
-    goto done;
-  for (i = 0; i < 8 * nh; i++) {
-    size_t loc = r->hexes[8 * h0 + i] - n0, kk = loc / N, j = loc % N, b = vol->boundary_index[j];
-    if (kk == 0)
-      hex[i] = V->cap_node[j];
-    else if (kk == L)
-      hex[i] = V->target_node[j];
-    else if (b != SLS_NOT_BOUNDARY)
-      hex[i] = V->column_node[(kk - 1) * B + b];
-    else
-      hex[i] = first + (kk - 1) * Q + pos[j];
-  }
-  for (i = 0; i < nh; i++)
+  for (i = 0; i < nh; i++) {
+    size_t layer = i / F, c;
+    for (c = 0; c < 8; c++) {
+      size_t kk = layer + c / 4, j = r->hexes[8 * (h0 + i) + c] - n0 - kk * N, b = vol->boundary_index[j];
+      if (kk == 0)
+        hex[8 * i + c] = V->cap_node[j];
+      else if (kk == L)
+        hex[8 * i + c] = V->target_node[j];
+      else if (b != SLS_NOT_BOUNDARY)
+        hex[8 * i + c] = V->column_node[(kk - 1) * B + b];
+      else
+        hex[8 * i + c] = first + (kk - 1) * Q + pos[j];
+    }
     etag[i] = (*next_elem)++;
-  if ((st = sls_msh_add_block(out, 3, V->tag, SLS_MSH_HEX, 8, nh, etag, hex)) == SLS_OK)
-    out->blocks[out->nblocks - 1].layer_quads = vol->nquads;
-done:
+  }
   free(pos);
-  free(tags);
+  if ((st = sls_msh_take_block(out, 3, V->tag, SLS_MSH_HEX, 8, nh, etag, hex)) == SLS_OK)
+    out->blocks[out->nblocks - 1].layer_quads = F;
+  return st;
+fail:
+  free(pos);
   free(hex);
   free(etag);
-  free(xyz);
   return st;
 }
 
@@ -229,24 +233,17 @@ sls_status_t sls_msh_append(sls_msh_t *dst, const sls_msh_t *src, int *shifted)
   return SLS_OK;
 }
 
-sls_status_t sls_msh_add_swept_volume(sls_msh_t *dst, const sls_volume_t *vol, const sls_sweep_result_t *r, size_t v)
+/* One volume of r as a new volume entity of dst (see sls_msh_add_swept_volumes). */
+static sls_status_t add_plain_volume(sls_msh_t *dst, const sls_volume_t *vol, const sls_sweep_result_t *r, size_t v,
+                                     int etag_, int phys, size_t *next_node, size_t *next_elem)
 {
-  size_t n0, nn, h0, nh, i, next_node, next_elem, first;
-  size_t *tags = NULL, *hex = NULL, *etag = NULL;
+  size_t n0 = r->node_off[v], nn = r->node_off[v + 1] - n0, h0 = r->hex_off[v], nh = r->hex_off[v + 1] - h0, i, first;
+  size_t *hex = NULL, *etag = NULL;
   sls_msh_entity_t e;
-  int phys, k;
+  int k;
   sls_status_t st = SLS_ERR_NO_MEMORY;
-  if (!dst || !vol || !r || v >= r->nvolumes)
-    return SLS_ERR_INVALID_ARGUMENT;
-  n0 = r->node_off[v];
-  nn = r->node_off[v + 1] - n0;
-  h0 = r->hex_off[v];
-  nh = r->hex_off[v + 1] - h0;
-  next_node = sls_msh_max_node_tag(dst) + 1;
-  next_elem = sls_msh_max_element_tag(dst) + 1;
   memset(&e, 0, sizeof e);
-  e.tag = max_entity_tag(dst, 3) + 1;
-  phys = max_phys_tag(dst, 3) + 1;
+  e.tag = etag_;
   e.nphys = 1;
   e.phys = &phys;
   for (i = 0; i < nn; i++)
@@ -257,27 +254,48 @@ sls_status_t sls_msh_add_swept_volume(sls_msh_t *dst, const sls_volume_t *vol, c
       if (!i || x > e.box[3 + k])
         e.box[3 + k] = x;
     }
-  tags = malloc((nn + 1) * sizeof *tags);
   hex = malloc((8 * nh + 1) * sizeof *hex);
   etag = malloc((nh + 1) * sizeof *etag);
-  if (!tags || !hex || !etag)
-    goto done;
-  if ((st = sls_msh_add_entity(dst, 3, &e)) != SLS_OK || (st = sls_msh_add_physical(dst, 3, phys, vol->name)) != SLS_OK)
-    goto done;
-  for (i = 0; i < nn; i++)
-    tags[i] = next_node + i;
-  if ((st = sls_msh_add_nodes(dst, nn, tags, r->nodes + 3 * n0, 3, e.tag, &first)) != SLS_OK)
-    goto done;
+  if (!hex || !etag || (st = sls_msh_add_entity(dst, 3, &e)) != SLS_OK ||
+      (st = sls_msh_add_physical(dst, 3, phys, vol->name)) != SLS_OK || (st = sls_msh_grow_nodes(dst, nn, &first)) != SLS_OK)
+    goto fail;
+  memcpy(dst->xyz + 3 * first, r->nodes + 3 * n0, 3 * nn * sizeof(double));
+  for (i = 0; i < nn; i++) {
+    dst->node_tag[first + i] = (*next_node)++;
+    dst->node_dim[first + i] = 3;
+    dst->node_ent[first + i] = e.tag;
+  }
   for (i = 0; i < 8 * nh; i++)
     hex[i] = r->hexes[8 * h0 + i] - n0 + first;
   for (i = 0; i < nh; i++)
-    etag[i] = next_elem + i;
-  if ((st = sls_msh_add_block(dst, 3, e.tag, SLS_MSH_HEX, 8, nh, etag, hex)) == SLS_OK)
+    etag[i] = (*next_elem)++;
+  if ((st = sls_msh_take_block(dst, 3, e.tag, SLS_MSH_HEX, 8, nh, etag, hex)) == SLS_OK)
     dst->blocks[dst->nblocks - 1].layer_quads = vol->nquads;
-done:
-  free(tags);
+  return st;
+fail:
   free(hex);
   free(etag);
+  return st;
+}
+
+sls_status_t sls_msh_add_swept_volumes(sls_msh_t *dst, sls_volume_t *const *vols, const sls_sweep_result_t *r,
+                                       const size_t *which, size_t n)
+{
+  size_t next_node, next_elem, i;
+  int ent, phys;
+  sls_status_t st = SLS_OK;
+  if (!dst || (n && (!vols || !r || !which)))
+    return SLS_ERR_INVALID_ARGUMENT;
+  next_node = sls_msh_max_node_tag(dst) + 1;
+  next_elem = sls_msh_max_element_tag(dst) + 1;
+  ent = max_entity_tag(dst, 3);
+  phys = max_phys_tag(dst, 3);
+  for (i = 0; i < n && st == SLS_OK; i++) {
+    if (which[i] >= r->nvolumes || !vols[which[i]])
+      return SLS_ERR_INVALID_ARGUMENT;
+    if (r->status[which[i]] == SLS_OK)
+      st = add_plain_volume(dst, vols[which[i]], r, which[i], ++ent, ++phys, &next_node, &next_elem);
+  }
   return st;
 }
 

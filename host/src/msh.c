@@ -123,25 +123,63 @@ static int resize(void **arr, size_t need, size_t elem)
   return 0;
 }
 
-sls_status_t sls_msh_add_nodes(sls_msh_t *m, size_t n, const size_t *tags, const double *xyz, int dim, int ent,
-                               size_t *first)
+sls_status_t sls_msh_grow_nodes(sls_msh_t *m, size_t n, size_t *first)
 {
-  size_t i, nn;
-  if (!m || (n && (!tags || !xyz)))
+  size_t nn;
+  if (!m || !first)
     return SLS_ERR_INVALID_ARGUMENT;
   nn = m->nnodes + n;
   if (resize((void **)&m->node_tag, nn, sizeof *m->node_tag) || resize((void **)&m->xyz, nn, 3 * sizeof(double)) ||
       resize((void **)&m->node_dim, nn, sizeof(int)) || resize((void **)&m->node_ent, nn, sizeof(int)))
     return SLS_ERR_NO_MEMORY;
-  memcpy(m->node_tag + m->nnodes, tags, n * sizeof *tags);
-  memcpy(m->xyz + 3 * m->nnodes, xyz, 3 * n * sizeof(double));
-  for (i = m->nnodes; i < nn; i++) {
+  *first = m->nnodes;
+  m->nnodes = nn;
+  return SLS_OK;
+}
+
+sls_status_t sls_msh_add_nodes(sls_msh_t *m, size_t n, const size_t *tags, const double *xyz, int dim, int ent,
+                               size_t *first)
+{
+  size_t i, f;
+  sls_status_t st;
+  if (!m || (n && (!tags || !xyz)))
+    return SLS_ERR_INVALID_ARGUMENT;
+  if ((st = sls_msh_grow_nodes(m, n, &f)) != SLS_OK)
+    return st;
+  memcpy(m->node_tag + f, tags, n * sizeof *tags);
+  memcpy(m->xyz + 3 * f, xyz, 3 * n * sizeof(double));
+  for (i = f; i < f + n; i++) {
     m->node_dim[i] = dim;
     m->node_ent[i] = ent;
   }
   if (first)
-    *first = m->nnodes;
-  m->nnodes = nn;
+    *first = f;
+  return SLS_OK;
+}
+
+sls_status_t sls_msh_take_block(sls_msh_t *m, int dim, int tag, int type, size_t nper, size_t count, size_t *etag,
+                                size_t *nodes)
+{
+  sls_msh_block_t *b;
+  if (!m || !nper || !etag || !nodes) {
+    free(etag);
+    free(nodes);
+    return SLS_ERR_INVALID_ARGUMENT;
+  }
+  if (resize((void **)&m->blocks, m->nblocks + 1, sizeof *m->blocks)) {
+    free(etag);
+    free(nodes);
+    return SLS_ERR_NO_MEMORY;
+  }
+  b = &m->blocks[m->nblocks++];
+  memset(b, 0, sizeof *b);
+  b->dim = dim;
+  b->tag = tag;
+  b->type = type;
+  b->nper = nper;
+  b->count = count;
+  b->etag = etag;
+  b->nodes = nodes;
   return SLS_OK;
 }
 

@@ -99,11 +99,14 @@ sls_status_t sls_model_output(const sls_model_t *m, const sls_sweep_result_t *r,
  * Returns SLS_OK or SLS_ERR_NO_MEMORY. */
 sls_status_t sls_msh_append(sls_msh_t *dst, const sls_msh_t *src, int *shifted);
 
-/* Add vol, swept as volume v of r (a volume not from a model), to a mesh:
- * a new volume entity and a physical volume group named as vol, its nodes
- * (new tags) on that entity, its hexes in one block.
+/* Add volumes not from a model to a mesh, each a new volume entity with a
+ * physical volume group named as the volume, its nodes (new tags) on that
+ * entity and its hexes in one block.
+ *   vols  [in] the volumes r was swept from (vols[v] is r's volume v)
+ *   which [in] [n] the volumes to add (those whose r->status is not SLS_OK are skipped)
  * Returns SLS_OK, SLS_ERR_INVALID_ARGUMENT or SLS_ERR_NO_MEMORY. */
-sls_status_t sls_msh_add_swept_volume(sls_msh_t *dst, const sls_volume_t *vol, const sls_sweep_result_t *r, size_t v);
+sls_status_t sls_msh_add_swept_volumes(sls_msh_t *dst, sls_volume_t *const *vols, const sls_sweep_result_t *r,
+                                       const size_t *which, size_t n);
 
 /* The volumes of a prepared model that are ready to sweep, for sls_sweep.
  *   vols  [out] [m->nvolumes]: the first *n are filled

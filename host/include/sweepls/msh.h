@@ -123,6 +123,14 @@ size_t sls_msh_max_element_tag(const sls_msh_t *m);
  * first in *first.  The arrays are copied. */
 sls_status_t sls_msh_add_nodes(sls_msh_t *m, size_t n, const size_t *tags, const double *xyz, int dim, int ent,
                                size_t *first);
+/* Room for n more nodes: the arrays grow once, m->nnodes grows by n and
+ * *first is the index of the first new node; the caller fills node_tag,
+ * xyz, node_dim and node_ent from there. */
+sls_status_t sls_msh_grow_nodes(sls_msh_t *m, size_t n, size_t *first);
+/* Append an element block that takes over etag [count] and nodes [count
+ * nper] (malloc'ed; freed with the model, and on failure). */
+sls_status_t sls_msh_take_block(sls_msh_t *m, int dim, int tag, int type, size_t nper, size_t count, size_t *etag,
+                                size_t *nodes);
 /* Append an element block (arrays copied; where = 0). */
 sls_status_t sls_msh_add_block(sls_msh_t *m, int dim, int tag, int type, size_t nper, size_t count,
                                const size_t *etag, const size_t *nodes);
