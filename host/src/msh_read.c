@@ -204,7 +204,7 @@ static void swap_bytes(unsigned char *b, size_t n)
 
 static sls_status_t b_raw(mp_t *p, const char *what, void *out, size_t n)
 {
-  if (p->len - p->pos < n) {
+  if (p->pos > p->len || p->len - p->pos < n) {
     perr(p, "end of file inside %s", what);
     return SLS_ERR_PARSE;
   }
@@ -262,7 +262,7 @@ static sls_status_t rd_double(mp_t *p, const char *what, double *out)
  * of the file: nothing is allocated on a header's word alone. */
 static sls_status_t check_count(mp_t *p, const char *what, size_t count, size_t item)
 {
-  size_t left = p->len - p->pos;
+  size_t left = p->pos < p->len ? p->len - p->pos : 0;
   if (!p->binary && item > 2)
     item = 2; /* an ASCII item: at least one digit and a blank */
   if (count > left / (item ? item : 1)) {
@@ -303,7 +303,8 @@ static sls_status_t read_format(mp_t *p)
   skip_line(p);
   if (ftype == 1) {
     int32_t one;
-    p->pos++; /* the newline */
+    if (p->pos < p->len)
+      p->pos++; /* the newline */
     p->binary = 1;
     p->m->binary = 1;
     if ((st = b_raw(p, "the byte-order word", &one, 4)) != SLS_OK)
@@ -889,28 +890,28 @@ static sls_status_t parse(mp_t *p)
       st = read_physical_names(p);
     else if (tok_is(s, n, "$Entities") && !p->v2) {
       skip_line(p);
-      if (p->binary)
-        p->pos++;
+      if (p->binary && p->pos < p->len)
+        p->pos++; /* binary data starts after the keyword's newline */
       st = read_entities(p);
     }
     else if (tok_is(s, n, "$Nodes") && !have_nodes) {
       if (!p->v2 && !p->m->has_entities)
         sls_io_logf(p->log, p->user, SLS_LOG_WARNING, "%s: no $Entities before $Nodes", p->name);
       skip_line(p);
-      if (p->binary)
-        p->pos++;
+      if (p->binary && p->pos < p->len)
+        p->pos++; /* binary data starts after the keyword's newline */
       st = p->v2 ? read_nodes2(p, &cap_nodes) : read_nodes4(p, &cap_nodes);
       have_nodes = 1;
     } else if (tok_is(s, n, "$Elements") && !have_elements) {
       skip_line(p);
-      if (p->binary)
-        p->pos++;
+      if (p->binary && p->pos < p->len)
+        p->pos++; /* binary data starts after the keyword's newline */
       st = p->v2 ? read_elements2(p) : read_elements4(p);
       have_elements = 1;
     } else if (tok_is(s, n, "$Periodic") && !p->m->periodic) {
       skip_line(p);
-      if (p->binary)
-        p->pos++;
+      if (p->binary && p->pos < p->len)
+        p->pos++; /* binary data starts after the keyword's newline */
       st = read_periodic(p);
     } else if (s[0] == '$' && !(n > 4 && !memcmp(s, "$End", 4)))
       st = skip_section(p, s, n);
