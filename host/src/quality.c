@@ -2,6 +2,7 @@
 #include <sweepls/quality.h>
 
 #include <math.h>
+#include <stdint.h>
 #include <string.h>
 
 #include "sls_io.h"
@@ -101,64 +102,252 @@ sls_status_t sls_hex_quality_reference(const double *nodes, size_t nnodes, const
   return SLS_OK;
 }
 
-sls_status_t sls_quality_summarize(const double *f_shape, const double *shape, size_t n,
-                                   sls_quality_summary_t *out)
+/* ---- exact sums (quality.h) ---------------------------------------------- */
+
+#define XSUM_CARRY_EVERY 1024 /* a digit takes < 2^53 per add: 2^10 adds stay < 2^63 */
+
+void sls_xsum_init(sls_xsum_t *s) { memset(s, 0, sizeof *s); }
+
+void sls_xsum_normalize(sls_xsum_t *s)
+{
+  int i;
+  for (i = 0; i + 1 < SLS_XSUM_DIGITS; i++) {
+    int64_t low = s->digit[i] & 0xffffffff;        /* two's complement: the digit mod 2^32 */
+    s->digit[i + 1] += (s->digit[i] - low) / 4294967296; /* exact: a multiple of 2^32 */
+    s->digit[i] = low;
+  }
+  s->pending = 0;
+}
+
+void sls_xsum_add(sls_xsum_t *s, double x)
+{
+  uint64_t u, m;
+  int e, b, sh;
+  int64_t lo, hi;
+  memcpy(&u, &x, sizeof u);
+  e = (int)((u >> 52) & 0x7ff);
+  m = u & 0xfffffffffffffull;
+  if (e == 0x7ff) {
+    if (m)
+      s->nan++;
+    else if (u >> 63)
+      s->ninf++;
+    else
+      s->pinf++;
+    return;
+  }
+  if (e == 0) {
+    if (!m)
+      return;
+    e = 1; /* subnormal: m 2^-1074 */
+  } else
+    m |= (uint64_t)1 << 52;
+  /* |x| = m 2^(e - 1075) = m 2^(b - 1074) with b = e - 1 in [0, 2045]:
+   * m 2^sh = hi 2^32 + lo lands on digits b/32 and b/32 + 1 */
+  b = e - 1;
+  sh = b & 31;
+  lo = (int64_t)((m << sh) & 0xffffffffu);
+  hi = (int64_t)(m >> (32 - sh));
+  if (u >> 63) {
+    s->digit[b >> 5] -= lo;
+    s->digit[(b >> 5) + 1] -= hi;
+  } else {
+    s->digit[b >> 5] += lo;
+    s->digit[(b >> 5) + 1] += hi;
+  }
+  if (++s->pending >= XSUM_CARRY_EVERY)
+    sls_xsum_normalize(s);
+}
+
+void sls_xsum_merge(sls_xsum_t *dst, const sls_xsum_t *src)
+{
+  sls_xsum_t t = *src;
+  int i;
+  sls_xsum_normalize(&t);
+  sls_xsum_normalize(dst);
+  for (i = 0; i < SLS_XSUM_DIGITS; i++)
+    dst->digit[i] += t.digit[i];
+  dst->nan += t.nan;
+  dst->pinf += t.pinf;
+  dst->ninf += t.ninf;
+  sls_xsum_normalize(dst);
+}
+
+/* Bit p of the normalised non-negative fixed-point number. */
+static int xsum_bit(const sls_xsum_t *s, int p) { return (int)((s->digit[p >> 5] >> (p & 31)) & 1); }
+
+double sls_xsum_value(const sls_xsum_t *s0)
+{
+  sls_xsum_t s = *s0;
+  int i, top = -1, neg, p, k, sticky = 0;
+  uint64_t mant = 0;
+  double v;
+  if (s.nan || (s.pinf && s.ninf))
+    return NAN;
+  if (s.pinf || s.ninf)
+    return s.pinf ? INFINITY : -INFINITY;
+  sls_xsum_normalize(&s);
+  neg = s.digit[SLS_XSUM_DIGITS - 1] < 0;
+  if (neg) {
+    for (i = 0; i < SLS_XSUM_DIGITS; i++)
+      s.digit[i] = -s.digit[i];
+    sls_xsum_normalize(&s);
+  }
+  if ((uint64_t)s.digit[SLS_XSUM_DIGITS - 1] >> 32)
+    return neg ? -INFINITY : INFINITY; /* beyond 2^1038 */
+  for (i = SLS_XSUM_DIGITS - 1; i >= 0 && top < 0; i--)
+    for (k = 31; k >= 0; k--)
+      if ((s.digit[i] >> k) & 1) {
+        top = 32 * i + k;
+        break;
+      }
+  if (top < 0)
+    return 0.0;
+  if (top >= 1024 + 1074)
+    return neg ? -INFINITY : INFINITY;
+  if (top < 53) { /* an exact multiple of 2^-1074 below 2^-1021 */
+    mant = (uint64_t)s.digit[0] | ((uint64_t)s.digit[1] << 32);
+    v = ldexp((double)mant, -1074);
+    return neg ? -v : v;
+  }
+  for (p = top; p > top - 53; p--)
+    mant = (mant << 1) | (uint64_t)xsum_bit(&s, p);
+  for (p = top - 54; p >= 0 && !sticky; p--) {
+    if ((p & 31) == 31 && s.digit[p >> 5] == 0) { /* a whole zero digit */
+      p -= 31;
+      continue;
+    }
+    sticky = xsum_bit(&s, p);
+  }
+  if (xsum_bit(&s, top - 53) && (sticky || (mant & 1)))
+    mant++; /* to nearest, ties to even; 2^53 is still exact */
+  v = ldexp((double)mant, top - 52 - 1074);
+  return neg ? -v : v;
+}
+
+/* ---- summaries ------------------------------------------------------------ */
+
+void sls_quality_acc_init(sls_quality_acc_t *a)
+{
+  memset(a, 0, sizeof *a);
+  a->f_min = a->s_min = INFINITY;
+  a->f_max = a->s_max = -INFINITY;
+  sls_xsum_init(&a->f_sum);
+  sls_xsum_init(&a->s_sum);
+  sls_xsum_init(&a->f_dev2);
+}
+
+void sls_quality_acc_add(sls_quality_acc_t *a, const double *f_shape, const double *shape, size_t n)
 {
   size_t i;
-  double sum = 0.0, sumsq = 0.0, ssum = 0.0, mean;
-  if (!out || (n && !f_shape))
-    return SLS_ERR_INVALID_ARGUMENT;
-  memset(out, 0, sizeof *out);
-  out->elements = n;
-  out->f_min = out->f_max = out->f_mean = out->f_std = NAN;
-  out->s_min = out->s_max = out->s_mean = NAN;
-  if (n == 0)
-    return SLS_OK;
-  out->f_min = INFINITY;
-  out->f_max = -INFINITY;
   for (i = 0; i < n; i++) {
     double f = f_shape[i];
     int b;
     if (!(f > 0.0))
-      out->inverted++;
-    if (f < out->f_min)
-      out->f_min = f;
-    if (f > out->f_max)
-      out->f_max = f;
-    sum += f;
+      a->inverted++;
+    sls_xsum_add(&a->f_sum, f);
     if (isnan(f)) {
-      out->f_min = out->f_max = NAN;
+      a->f_nan++;
       continue;
     }
+    if (f < a->f_min)
+      a->f_min = f;
+    if (f > a->f_max)
+      a->f_max = f;
     b = (int)floor(f * SLS_QUALITY_BINS);
-    if (b < 0)
-      b = 0;
-    if (b >= SLS_QUALITY_BINS)
-      b = SLS_QUALITY_BINS - 1;
-    out->histogram[b]++;
+    a->histogram[b < 0 ? 0 : b >= SLS_QUALITY_BINS ? SLS_QUALITY_BINS - 1 : b]++;
   }
-  mean = sum / (double)n;
-  /* two-pass variance: no cancellation when all values are close to 1 */
-  for (i = 0; i < n; i++)
-    sumsq += (f_shape[i] - mean) * (f_shape[i] - mean);
-  out->f_mean = mean;
-  out->f_std = sqrt(sumsq / (double)n);
-  if (isnan(sum))
-    out->f_min = out->f_max = NAN;
-  if (shape) {
-    out->s_min = INFINITY;
-    out->s_max = -INFINITY;
-    for (i = 0; i < n; i++) {
-      if (shape[i] < out->s_min)
-        out->s_min = shape[i];
-      if (shape[i] > out->s_max)
-        out->s_max = shape[i];
-      ssum += shape[i];
+  a->elements += n;
+  if (!shape)
+    return;
+  a->with_shape += n;
+  for (i = 0; i < n; i++) {
+    double v = shape[i];
+    sls_xsum_add(&a->s_sum, v);
+    if (isnan(v)) {
+      a->s_nan++;
+      continue;
     }
-    out->s_mean = ssum / (double)n;
-    if (isnan(ssum))
-      out->s_min = out->s_max = NAN;
+    if (v < a->s_min)
+      a->s_min = v;
+    if (v > a->s_max)
+      a->s_max = v;
   }
+}
+
+double sls_quality_acc_mean(const sls_quality_acc_t *a)
+{
+  return a->elements ? sls_xsum_value(&a->f_sum) / (double)a->elements : NAN;
+}
+
+void sls_quality_acc_add_dev(sls_quality_acc_t *a, const double *f_shape, size_t n, double mean)
+{
+  size_t i;
+  for (i = 0; i < n; i++) {
+    double d = f_shape[i] - mean;
+    sls_xsum_add(&a->f_dev2, d * d);
+  }
+}
+
+void sls_quality_acc_merge(sls_quality_acc_t *dst, const sls_quality_acc_t *src)
+{
+  int b;
+  dst->elements += src->elements;
+  dst->inverted += src->inverted;
+  for (b = 0; b < SLS_QUALITY_BINS; b++)
+    dst->histogram[b] += src->histogram[b];
+  dst->f_nan += src->f_nan;
+  dst->s_nan += src->s_nan;
+  dst->with_shape += src->with_shape;
+  dst->f_min = src->f_min < dst->f_min ? src->f_min : dst->f_min;
+  dst->f_max = src->f_max > dst->f_max ? src->f_max : dst->f_max;
+  dst->s_min = src->s_min < dst->s_min ? src->s_min : dst->s_min;
+  dst->s_max = src->s_max > dst->s_max ? src->s_max : dst->s_max;
+  sls_xsum_merge(&dst->f_sum, &src->f_sum);
+  sls_xsum_merge(&dst->s_sum, &src->s_sum);
+  sls_xsum_merge(&dst->f_dev2, &src->f_dev2);
+}
+
+void sls_quality_acc_finish(const sls_quality_acc_t *a, sls_quality_summary_t *out)
+{
+  double n = (double)a->elements, fsum, ssum;
+  int b;
+  memset(out, 0, sizeof *out);
+  out->elements = (size_t)a->elements;
+  out->inverted = (size_t)a->inverted;
+  for (b = 0; b < SLS_QUALITY_BINS; b++)
+    out->histogram[b] = (size_t)a->histogram[b];
+  out->f_min = out->f_max = out->f_mean = out->f_std = NAN;
+  out->s_min = out->s_max = out->s_mean = NAN;
+  if (!a->elements)
+    return;
+  fsum = sls_xsum_value(&a->f_sum);
+  out->f_mean = fsum / n;
+  out->f_std = sqrt(sls_xsum_value(&a->f_dev2) / n);
+  if (!isnan(fsum) && !a->f_nan) { /* a NaN anywhere makes the extremes NaN */
+    out->f_min = a->f_min;
+    out->f_max = a->f_max;
+  }
+  if (a->with_shape != a->elements)
+    return;
+  ssum = sls_xsum_value(&a->s_sum);
+  out->s_mean = ssum / n;
+  if (!isnan(ssum) && !a->s_nan) {
+    out->s_min = a->s_min;
+    out->s_max = a->s_max;
+  }
+}
+
+sls_status_t sls_quality_summarize(const double *f_shape, const double *shape, size_t n,
+                                   sls_quality_summary_t *out)
+{
+  sls_quality_acc_t a;
+  if (!out || (n && !f_shape))
+    return SLS_ERR_INVALID_ARGUMENT;
+  sls_quality_acc_init(&a);
+  sls_quality_acc_add(&a, f_shape, shape, n);
+  sls_quality_acc_add_dev(&a, f_shape, n, sls_quality_acc_mean(&a));
+  sls_quality_acc_finish(&a, out);
   return SLS_OK;
 }
 

@@ -446,8 +446,9 @@ size_t sls_line_int(const void *ctx, size_t i, char *o, const sls_fmt_tab_t *t)
 
 size_t sls_line_tag(const void *ctx, size_t i, char *o, const sls_fmt_tab_t *t)
 {
-  size_t k = sls_fmt_u64(o, (uint64_t)(i + 1));
-  (void)ctx, (void)t;
+  size_t tag0 = ctx ? *(const size_t *)ctx : 0;
+  size_t k = sls_fmt_u64(o, (uint64_t)(tag0 + i + 1));
+  (void)t;
   o[k] = '\n';
   return k + 1;
 }
@@ -460,20 +461,17 @@ size_t sls_line_offset(const void *ctx, size_t i, char *o, const sls_fmt_tab_t *
   return k + 1;
 }
 
-size_t sls_line_hex(const void *ctx, size_t i, char *o, const sls_fmt_tab_t *t)
+size_t sls_put_hex(char *o, const sls_hexline_t *c, size_t i, const size_t *h)
 {
-  const sls_hexline_t *c = ctx;
-  const size_t *h = c->hex + 8 * i;
   char *s = o;
   int k;
-  (void)t;
   if (c->lead) {
     size_t len = strlen(c->lead);
     memcpy(s, c->lead, len);
     s += len;
   }
   if (c->tagged) {
-    s += sls_fmt_u64(s, (uint64_t)(i + 1));
+    s += sls_fmt_u64(s, (uint64_t)(c->tag0 + i + 1));
     *s++ = ' ';
   }
   for (k = 0; k < 8; k++) {
@@ -483,12 +481,20 @@ size_t sls_line_hex(const void *ctx, size_t i, char *o, const sls_fmt_tab_t *t)
   return (size_t)(s - o);
 }
 
+size_t sls_line_hex(const void *ctx, size_t i, char *o, const sls_fmt_tab_t *t)
+{
+  const sls_hexline_t *c = ctx;
+  (void)t;
+  return sls_put_hex(o, c, i, c->hex + 8 * i);
+}
+
 size_t sls_line_tagged_real(const void *ctx, size_t i, char *o, const sls_fmt_tab_t *t)
 {
+  const sls_reals_t *c = ctx;
   char *s = o;
-  s += sls_fmt_u64(s, (uint64_t)(i + 1));
+  s += sls_fmt_u64(s, (uint64_t)(c->tag0 + i + 1));
   *s++ = ' ';
-  s += sls_fmt_double(s, ((const double *)ctx)[i], t);
+  s += sls_fmt_double(s, c->a[i], t);
   *s++ = '\n';
   return (size_t)(s - o);
 }

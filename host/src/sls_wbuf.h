@@ -53,23 +53,32 @@ void sls_wb_doubles(sls_wbuf_t *w, const double *a, size_t n, const char *sep);
 typedef size_t (*sls_wb_line_fn)(const void *ctx, size_t i, char *out, const sls_fmt_tab_t *t);
 void sls_wb_lines(sls_wbuf_t *w, size_t n, size_t maxlen, sls_wb_line_fn fn, const void *ctx);
 
-/* Line functions: ctx a double[3 n] (xyz), a double[n] (real), unused
- * (tag: i + 1; offset: 8 (i + 1)), an sls_hexline_t (hex), a double[n]
- * after the tag i + 1 (tagged_real). */
+/* Line functions: ctx a double[3 n] (xyz), a double[n] (real), an int[n]
+ * (int), a const size_t *tag0 or NULL for 0 (tag: tag0 + i + 1), unused
+ * (offset: 8 (i + 1)), an sls_hexline_t (hex), an sls_reals_t
+ * (tagged_real: "tag0 + i + 1 value"). */
 size_t sls_line_xyz(const void *ctx, size_t i, char *o, const sls_fmt_tab_t *t);
 size_t sls_line_real(const void *ctx, size_t i, char *o, const sls_fmt_tab_t *t);
 size_t sls_line_int(const void *ctx, size_t i, char *o, const sls_fmt_tab_t *t); /* ctx an int[n] */
 size_t sls_line_tag(const void *ctx, size_t i, char *o, const sls_fmt_tab_t *t);
 size_t sls_line_offset(const void *ctx, size_t i, char *o, const sls_fmt_tab_t *t);
 /* The 8 indices of hex i (+ add), after lead (a fixed prefix) or after the
- * tag i + 1 (tagged). */
+ * tag tag0 + i + 1 (tagged). */
 typedef struct sls_hexline {
   const size_t *hex;
   size_t add;
   const char *lead;
   int tagged;
+  size_t tag0;
 } sls_hexline_t;
 size_t sls_line_hex(const void *ctx, size_t i, char *o, const sls_fmt_tab_t *t);
+/* The line of hex i of that layout with nodes h[8] (add not yet added):
+ * what sls_line_hex writes, for writers that make the hexes on the fly. */
+size_t sls_put_hex(char *o, const sls_hexline_t *c, size_t i, const size_t *h);
+typedef struct sls_reals {
+  const double *a;
+  size_t tag0;
+} sls_reals_t;
 size_t sls_line_tagged_real(const void *ctx, size_t i, char *o, const sls_fmt_tab_t *t);
 
 /* longest lines: 3 doubles (3 x 25 + 3); a hex: lead + tag + 8 x 20 + 9 */

@@ -1,4 +1,5 @@
 /* Sweep volumes: construction, topology (boundary loops), reader, writer. */
+#define _POSIX_C_SOURCE 200809L /* fseeko, ftello */
 #include <sweepls/volume.h>
 
 #include <ctype.h>
@@ -909,6 +910,251 @@ cleanup:
   free(quad_line);
   free(target_line);
   return st;
+}
+
+/* ---- one volume at a time, and the index ---------------------------- */
+
+struct sls_volume_reader {
+  parser_t p;
+  FILE *f;
+  char *path;
+  size_t index; /* the next volume's place in the file */
+  int seeked;   /* started at an index entry: the file's start was not seen */
+};
+
+sls_status_t sls_volume_reader_open(const char *path, sls_log_fn log, void *log_user, sls_volume_reader_t **out)
+{
+  sls_volume_reader_t *r;
+  if (!path || !out)
+    return SLS_ERR_INVALID_ARGUMENT;
+  *out = NULL;
+  r = calloc(1, sizeof *r);
+  if (!r || !(r->path = malloc(strlen(path) + 1))) {
+    free(r);
+    return SLS_ERR_NO_MEMORY;
+  }
+  strcpy(r->path, path);
+  r->f = fopen(path, "rb");
+  if (!r->f) {
+    sls_io_logf(log, log_user, SLS_LOG_ERROR, "%s: cannot open", path);
+    free(r->path);
+    free(r);
+    return SLS_ERR_IO;
+  }
+  sls_reader_init(&r->p.r, r->f, r->path);
+  r->p.file = r->p.r.name;
+  r->p.log = log;
+  r->p.user = log_user;
+  *out = r;
+  return SLS_OK;
+}
+
+void sls_volume_reader_close(sls_volume_reader_t *r)
+{
+  if (!r)
+    return;
+  sls_reader_free(&r->p.r);
+  if (r->f)
+    fclose(r->f);
+  free(r->path);
+  free(r);
+}
+
+sls_status_t sls_volume_reader_seek(sls_volume_reader_t *r, const sls_volume_index_entry_t *at)
+{
+  if (!r || !at)
+    return SLS_ERR_INVALID_ARGUMENT;
+  if (fseeko(r->f, (off_t)at->offset, SEEK_SET) != 0) {
+    sls_io_logf(r->p.log, r->p.user, SLS_LOG_ERROR, "%s: cannot seek to byte %llu", r->path,
+                (unsigned long long)at->offset);
+    return SLS_ERR_IO;
+  }
+  r->p.r.eof = 0;
+  r->p.r.line = at->line ? at->line - 1 : 0;
+  r->p.have = 0;
+  r->p.line = NULL;
+  r->index = at->index;
+  r->seeked = 1;
+  return SLS_OK;
+}
+
+sls_status_t sls_volume_reader_next(sls_volume_reader_t *r, sls_volume_t **out)
+{
+  parser_t *p;
+  sls_status_t st;
+  if (!r || !out)
+    return SLS_ERR_INVALID_ARGUMENT;
+  *out = NULL;
+  p = &r->p;
+  if (!next_line(p)) {
+    if (p->r.oom)
+      return SLS_ERR_NO_MEMORY;
+    if (ferror(r->f)) {
+      sls_io_logf(p->log, p->user, SLS_LOG_ERROR, "%s: read error", p->file);
+      return SLS_ERR_IO;
+    }
+    if (r->index == 0 && !r->seeked) {
+      sls_io_logf(p->log, p->user, SLS_LOG_ERROR, "%s:%zu: no volume in the file", p->file, p->r.line);
+      return SLS_ERR_PARSE;
+    }
+    return SLS_OK; /* the end */
+  }
+  st = read_one(p, r->index, out);
+  if (st == SLS_OK && p->r.oom) {
+    sls_volume_destroy(*out);
+    *out = NULL;
+    st = SLS_ERR_NO_MEMORY;
+  }
+  if (st == SLS_OK)
+    r->index++;
+  return st;
+}
+
+int sls_volume_reader_at_volume(sls_volume_reader_t *r)
+{
+  char *tok[2];
+  char head[32];
+  if (!r || !next_line(&r->p))
+    return 0;
+  snprintf(head, sizeof head, "%s", r->p.line);
+  return split(head, tok, 1) >= 1 && !strcmp(tok[0], "sweepls-volume") ? 1 : -1;
+}
+
+uint64_t sls_volume_reader_offset(const sls_volume_reader_t *r)
+{
+  off_t o = r ? ftello(r->f) : -1;
+  return o < 0 ? 0 : (uint64_t)o;
+}
+
+/* The index: the file read in blocks, only the first bytes of every line
+ * looked at (a data line starts with a digit, a sign or a dot and is
+ * skipped with memchr). */
+#define IDX_BLOCK ((size_t)1 << 20)
+#define IDX_HEAD 96
+
+typedef struct idx_state {
+  sls_volume_index_entry_t *e;
+  size_t n, cap;
+  size_t line;       /* lines seen */
+  uint64_t start;    /* offset of the current line */
+  char head[IDX_HEAD + 1];
+  size_t headlen;
+  int any;           /* a content line was seen */
+} idx_state_t;
+
+/* One whole line (its first IDX_HEAD bytes in s->head) starting at s->start. */
+static int idx_line(idx_state_t *s)
+{
+  char *tok[3], *h = s->head, *c;
+  int n;
+  size_t count;
+  sls_volume_index_entry_t *cur;
+  s->head[s->headlen] = '\0';
+  if ((c = strchr(h, '#')) != NULL)
+    *c = '\0';
+  n = split(h, tok, 2);
+  if (n == 0)
+    return 0;
+  if (!s->any || !strcmp(tok[0], "sweepls-volume")) { /* a volume starts (or, first, whatever it is) */
+    if (sls_grow((void **)&s->e, &s->cap, s->n + 1, sizeof *s->e))
+      return -1;
+    cur = &s->e[s->n];
+    memset(cur, 0, sizeof *cur);
+    cur->offset = s->start;
+    cur->line = s->line;
+    cur->index = s->n++;
+    s->any = 1;
+    return 0;
+  }
+  cur = &s->e[s->n - 1];
+  if (n < 2 || !sls_parse_size(tok[1], &count))
+    return 0;
+  if (!strcmp(tok[0], "nodes") && !cur->nnodes)
+    cur->nnodes = count;
+  else if (!strcmp(tok[0], "quads") && !cur->nquads)
+    cur->nquads = count;
+  else if (!strcmp(tok[0], "layers") && !cur->nlayers)
+    cur->nlayers = count;
+  return 0;
+}
+
+sls_status_t sls_volume_index_file(const char *path, sls_log_fn log, void *log_user,
+                                   sls_volume_index_entry_t **entries, size_t *count)
+{
+  idx_state_t s;
+  FILE *f;
+  char *buf = NULL;
+  size_t got;
+  uint64_t base = 0;
+  int inside = 0, skipping = 0; /* in a line: its head is being kept / it is a data line */
+  sls_status_t st = SLS_OK;
+  if (!path || !entries || !count)
+    return SLS_ERR_INVALID_ARGUMENT;
+  *entries = NULL;
+  *count = 0;
+  memset(&s, 0, sizeof s);
+  if (!(f = fopen(path, "rb"))) {
+    sls_io_logf(log, log_user, SLS_LOG_ERROR, "%s: cannot open", path);
+    return SLS_ERR_IO;
+  }
+  if (!(buf = malloc(IDX_BLOCK))) {
+    fclose(f);
+    return SLS_ERR_NO_MEMORY;
+  }
+  while (st == SLS_OK && (got = fread(buf, 1, IDX_BLOCK, f)) > 0) {
+    const char *p = buf, *end = buf + got;
+    while (p < end) {
+      const char *nl;
+      if (!inside) { /* a line starts at p */
+        const char *q = p;
+        s.start = base + (uint64_t)(p - buf);
+        s.line++;
+        s.headlen = 0;
+        inside = 1;
+        while (q < end && (*q == ' ' || *q == '\t'))
+          q++;
+        skipping = s.any && q < end && (isdigit((unsigned char)*q) || *q == '-' || *q == '+' || *q == '.');
+      }
+      nl = memchr(p, '\n', (size_t)(end - p));
+      if (!skipping) {
+        size_t take = (size_t)((nl ? nl : end) - p);
+        if (take > IDX_HEAD - s.headlen)
+          take = IDX_HEAD - s.headlen;
+        memcpy(s.head + s.headlen, p, take);
+        s.headlen += take;
+      }
+      if (!nl) {
+        p = end;
+        break;
+      }
+      p = nl + 1;
+      inside = 0;
+      if (!skipping && idx_line(&s)) {
+        st = SLS_ERR_NO_MEMORY;
+        break;
+      }
+    }
+    base += got;
+  }
+  if (st == SLS_OK && inside && !skipping && idx_line(&s))
+    st = SLS_ERR_NO_MEMORY;
+  if (st == SLS_OK && ferror(f)) {
+    sls_io_logf(log, log_user, SLS_LOG_ERROR, "%s: read error", path);
+    st = SLS_ERR_IO;
+  }
+  if (st == SLS_OK && s.n == 0) {
+    sls_io_logf(log, log_user, SLS_LOG_ERROR, "%s:%zu: no volume in the file", path, s.line);
+    st = SLS_ERR_PARSE;
+  }
+  free(buf);
+  fclose(f);
+  if (st != SLS_OK) {
+    free(s.e);
+    return st;
+  }
+  *entries = s.e;
+  *count = s.n;
+  return SLS_OK;
 }
 
 sls_status_t sls_volume_read_stream(FILE *f, const char *name, sls_log_fn log, void *log_user,

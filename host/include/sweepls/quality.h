@@ -22,6 +22,7 @@
 #ifndef SWEEPLS_QUALITY_H
 #define SWEEPLS_QUALITY_H
 
+#include <stdint.h>
 #include <stdio.h>
 
 #include <sweepls/sweepls.h>
@@ -54,9 +55,64 @@ typedef struct sls_quality_summary {
 
 /* From per-hex arrays (shape may be NULL: its fields are then NaN).  With
  * n == 0 every statistic is NaN.  NaN entries count as inverted (f_shape)
- * and make the statistics NaN: they never come out of the metrics above. */
+ * and make the statistics NaN: they never come out of the metrics above.
+ * The sums behind mean and std are exact (sls_xsum_t) and rounded once, so
+ * the summary does not depend on the order of the hexes: a mesh summarised
+ * in parts (sls_quality_acc_t, streamed groups, MPI ranks) gives the same
+ * bits.  std = sqrt(sum (f - mean)^2 / n), the terms rounded one by one. */
 sls_status_t sls_quality_summarize(const double *f_shape, const double *shape, size_t n,
                                    sls_quality_summary_t *out);
+
+/* ---- exact sums ---------------------------------------------------------
+ * A superaccumulator: the sum held exactly as a fixed-point number of 32-bit
+ * digits from 2^-1074 (the smallest subnormal) up (Neal's "small
+ * superaccumulator" layout), so adding in any order, or adding partial sums
+ * (sls_xsum_merge, or an MPI sum of normalised digits), gives the same
+ * exactly rounded result.  Infinities and NaN are counted apart. */
+#define SLS_XSUM_DIGITS 67
+typedef struct sls_xsum {
+  int64_t digit[SLS_XSUM_DIGITS]; /* value = sum digit[i] 2^(32 i - 1074) */
+  int64_t pending;                /* additions since the carries were last propagated */
+  int64_t nan, pinf, ninf;        /* special values added */
+} sls_xsum_t;
+
+void sls_xsum_init(sls_xsum_t *s);
+/* s += x (exactly). */
+void sls_xsum_add(sls_xsum_t *s, double x);
+/* Carries propagated: every digit but the last in [0, 2^32), pending 0.
+ * Normalised sums can be added digit by digit (up to 2^30 of them) as
+ * int64 without overflow, e.g. by MPI_SUM. */
+void sls_xsum_normalize(sls_xsum_t *s);
+/* dst += src (src unchanged). */
+void sls_xsum_merge(sls_xsum_t *dst, const sls_xsum_t *src);
+/* The sum rounded to the nearest double (ties to even); +-inf beyond the
+ * range or with infinities of one sign; NaN with a NaN or both infinities. */
+double sls_xsum_value(const sls_xsum_t *s);
+
+/* ---- a summary in parts -------------------------------------------------
+ * Pass 1 (sls_quality_acc_add) over every part, merge the parts, take the
+ * mean (sls_quality_acc_mean); pass 2 (sls_quality_acc_add_dev) over every
+ * part with that mean, merge again, finish.  The result equals
+ * sls_quality_summarize over the whole mesh, bit for bit. */
+typedef struct sls_quality_acc {
+  uint64_t elements, inverted;
+  uint64_t histogram[SLS_QUALITY_BINS];
+  uint64_t f_nan, s_nan, with_shape; /* NaN entries; hexes that came with a shape */
+  double f_min, f_max, s_min, s_max; /* over the entries that are not NaN */
+  sls_xsum_t f_sum, s_sum, f_dev2;   /* sum f, sum shape, sum (f - mean)^2 */
+} sls_quality_acc_t;
+
+void sls_quality_acc_init(sls_quality_acc_t *a);
+/* Pass 1 over n hexes (shape may be NULL). */
+void sls_quality_acc_add(sls_quality_acc_t *a, const double *f_shape, const double *shape, size_t n);
+/* The f_shape mean of what pass 1 saw (NaN when nothing). */
+double sls_quality_acc_mean(const sls_quality_acc_t *a);
+/* Pass 2: sum (f - mean)^2 over n hexes. */
+void sls_quality_acc_add_dev(sls_quality_acc_t *a, const double *f_shape, size_t n, double mean);
+/* dst += src: counts, extremes and both passes' sums. */
+void sls_quality_acc_merge(sls_quality_acc_t *dst, const sls_quality_acc_t *src);
+/* The summary (shape fields NaN unless every hex came with a shape). */
+void sls_quality_acc_finish(const sls_quality_acc_t *a, sls_quality_summary_t *out);
 
 /* {"elements":E,"inverted":I,"f_shape":{"min":..,"max":..,"mean":..,"std":..},
  *  "shape":{"min":..,"max":..,"mean":..},"histogram":[20 counts]}

@@ -39,6 +39,7 @@
 #ifndef SWEEPLS_VOLUME_H
 #define SWEEPLS_VOLUME_H
 
+#include <stdint.h>
 #include <stdio.h>
 
 #include <sweepls/sweepls.h>
@@ -106,6 +107,49 @@ sls_status_t sls_volume_read_file(const char *path, sls_log_fn log, void *log_us
 /* The same from a stream; name is used in messages ("FILE:LINE: ..."). */
 sls_status_t sls_volume_read_stream(FILE *f, const char *name, sls_log_fn log, void *log_user,
                                     sls_volume_t ***vols, size_t *count);
+
+/* ---- one volume at a time (bounded memory), and an index of a file ----
+ * The reader gives the volumes of a file one by one, each analysed and
+ * checked as sls_volume_read_file does (same messages).  The index finds
+ * where each volume starts, reading only the first bytes of every line, so
+ * that a process can read just its own share of a big file. */
+typedef struct sls_volume_index_entry {
+  uint64_t offset;   /* byte offset of the volume's first line */
+  size_t line;       /* that line's number (1-based) */
+  size_t index;      /* the volume's place in the file (0-based; default names are FILE#index+1) */
+  size_t nnodes, nquads, nlayers; /* from its "nodes N", "quads F", "layers L" lines (0 when missing:
+                                     * reading it then says what is wrong) */
+} sls_volume_index_entry_t;
+
+typedef struct sls_volume_reader sls_volume_reader_t;
+
+/* Open path for reading volumes one by one.
+ *   out [out] the reader (sls_volume_reader_close)
+ * Returns SLS_OK, SLS_ERR_IO (cannot open; logged) or SLS_ERR_NO_MEMORY. */
+sls_status_t sls_volume_reader_open(const char *path, sls_log_fn log, void *log_user, sls_volume_reader_t **out);
+/* The next volume.
+ *   out [out] the volume (the caller owns it), or NULL at the end of the file
+ * Returns SLS_OK, or the reader's error (logged with the file and line);
+ * a file with no volume at all is SLS_ERR_PARSE when its end is reached. */
+sls_status_t sls_volume_reader_next(sls_volume_reader_t *r, sls_volume_t **out);
+/* Go to the volume an index entry names (the next call reads it).
+ * Returns SLS_OK or SLS_ERR_IO. */
+sls_status_t sls_volume_reader_seek(sls_volume_reader_t *r, const sls_volume_index_entry_t *at);
+/* What comes next: 1 a volume header, 0 the end of the file, -1 anything
+ * else (sls_volume_reader_next then reports it). */
+int sls_volume_reader_at_volume(sls_volume_reader_t *r);
+/* Bytes of the file read so far (for progress). */
+uint64_t sls_volume_reader_offset(const sls_volume_reader_t *r);
+void sls_volume_reader_close(sls_volume_reader_t *r);
+
+/* Index every volume of a file.
+ *   entries [out] a new array of *count entries (free()); the first entry
+ *                 starts at the file's first content line, the others at
+ *                 each "sweepls-volume" line
+ * Returns SLS_OK, SLS_ERR_IO, SLS_ERR_NO_MEMORY, or SLS_ERR_PARSE for a
+ * file with no content (logged).  The counts are only read, not checked. */
+sls_status_t sls_volume_index_file(const char *path, sls_log_fn log, void *log_user,
+                                   sls_volume_index_entry_t **entries, size_t *count);
 
 /* Write one volume (analysed) in the format above, doubles with %.17g. */
 sls_status_t sls_volume_write(FILE *f, const sls_volume_t *v);
