@@ -13,6 +13,10 @@
 #include <sweepls/msh.h>
 #include <sweepls/sweep.h>
 
+#include <sweepls/mesh_stream.h>
+#include <sweepls/quality.h>
+
+#include <stdint.h>
 #include <stdio.h>
 
 /* Exit codes of every command. */
@@ -151,5 +155,68 @@ sls_hexmesh_t *sls_cli_ok_mesh(sls_sweep_result_t *r, int steal);
 /* f_shape and shape of every hex: the kernel with a device, else the
  * reference; auto falls back on a kernel failure. */
 sls_status_t sls_cli_mesh_quality(sls_cli_engine_t *e, const sls_cli_proj_t *p, sls_hexmesh_t *m);
+
+/* ---- processes (cli_par.c) ------------------------------------------ */
+/* One process, or the ranks of an MPI run: MPI only when the CLI was built
+ * with it and a launcher (mpirun) started the process; SWEEPLS_NO_MPI=1
+ * keeps it off.  Every collective is an identity in one process. */
+typedef struct sls_cli_par {
+  int mpi;                     /* MPI is initialised */
+  int rank, size;              /* in the world */
+  int local_rank, local_size;  /* on this node */
+} sls_cli_par_t;
+
+void sls_cli_par_init(sls_cli_par_t *par, int *argc, char ***argv);
+void sls_cli_par_finalize(sls_cli_par_t *par);
+int sls_cli_par_built(void); /* 1 when built with MPI */
+/* The largest v over the ranks (every rank gets it). */
+int sls_cli_par_max(const sls_cli_par_t *par, int v);
+/* v[0..n) summed over the ranks, in place. */
+void sls_cli_par_sum(const sls_cli_par_t *par, uint64_t *v, int n);
+/* before[k]: the sum of v[k] over the ranks before this one. */
+void sls_cli_par_exscan(const sls_cli_par_t *par, const uint64_t *v, uint64_t *before, int n);
+void sls_cli_par_minmax(const sls_cli_par_t *par, double *mins, double *maxs, int n);
+/* bytes from rank 0 to every rank. */
+void sls_cli_par_bcast(const sls_cli_par_t *par, void *buf, size_t bytes);
+/* A quality summary's pass 1 (counts, extremes, sums) or pass 2 (2: the
+ * deviations) merged over the ranks, exactly. */
+void sls_cli_par_quality(const sls_cli_par_t *par, sls_quality_acc_t *a, int pass);
+/* Remove path (and the writers' temporary names next to it) if the process
+ * is stopped by SIGTERM, SIGINT or SIGHUP (mpirun stopping a failed run). */
+void sls_cli_par_doom(const char *path);
+void sls_cli_par_spare_all(void);
+
+/* ---- bounded-memory sweeps (cli_stream.c) --------------------------- */
+/* What cmd_sweep hands to the streamed sweep. */
+typedef struct sls_cli_sweep_args {
+  char **files;
+  size_t nfiles;
+  const char *out, *qjson;
+  uint64_t budget;       /* bytes */
+  int budget_given;      /* --memory was given */
+  sls_cli_proj_t *p;
+  sls_sweep_options_t *so;
+} sls_cli_sweep_args_t;
+
+/* "64M", "2G", "1500000" (k, M, G, T: powers of 1024) into *bytes; 0 when good. */
+int sls_cli_parse_size(const char *s, uint64_t *bytes);
+/* The default --memory: half the machine's memory, shared by the ranks on the node. */
+uint64_t sls_cli_default_budget(const sls_cli_par_t *par);
+/* Sweeps volume files in groups that fit a->budget; with several ranks,
+ * each its share.  Returns the exit code. */
+int sls_cli_sweep_stream(const sls_cli_sweep_args_t *a, const sls_cli_par_t *par);
+/* The in-memory sweep of inputs already read (cmd_sweep.c): summary,
+ * --quality-json and the mesh, as without a budget.  Returns the exit code. */
+int sls_cli_sweep_in_memory(sls_cli_inputs_t *in, sls_cli_engine_t *eng, const sls_cli_sweep_args_t *a);
+/* The pieces of -o OUT.pvtu: OUT's stem + "_<r>.vtu" in OUT's folder;
+ * name: the piece as the index names it (relative), path: as opened. */
+void sls_cli_piece_name(const char *out, int r, const char *ext, char *name, size_t namecap, char *path,
+                        size_t pathcap);
+/* The summary line of a sweep. */
+void sls_cli_print_summary(size_t nvolumes, size_t nfailed, size_t nproblems, int models, size_t made, size_t nnodes,
+                           size_t nhex, const sls_cli_engine_t *eng, const sls_cli_proj_t *p,
+                           const sls_sweep_options_t *so);
+/* Writes a mesh in memory to out (.vtk, .vtu, .msh, .pvtu: one piece and its index). */
+sls_status_t sls_cli_write_hexmesh(const char *out, const sls_hexmesh_t *mesh);
 
 #endif

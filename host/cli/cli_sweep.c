@@ -11,6 +11,8 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "sls_io.h"
+
 #define NONE ((size_t)-1)
 
 int sls_cli_file_is_volume(const char *path)
@@ -360,4 +362,52 @@ sls_status_t sls_cli_mesh_quality(sls_cli_engine_t *e, const sls_cli_proj_t *p, 
     sls_cli_warning("OpenCL quality kernel failed (%s); using the reference", sls_status_string(st));
   }
   return sls_hex_quality_reference(m->nodes, m->nnodes, m->hex, m->nhex, m->f_shape, m->shape);
+}
+
+/* ---- summary and output ------------------------------------------------ */
+
+void sls_cli_print_summary(size_t nvolumes, size_t nfailed, size_t nproblems, int models, size_t made, size_t nnodes,
+                           size_t nhex, const sls_cli_engine_t *eng, const sls_cli_proj_t *p,
+                           const sls_sweep_options_t *so)
+{
+  printf("sweepls sweep: %zu volume(s), %zu failed; %zu layer fits", nvolumes, nfailed, nproblems);
+  if (models)
+    printf("; %zu target cap(s) made", made);
+  printf("; %zu nodes, %zu hexes; backend %s%s, functional %s, mode %s, correction %s\n", nnodes, nhex,
+         sls_cli_engine_name(eng),
+         eng->cl ? (p->opt.precision == SLS_PRECISION_FLOAT || !sls_opencl_has_fp64(eng->cl) ? " (float)" : " (double)")
+                 : "",
+         p->opt.functional == SLS_FUNCTIONAL_F ? "F" : p->opt.functional == SLS_FUNCTIONAL_G ? "G" : "H",
+         so->mode == SLS_SWEEP_ADVANCING ? "advancing" : "caps", so->correction ? "on" : "off");
+}
+
+void sls_cli_piece_name(const char *out, int r, const char *ext, char *name, size_t namecap, char *path,
+                        size_t pathcap)
+{
+  const char *slash = strrchr(out, '/'), *base = slash ? slash + 1 : out, *dot = strrchr(base, '.');
+  int dirlen = (int)(base - out), stemlen = (int)(dot ? (size_t)(dot - base) : strlen(base));
+  snprintf(name, namecap, "%.*s_%d%s", stemlen, base, r, ext);
+  snprintf(path, pathcap, "%.*s%.*s_%d%s", dirlen, out, stemlen, base, r, ext);
+}
+
+sls_status_t sls_cli_write_hexmesh(const char *out, const sls_hexmesh_t *mesh)
+{
+  sls_hexmesh_t wm = *mesh;
+  char ext[16], name[1024], path[2048];
+  const char *pieces[1];
+  sls_status_t st;
+  sls_path_ext(out, ext, sizeof ext);
+  if (!strcmp(ext, ".msh"))
+    wm.f_shape = wm.shape = NULL;
+  if (strcmp(ext, ".pvtu"))
+    return sls_hexmesh_write(out, &wm, sls_cli_log, NULL);
+  sls_cli_piece_name(out, 0, ".vtu", name, sizeof name, path, sizeof path);
+  if ((st = sls_hexmesh_write_vtu(path, &wm, sls_cli_log, NULL)) != SLS_OK)
+    return st;
+  pieces[0] = name;
+  st = sls_pvtu_write(out, pieces, 1, (wm.f_shape ? SLS_PVTU_QUALITY : 0) | (wm.cell_volume ? SLS_PVTU_VOLUME : 0) |
+                                       (wm.cell_layer ? SLS_PVTU_LAYER : 0), sls_cli_log, NULL);
+  if (st != SLS_OK)
+    remove(path);
+  return st;
 }

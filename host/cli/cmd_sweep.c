@@ -16,13 +16,14 @@ static void usage(FILE *f)
   fprintf(f,
           "usage: sweepls sweep [--mode caps|advancing] [--correction on|off]\n"
           "                     [--functional H|F|G] [--tau X] [--backend auto|opencl|reference]\n"
-          "                     [--precision double|float] [--device I]\n"
+          "                     [--precision double|float] [--device I] [--memory SIZE]\n"
           "                     [-o MESH] [--quality-json FILE] [--gen NAME] [VOLUME|MODEL.msh ...]\n"
+          "       mpirun -n R sweepls sweep ... VOLUME ... -o MESH.pvtu|MESH.msh\n"
           "\n"
-          "Sweeps every volume of every input in one run: all layer fits in one batch, all\n"
-          "inner nodes in one pass.  An input is a sweepls-volume file or a gmsh model (a\n"
-          "boundary mesh, MSH 4.1 ASCII or binary or 2.2: every 3-D entity is swept from its\n"
-          "surfaces in the physical group \"source\" (or \"source:NAME\") to those in\n"
+          "Sweeps every volume of every input: the layer fits of a group of volumes in one\n"
+          "batch, its inner nodes in one pass.  An input is a sweepls-volume file or a gmsh\n"
+          "model (a boundary mesh, MSH 4.1 ASCII or binary or 2.2: every 3-D entity is swept\n"
+          "from its surfaces in the physical group \"source\" (or \"source:NAME\") to those in\n"
           "\"target\" (or \"target:NAME\") along its other, structured-quad surfaces; a\n"
           "target that is not meshed like the source is made).  With no input and no --gen:\n"
           "the built-in paper2 volume.  Prints the element count, the inverted count and the\n"
@@ -32,15 +33,24 @@ static void usage(FILE *f)
           "  --correction  on (default: inverse squared distance boundary correction) or off\n"
           "  --functional  H (default), F or G; --tau, --backend, --precision, --device as\n"
           "                for 'sweepls project'\n"
-          "  -o MESH       write the mesh: .vtk (legacy 4.2), .vtu or .msh (gmsh 4.1), with\n"
-          "                f_shape and shape (and, with models, volume) as cell data in the\n"
-          "                VTK formats; .msh: the mesh alone, with models the whole model\n"
-          "                (input nodes and tags kept, surface quads, physical groups)\n"
+          "  --memory SIZE volume files are read, swept and spilled in groups that fit SIZE\n"
+          "                (512M, 2G; default: half the machine's memory, shared by the ranks\n"
+          "                on a node); the output does not depend on it.  A gmsh model is\n"
+          "                swept whole, in memory\n"
+          "  -o MESH       write the mesh: .vtk (legacy 4.2), .vtu, .pvtu (.vtu pieces\n"
+          "                MESH_<r>.vtu, one per rank, and their index) or .msh (gmsh 4.1;\n"
+          "                under mpirun one file per rank, MESH_<r>.msh, r = 1..R, in\n"
+          "                gmsh's partitioned layout), with f_shape and shape (and, with\n"
+          "                models, volume) as cell data in the VTK formats; .msh: the mesh\n"
+          "                alone, with models the whole model (input nodes and tags kept,\n"
+          "                surface quads, physical groups)\n"
           "  --quality-json FILE  write the quality summary as JSON\n"
           "  --gen NAME    sweep a built-in volume set (see 'sweepls gen --help')\n"
           "\n"
+          "Under mpirun the volumes of the files are split across the ranks by their hex\n"
+          "counts; the summary is reduced exactly and equals the one-process summary.\n"
           "exit codes: 0 every volume swept; 1 some volumes failed (named on stderr; the\n"
-          "others are written); 2 usage, input or set-up error (nothing written).\n");
+          "others are written); 2 usage, input, set-up or output error (nothing written).\n");
 }
 
 typedef struct progress_state {
@@ -79,15 +89,11 @@ static sls_status_t run_sweep(sls_cli_engine_t *e, const sls_cli_proj_t *p, cons
  * $ElementData it would add 40% to the file and to the writing time). */
 static sls_status_t write_mesh(const char *out, const sls_hexmesh_t *mesh, const sls_msh_t *model_mesh)
 {
-  sls_hexmesh_t wm = *mesh;
   char ext[16];
   sls_path_ext(out, ext, sizeof ext);
-  if (!strcmp(ext, ".msh")) {
-    if (model_mesh)
-      return sls_msh_write_file(out, model_mesh, sls_cli_log, NULL);
-    wm.f_shape = wm.shape = NULL;
-  }
-  return sls_hexmesh_write(out, &wm, sls_cli_log, NULL);
+  if (!strcmp(ext, ".msh") && model_mesh)
+    return sls_msh_write_file(out, model_mesh, sls_cli_log, NULL);
+  return sls_cli_write_hexmesh(out, mesh);
 }
 
 /* The volumes whose layer fits failed, named; returns their count. */
@@ -103,43 +109,145 @@ static size_t report_failures(const sls_cli_inputs_t *in, const sls_sweep_result
   return n;
 }
 
-static void print_summary(const sls_cli_inputs_t *in, size_t nfailed, size_t nproblems,
-                          const sls_hexmesh_t *mesh, const sls_cli_engine_t *eng, const sls_cli_proj_t *p,
-                          const sls_sweep_options_t *so)
+int sls_cli_sweep_in_memory(sls_cli_inputs_t *in, sls_cli_engine_t *eng, const sls_cli_sweep_args_t *a)
 {
-  size_t k, made = 0;
+  sls_sweep_options_t so = *a->so;
+  sls_sweep_result_t *r = NULL;
+  sls_hexmesh_t *mesh = NULL;
+  sls_msh_t *model_mesh = NULL;
+  sls_quality_summary_t qs;
+  progress_state_t ps = {0, 0};
+  size_t nfailed = 0, nproblems = 0, k, made = 0;
+  int rc = SLS_CLI_EXIT_USAGE;
+  sls_status_t st;
+
+  ps.tty = isatty(STDERR_FILENO);
+  so.proj = a->p->opt;
+  so.progress = on_progress;
+  so.progress_user = &ps;
+  st = run_sweep(eng, a->p, in, &so, &r);
+  if (st != SLS_OK) {
+    sls_cli_error("sweep (%s backend): %s", sls_cli_engine_name(eng), sls_status_string(st));
+    goto cleanup;
+  }
+  nfailed = report_failures(in, r) + in->nfailed;
+  if (in->nmodels) {
+    st = sls_cli_inputs_mesh(in, r, &model_mesh);
+    if (st == SLS_OK)
+      st = sls_msh_hexmesh(model_mesh, &mesh);
+  } else
+    st = (mesh = sls_cli_ok_mesh(r, 1)) ? SLS_OK : SLS_ERR_NO_MEMORY;
+  if (st != SLS_OK) {
+    sls_cli_error("out of memory for the mesh");
+    goto cleanup;
+  }
+  nproblems = r->nproblems;
+  if (model_mesh) { /* the model mesh holds what is needed of the sweep now */
+    sls_sweep_result_destroy(r);
+    r = NULL;
+  }
+  st = sls_cli_mesh_quality(eng, a->p, mesh);
+  if (st != SLS_OK) {
+    sls_cli_error("quality: %s", sls_status_string(st));
+    goto cleanup;
+  }
+  if (sls_quality_summarize(mesh->f_shape, mesh->shape, mesh->nhex, &qs) != SLS_OK) {
+    sls_cli_error("quality summary failed");
+    goto cleanup;
+  }
   for (k = 0; k < in->nmodels; k++)
     made += in->models[k].model->nmade;
-  printf("sweepls sweep: %zu volume(s), %zu failed; %zu layer fits", in->n + in->nfailed, nfailed, nproblems);
-  if (in->nmodels)
-    printf("; %zu target cap(s) made", made);
-  printf("; %zu nodes, %zu hexes; backend %s%s, functional %s, mode %s, correction %s\n", mesh->nnodes, mesh->nhex,
-         sls_cli_engine_name(eng),
-         eng->cl ? (p->opt.precision == SLS_PRECISION_FLOAT || !sls_opencl_has_fp64(eng->cl) ? " (float)" : " (double)")
-                 : "",
-         p->opt.functional == SLS_FUNCTIONAL_F ? "F" : p->opt.functional == SLS_FUNCTIONAL_G ? "G" : "H",
-         so->mode == SLS_SWEEP_ADVANCING ? "advancing" : "caps", so->correction ? "on" : "off");
+  sls_cli_print_summary(in->n + in->nfailed, nfailed, nproblems, in->nmodels ? 1 : 0, made, mesh->nnodes, mesh->nhex,
+                        eng, a->p, &so);
+  sls_quality_print(stdout, &qs);
+  fflush(stdout);
+  if (a->qjson && sls_quality_write_json_file(a->qjson, &qs, sls_cli_log, NULL) != SLS_OK)
+    goto cleanup;
+  if (a->out && write_mesh(a->out, mesh, model_mesh) != SLS_OK)
+    goto cleanup;
+  rc = nfailed ? SLS_CLI_EXIT_FAILED : SLS_CLI_EXIT_OK;
+cleanup:
+  sls_sweep_result_destroy(r);
+  sls_hexmesh_destroy(mesh);
+  sls_msh_destroy(model_mesh);
+  return rc;
+}
+
+/* Inputs that stream: volume files only (a gmsh model is one unit: its
+ * volumes depend on each other through made caps and shared faces). */
+static int streamable(char **files, size_t nfiles, const char *gen)
+{
+  size_t f;
+  if (gen || nfiles == 0)
+    return 0;
+  for (f = 0; f < nfiles; f++)
+    if (!strcmp(files[f], "-") || sls_msh_file_is_msh(files[f]))
+      return 0;
+  return 1;
+}
+
+/* A run with models or built-in volumes, in memory (on rank 0 alone under MPI). */
+static int sweep_whole(const sls_cli_sweep_args_t *a, const char *gen, const sls_cli_par_t *par)
+{
+  sls_cli_engine_t eng;
+  sls_cli_inputs_t in;
+  int rc = SLS_CLI_EXIT_USAGE, have_eng = 0;
+  memset(&eng, 0, sizeof eng);
+  memset(&in, 0, sizeof in);
+  if (par->rank == 0) {
+    if (par->size > 1)
+      sls_cli_warning("gmsh models and built-in volumes are swept as one unit: by rank 0 alone, written as "
+                      "without MPI");
+    if (sls_cli_inputs_read(&in, a->files, a->nfiles, gen))
+      goto done;
+    if (sls_cli_engine_open(&eng, a->p))
+      goto done;
+    have_eng = 1;
+    if (sls_cli_inputs_prepare(&in, &eng, a->p))
+      goto done;
+    rc = sls_cli_sweep_in_memory(&in, &eng, a);
+  }
+done:
+  if (have_eng)
+    sls_cli_engine_close(&eng);
+  sls_cli_inputs_free(&in);
+  sls_cli_par_bcast(par, &rc, sizeof rc);
+  return rc;
+}
+
+static int check_output(const char *out, const sls_cli_par_t *par)
+{
+  char ext[16];
+  if (!out)
+    return 0;
+  sls_path_ext(out, ext, sizeof ext);
+  if (strcmp(ext, ".vtk") && strcmp(ext, ".vtu") && strcmp(ext, ".msh") && strcmp(ext, ".pvtu")) {
+    if (par->rank == 0)
+      sls_cli_error("-o %s: the extension must be .vtk, .vtu, .msh or .pvtu", out);
+    return -1;
+  }
+  if (par->size > 1 && (!strcmp(ext, ".vtk") || !strcmp(ext, ".vtu"))) {
+    if (par->rank == 0)
+      sls_cli_error("-o %s: with %d ranks the mesh is written in pieces: use .pvtu (a .vtu piece per rank and "
+                    "its index) or .msh (gmsh's partitioned files)", out, par->size);
+    return -1;
+  }
+  return 0;
 }
 
 int sls_cli_sweep(int argc, char **argv)
 {
   sls_cli_proj_t p;
-  sls_cli_engine_t eng;
   sls_sweep_options_t so;
-  sls_sweep_result_t *r = NULL;
-  sls_hexmesh_t *mesh = NULL;
-  sls_msh_t *model_mesh = NULL;
-  sls_quality_summary_t qs;
-  sls_cli_inputs_t in;
-  progress_state_t ps = {0, 0};
-  const char *out = NULL, *qjson = NULL, *gen = NULL, *val;
+  sls_cli_sweep_args_t a;
+  sls_cli_par_t par;
+  const char *gen = NULL, *val;
   char **files = NULL;
-  size_t nfiles = 0, nfailed = 0, nproblems = 0;
-  int i, m, rc = SLS_CLI_EXIT_USAGE, have_eng = 0;
-  sls_status_t st;
+  size_t nfiles = 0;
+  int i, m, rc = SLS_CLI_EXIT_USAGE;
 
-  memset(&eng, 0, sizeof eng);
-  memset(&in, 0, sizeof in);
+  sls_cli_par_init(&par, &argc, &argv);
+  memset(&a, 0, sizeof a);
   sls_cli_proj_init(&p);
   sls_sweep_options_init(&so);
   files = calloc((size_t)argc + 1, sizeof *files);
@@ -147,7 +255,8 @@ int sls_cli_sweep(int argc, char **argv)
     goto cleanup;
   for (i = 1; i < argc; i++) {
     if (sls_cli_is_help(argv[i])) {
-      usage(stdout);
+      if (par.rank == 0)
+        usage(stdout);
       rc = SLS_CLI_EXIT_OK;
       goto cleanup;
     }
@@ -164,19 +273,29 @@ int sls_cli_sweep(int argc, char **argv)
     if ((m = sls_cli_opt(argc, argv, &i, "--output", "-o", &val)) != 0) {
       if (m < 0)
         goto cleanup;
-      out = val;
+      a.out = val;
       continue;
     }
     if ((m = sls_cli_opt(argc, argv, &i, "--quality-json", NULL, &val)) != 0) {
       if (m < 0)
         goto cleanup;
-      qjson = val;
+      a.qjson = val;
       continue;
     }
     if ((m = sls_cli_opt(argc, argv, &i, "--gen", NULL, &val)) != 0) {
       if (m < 0)
         goto cleanup;
       gen = val;
+      continue;
+    }
+    if ((m = sls_cli_opt(argc, argv, &i, "--memory", NULL, &val)) != 0) {
+      if (m < 0)
+        goto cleanup;
+      if (sls_cli_parse_size(val, &a.budget) || a.budget == 0) {
+        sls_cli_error("--memory: expected a size such as 512M or 2G, got '%s'", val);
+        goto cleanup;
+      }
+      a.budget_given = 1;
       continue;
     }
     if (argv[i][0] == '-' && argv[i][1] != '\0') {
@@ -189,71 +308,20 @@ int sls_cli_sweep(int argc, char **argv)
     sls_cli_error("sweep: --functional H-user needs per-layer uX, uY; use H, F or G");
     goto cleanup;
   }
-  if (out) {
-    char ext[16];
-    sls_path_ext(out, ext, sizeof ext);
-    if (strcmp(ext, ".vtk") && strcmp(ext, ".vtu") && strcmp(ext, ".msh")) {
-      sls_cli_error("-o %s: the extension must be .vtk, .vtu or .msh", out);
-      goto cleanup;
-    }
-  }
-  if (sls_cli_inputs_read(&in, files, nfiles, gen))
+  if (check_output(a.out, &par))
     goto cleanup;
-  if (sls_cli_engine_open(&eng, &p))
-    goto cleanup;
-  have_eng = 1;
-  if (sls_cli_inputs_prepare(&in, &eng, &p))
-    goto cleanup;
-  ps.tty = isatty(STDERR_FILENO);
-  so.proj = p.opt;
-  so.progress = on_progress;
-  so.progress_user = &ps;
-  st = run_sweep(&eng, &p, &in, &so, &r);
-  if (st != SLS_OK) {
-    sls_cli_error("sweep (%s backend): %s", sls_cli_engine_name(&eng), sls_status_string(st));
-    goto cleanup;
-  }
-  nfailed = report_failures(&in, r) + in.nfailed;
-  if (in.nmodels) {
-    st = sls_cli_inputs_mesh(&in, r, &model_mesh);
-    if (st == SLS_OK)
-      st = sls_msh_hexmesh(model_mesh, &mesh);
-  } else
-    st = (mesh = sls_cli_ok_mesh(r, 1)) ? SLS_OK : SLS_ERR_NO_MEMORY;
-  if (st != SLS_OK) {
-    sls_cli_error("out of memory for the mesh");
-    goto cleanup;
-  }
-  if (model_mesh) { /* the model mesh holds what is needed of the sweep now */
-    nproblems = r->nproblems;
-    sls_sweep_result_destroy(r);
-    r = NULL;
-  } else
-    nproblems = r->nproblems;
-  st = sls_cli_mesh_quality(&eng, &p, mesh);
-  if (st != SLS_OK) {
-    sls_cli_error("quality: %s", sls_status_string(st));
-    goto cleanup;
-  }
-  if (sls_quality_summarize(mesh->f_shape, mesh->shape, mesh->nhex, &qs) != SLS_OK) {
-    sls_cli_error("quality summary failed");
-    goto cleanup;
-  }
-  print_summary(&in, nfailed, nproblems, mesh, &eng, &p, &so);
-  sls_quality_print(stdout, &qs);
-  fflush(stdout);
-  if (qjson && sls_quality_write_json_file(qjson, &qs, sls_cli_log, NULL) != SLS_OK)
-    goto cleanup;
-  if (out && write_mesh(out, mesh, model_mesh) != SLS_OK)
-    goto cleanup;
-  rc = nfailed ? SLS_CLI_EXIT_FAILED : SLS_CLI_EXIT_OK;
+  if (!a.budget_given)
+    a.budget = sls_cli_default_budget(&par);
+  a.files = files;
+  a.nfiles = nfiles;
+  a.p = &p;
+  a.so = &so;
+  if (streamable(files, nfiles, gen))
+    rc = sls_cli_sweep_stream(&a, &par);
+  else
+    rc = sweep_whole(&a, gen, &par);
 cleanup:
-  if (have_eng)
-    sls_cli_engine_close(&eng);
-  sls_sweep_result_destroy(r);
-  sls_hexmesh_destroy(mesh);
-  sls_msh_destroy(model_mesh);
-  sls_cli_inputs_free(&in);
   free(files);
+  sls_cli_par_finalize(&par);
   return rc;
 }

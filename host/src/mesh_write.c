@@ -311,7 +311,7 @@ sls_status_t sls_hexmesh_write_msh_part(const char *path, const sls_hexmesh_t *m
 
 /* ---- the .pvtu index ------------------------------------------------------- */
 
-sls_status_t sls_pvtu_write(const char *path, const char *const *pieces, size_t npieces, int with_quality,
+sls_status_t sls_pvtu_write(const char *path, const char *const *pieces, size_t npieces, unsigned cell_data,
                             sls_log_fn log, void *log_user)
 {
   sls_atomic_file_t a;
@@ -329,9 +329,18 @@ sls_status_t sls_pvtu_write(const char *path, const char *const *pieces, size_t 
               "<VTKFile type=\"PUnstructuredGrid\" version=\"1.0\" byte_order=\"LittleEndian\" header_type=\"UInt64\">\n"
               "  <PUnstructuredGrid GhostLevel=\"0\">\n"
               "    <PPoints>\n      <PDataArray type=\"Float64\" NumberOfComponents=\"3\"/>\n    </PPoints>\n");
-  if (with_quality)
-    sls_wb_puts(&w, "    <PCellData Scalars=\"f_shape\">\n      <PDataArray type=\"Float64\" Name=\"f_shape\"/>\n"
-                "      <PDataArray type=\"Float64\" Name=\"shape\"/>\n    </PCellData>\n");
+  if (cell_data) { /* in the order the pieces have them (sls_src_write_vtu) */
+    sls_wb_printf(&w, "    <PCellData Scalars=\"%s\">\n",
+                  cell_data & SLS_PVTU_QUALITY ? "f_shape" : cell_data & SLS_PVTU_VOLUME ? "volume" : "sweep_layer");
+    if (cell_data & SLS_PVTU_QUALITY)
+      sls_wb_puts(&w, "      <PDataArray type=\"Float64\" Name=\"f_shape\"/>\n"
+                  "      <PDataArray type=\"Float64\" Name=\"shape\"/>\n");
+    if (cell_data & SLS_PVTU_VOLUME)
+      sls_wb_puts(&w, "      <PDataArray type=\"Int32\" Name=\"volume\"/>\n");
+    if (cell_data & SLS_PVTU_LAYER)
+      sls_wb_puts(&w, "      <PDataArray type=\"Int32\" Name=\"sweep_layer\"/>\n");
+    sls_wb_puts(&w, "    </PCellData>\n");
+  }
   for (i = 0; i < npieces; i++)
     sls_wb_printf(&w, "    <Piece Source=\"%s\"/>\n", pieces[i]);
   sls_wb_puts(&w, "  </PUnstructuredGrid>\n</VTKFile>\n");

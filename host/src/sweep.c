@@ -57,6 +57,29 @@ void sls_sweep_layer_weights(const sls_volume_t *v, double *w)
   w[L] = 1;
 }
 
+size_t sls_sweep_estimate_bytes(const sls_volume_t *v, int opencl)
+{
+  double N, F, L, B, Q, nodes, hexes, slots, bytes;
+  if (!v)
+    return 0;
+  N = (double)v->nnodes;
+  F = (double)v->nquads;
+  L = (double)v->nlayers;
+  B = (double)v->nboundary;
+  Q = (double)v->ninner;
+  nodes = (L + 1) * N;
+  hexes = L * F;
+  slots = v->nlayers > 1 ? 2 * (L - 1) : 0;
+  bytes = 56 * N + 32 * F + 24 * (L - 1) * B + 24 * (N + B) /* the volume and its topology */
+          + slots * (48 * B + 24 * B + 400)                 /* pairs, residuals, fit results and maps */
+          + 24 * (L - 1) * Q                                /* inner nodes */
+          + 24 * nodes + 64 * hexes                         /* the mesh */
+          + 16 * hexes;                                     /* f_shape, shape */
+  if (opencl) /* the device's copies: the batch, the inner pass, the quality kernel's nodes and hexes */
+    bytes += slots * 56 * B + 48 * (L - 1) * Q + 24 * nodes + 48 * hexes;
+  return bytes > 1e18 ? (size_t)1e18 : (size_t)bytes;
+}
+
 /* Layer a -> layer k of fit slot s (dir*(L-1) + k-1). */
 static void slot_layers(sls_sweep_mode_t mode, size_t L, size_t s, size_t *from, size_t *to)
 {

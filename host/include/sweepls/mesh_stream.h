@@ -90,12 +90,19 @@ sls_status_t sls_hexstream_write(sls_hexstream_t *s, const char *path, int with_
 sls_status_t sls_hexmesh_write_msh_part(const char *path, const sls_hexmesh_t *m, const sls_msh_part_t *part,
                                         sls_log_fn log, void *log_user);
 
+/* The cell arrays the pieces of a .pvtu carry. */
+enum {
+  SLS_PVTU_QUALITY = 1u << 0, /* f_shape and shape (Float64) */
+  SLS_PVTU_VOLUME = 1u << 1,  /* volume (Int32) */
+  SLS_PVTU_LAYER = 1u << 2    /* sweep_layer (Int32) */
+};
+
 /* The .pvtu index of npieces .vtu pieces (paths relative to the index's
- * folder, in order), with the cell arrays f_shape and shape when
- * with_quality.  Written under a temporary name and renamed.
+ * folder, in order), declaring the cell arrays cell_data (SLS_PVTU_*).
+ * Written under a temporary name and renamed.
  * Returns SLS_OK, SLS_ERR_IO or SLS_ERR_INVALID_ARGUMENT (a piece name with
  * a quote, '<', '>' or '&'). */
-sls_status_t sls_pvtu_write(const char *path, const char *const *pieces, size_t npieces, int with_quality,
+sls_status_t sls_pvtu_write(const char *path, const char *const *pieces, size_t npieces, unsigned cell_data,
                             sls_log_fn log, void *log_user);
 
 #ifdef __cplusplus

@@ -62,6 +62,14 @@ sls_status_t sls_sweep(sls_volume_t *const *vols, size_t count, const sls_sweep_
                        sls_opencl_t *cl, sls_sweep_result_t **out);
 void sls_sweep_result_destroy(sls_sweep_result_t *r);
 
+/* About how many bytes sweeping v takes at its peak, with its mesh and
+ * qualities: the volume, the batch of its layer fits and their results,
+ * the inner nodes, the nodes and hexes, and (opencl != 0) the device's
+ * copies, which on a CPU device are host memory too.  A model fitted to
+ * measured peaks (bench/README.md, "Streaming"); for grouping volumes
+ * under a memory budget. */
+size_t sls_sweep_estimate_bytes(const sls_volume_t *v, int opencl);
+
 /* Arc-length weights of one volume: w[k], k = 0..L (w[0] = 0, w[L] = 1):
  * the mean over boundary nodes of the normalised arc length along the
  * node's linking-side column from layer 0 to layer k. */
