@@ -5,17 +5,19 @@
  * hex count, reads only those, and writes its piece; the summary is reduced
  * exactly.  When one process reads everything in its first group, the run
  * goes on in memory as it always did. */
-#define _POSIX_C_SOURCE 200809L
+#define _GNU_SOURCE /* O_TMPFILE, linkat */
 #include "cli.h"
 
 #include <sweepls/mesh_stream.h>
 #include <sweepls/quality_cl.h>
 
 #include <errno.h>
+#include <fcntl.h>
 #if defined(__GLIBC__)
 #include <malloc.h>
 #endif
 #include <math.h>
+#include <signal.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
@@ -269,6 +271,7 @@ static sls_status_t group_sweep(run_t *R, const group_t *g, sls_sweep_result_t *
   sls_status_t st;
   so.proj = R->a->p->opt;
   so.progress = NULL;
+  so.volume_base = g->no[0]; /* a group is a run of consecutive volumes */
   st = sls_sweep(g->v, g->n, &so, R->eng.cl, r);
   if (st == SLS_OK || !R->eng.cl || R->a->p->backend != SLS_CLI_BACKEND_AUTO)
     return st;
@@ -344,6 +347,18 @@ done:
   free(F);
   free(L);
   return st;
+}
+
+/* SWEEPLS_FAULT_KILL_RANK=r: rank r kills itself after its first group;
+ * r:write: once its piece is written under its hidden name (the tests'
+ * rank that dies mid-run). */
+static void fault_kill(const sls_cli_par_t *par, const char *when)
+{
+  const char *k = getenv("SWEEPLS_FAULT_KILL_RANK"), *colon = k ? strchr(k, ':') : NULL;
+  if (!par->mpi || !k || !*k || atoi(k) != par->rank)
+    return;
+  if ((colon && !strcmp(colon + 1, when)) || (!colon && !strcmp(when, "group")))
+    raise(SIGKILL);
 }
 
 /* ---- the index and the shares of the ranks ------------------------------------- */
@@ -478,50 +493,126 @@ done:
   return st;
 }
 
+/* A rank's piece, written where nobody sees it until every rank has
+ * written its own: an unnamed file in the output's folder (O_TMPFILE: it
+ * vanishes with the process, even one killed by SIGKILL), linked in place
+ * at the end; where the file system has no unnamed files, a hidden name
+ * (.PIECE) that a stopped process removes. */
+typedef struct staged {
+  FILE *anon;
+  int anon_fd;
+  char stage[4096];  /* the hidden name, when not anon */
+  char path[2048];   /* the piece */
+  int published;
+} staged_t;
+
+static void stage_open(staged_t *sp, const char *dir, const char *name)
+{
+  sp->anon = NULL;
+  sp->anon_fd = -1;
+  sp->published = 0;
+  snprintf(sp->stage, sizeof sp->stage, "%s/.%s", dir, name);
+#ifdef O_TMPFILE
+  sp->anon_fd = open(dir, O_TMPFILE | O_RDWR, 0666);
+  if (sp->anon_fd >= 0 && !(sp->anon = fdopen(sp->anon_fd, "w+b"))) {
+    close(sp->anon_fd);
+    sp->anon_fd = -1;
+  }
+#endif
+  if (!sp->anon)
+    sls_cli_par_doom(sp->stage);
+}
+
+static sls_status_t stage_write(run_t *R, staged_t *sp, const sls_msh_part_t *part)
+{
+  sls_status_t st;
+  if (!sp->anon)
+    return sls_hexstream_write(R->hs, sp->stage, 1, part, sls_cli_log, NULL);
+  st = sls_hexstream_write_stream(R->hs, sp->anon, sp->path, 1, part, sls_cli_log, NULL);
+  if (st == SLS_OK && (fflush(sp->anon) != 0 || ferror(sp->anon))) {
+    sls_cli_error("%s: write failed: %s", sp->path, strerror(errno));
+    st = SLS_ERR_IO;
+  }
+  return st;
+}
+
+/* The piece under its name: linked (through a temporary name, renamed onto
+ * it) or renamed from the hidden one. */
+static int stage_publish(staged_t *sp)
+{
+  char tmp[4096];
+  if (sp->anon) {
+    char proc[64];
+    snprintf(proc, sizeof proc, "/proc/self/fd/%d", sp->anon_fd);
+    snprintf(tmp, sizeof tmp, "%s.sls-tmp0", sp->path);
+    sls_cli_par_doom(sp->path); /* covers tmp too */
+    remove(tmp);
+    if (linkat(AT_FDCWD, proc, AT_FDCWD, tmp, AT_SYMLINK_FOLLOW) != 0) {
+      sls_cli_error("%s: cannot link the written piece in place: %s", sp->path, strerror(errno));
+      return -1;
+    }
+    if (rename(tmp, sp->path) != 0) {
+      sls_cli_error("%s: cannot rename %s onto it: %s", sp->path, tmp, strerror(errno));
+      remove(tmp);
+      return -1;
+    }
+  } else if (rename(sp->stage, sp->path) != 0) {
+    sls_cli_error("%s: cannot rename %s onto it: %s", sp->path, sp->stage, strerror(errno));
+    return -1;
+  } else
+    sls_cli_par_doom(sp->path);
+  sp->published = 1;
+  return 0;
+}
+
+static void stage_close(staged_t *sp, int keep)
+{
+  if (!keep) {
+    if (!sp->anon)
+      remove(sp->stage);
+    if (sp->published)
+      remove(sp->path);
+  }
+  if (sp->anon)
+    fclose(sp->anon);
+  sp->anon = NULL;
+}
+
 /* Every rank its piece, in two steps so that no piece appears unless all
- * were written: each writes under a hidden name; when all have, each
- * renames its own; then rank 0 writes the .pvtu index.  A failure anywhere
+ * were written: each writes its piece unseen; when all have, each puts its
+ * own in place; then rank 0 writes the .pvtu index.  A failure anywhere
  * removes every piece. */
 static sls_status_t write_pieces(run_t *R, const uint64_t *before, const double *box)
 {
   const sls_cli_par_t *par = R->par;
-  int msh = !strcmp(R->ext, ".msh"), bad, renamed = 0;
-  char name[1024], path[2048], stage[4096], dir[2048];
+  int msh = !strcmp(R->ext, ".msh"), bad;
+  char name[1024], dir[2048];
   sls_msh_part_t part;
+  staged_t sp;
   sls_status_t st;
-  sls_cli_piece_name(R->a->out, msh ? par->rank + 1 : par->rank, msh ? ".msh" : ".vtu", name, sizeof name, path,
-                     sizeof path);
+  sls_cli_piece_name(R->a->out, msh ? par->rank + 1 : par->rank, msh ? ".msh" : ".vtu", name, sizeof name, sp.path,
+                     sizeof sp.path);
   dir_of(R->a->out, dir, sizeof dir);
-  snprintf(stage, sizeof stage, "%s/.%s", dir, name);
   memset(&part, 0, sizeof part);
   part.part = par->rank + 1;
   part.nparts = par->size;
   part.node_tag0 = (size_t)before[0];
   part.elem_tag0 = (size_t)before[1];
   memcpy(part.box, box, sizeof part.box);
-  sls_cli_par_doom(stage);
-  st = sls_hexstream_write(R->hs, stage, 1, msh ? &part : NULL, sls_cli_log, NULL);
+  stage_open(&sp, dir, name);
+  st = stage_write(R, &sp, msh ? &part : NULL);
+  fault_kill(par, "write");
   bad = sls_cli_par_max(par, st != SLS_OK);
-  if (!bad) {
-    if (rename(stage, path) == 0) {
-      renamed = 1;
-      sls_cli_par_doom(path);
-    } else
-      sls_cli_error("%s: cannot rename %s onto it: %s", path, stage, strerror(errno));
-    bad = sls_cli_par_max(par, !renamed);
-  }
+  if (!bad)
+    bad = sls_cli_par_max(par, stage_publish(&sp) != 0);
   if (!bad && !msh) {
     int ibad = par->rank == 0 ? write_index(R) != SLS_OK : 0;
     sls_cli_par_bcast(par, &ibad, sizeof ibad);
     bad = ibad;
   }
-  if (bad) {
-    remove(stage);
-    if (renamed)
-      remove(path);
-    if (par->rank == 0)
-      sls_cli_error("%s: a rank could not write its piece; no piece is left", R->a->out);
-  }
+  stage_close(&sp, !bad);
+  if (bad && par->rank == 0)
+    sls_cli_error("%s: a rank could not write its piece; no piece is left", R->a->out);
   sls_cli_par_spare_all();
   return bad ? SLS_ERR_IO : SLS_OK;
 }
@@ -659,6 +750,7 @@ int sls_cli_sweep_stream(const sls_cli_sweep_args_t *a, const sls_cli_par_t *par
       if ((st = group_run(&R, &g)) != SLS_OK)
         break;
       groups++;
+      fault_kill(par, "group");
       if (tty)
         fprintf(stderr, "\rsweepls: %zu group(s), %.0f%% of the input", groups, 100.0 * vsrc_progress(&src));
     }

@@ -383,25 +383,39 @@ static void st_source(sls_hexstream_t *s, int with_quality, sls_mesh_src_t *src)
   src->reals = st_reals;
 }
 
-sls_status_t sls_hexstream_write(sls_hexstream_t *s, const char *path, int with_quality, const sls_msh_part_t *part,
-                                 sls_log_fn log, void *log_user)
+static sls_status_t stream_write(sls_hexstream_t *s, const char *path, FILE *f, const char *format, int with_quality,
+                                 const sls_msh_part_t *part, sls_log_fn log, void *log_user)
 {
   sls_mesh_src_t src;
   char ext[16];
   if (!s || !path || s->failed)
     return SLS_ERR_INVALID_ARGUMENT;
-  sls_path_ext(path, ext, sizeof ext);
+  sls_path_ext(format, ext, sizeof ext);
   st_source(s, with_quality, &src);
   if (!strcmp(ext, ".vtk"))
-    return sls_src_write_vtk(path, &src, log, log_user);
+    return sls_src_write_vtk(path, f, &src, log, log_user);
   if (!strcmp(ext, ".vtu"))
-    return sls_src_write_vtu(path, &src, log, log_user);
+    return sls_src_write_vtu(path, f, &src, log, log_user);
   if (!strcmp(ext, ".msh")) {
     src.has_real[0] = src.has_real[1] = 0; /* .msh: the mesh alone */
-    return sls_src_write_msh(path, &src, part, log, log_user);
+    return sls_src_write_msh(path, f, &src, part, log, log_user);
   }
   sls_io_logf(log, log_user, SLS_LOG_ERROR, "%s: unknown mesh format '%s' (use .vtk, .vtu or .msh)", path, ext);
   return SLS_ERR_UNSUPPORTED;
+}
+
+sls_status_t sls_hexstream_write(sls_hexstream_t *s, const char *path, int with_quality, const sls_msh_part_t *part,
+                                 sls_log_fn log, void *log_user)
+{
+  return stream_write(s, path, NULL, path, with_quality, part, log, log_user);
+}
+
+sls_status_t sls_hexstream_write_stream(sls_hexstream_t *s, FILE *f, const char *name, int with_quality,
+                                        const sls_msh_part_t *part, sls_log_fn log, void *log_user)
+{
+  if (!f)
+    return SLS_ERR_INVALID_ARGUMENT;
+  return stream_write(s, name, f, name, with_quality, part, log, log_user);
 }
 
 sls_status_t sls_hexstream_quality_dev(sls_hexstream_t *s, sls_quality_acc_t *a, double mean)

@@ -123,12 +123,28 @@ static void mem_source(const sls_hexmesh_t *m, sls_mesh_src_t *s)
 
 /* ---- the formats ----------------------------------------------------------- */
 
+/* A writer's start: path's temporary file, or the caller's open stream f. */
+static sls_status_t src_open(const char *path, FILE *f, sls_atomic_file_t *a, sls_wbuf_t *w, sls_log_fn log,
+                             void *user)
+{
+  if (f)
+    return sls_wb_open(w, f);
+  return sls_writer_open(path, a, w, log, user);
+}
+
+static sls_status_t src_finish(FILE *f, sls_wbuf_t *w, sls_atomic_file_t *a, sls_log_fn log, void *user)
+{
+  if (f)
+    return sls_wb_close(w) ? SLS_OK : SLS_ERR_IO;
+  return sls_wb_finish(w, a, SLS_OK, log, user);
+}
+
 static int any_cell_data(const sls_mesh_src_t *s)
 {
   return s->has_real[0] || s->has_real[1] || s->has_int[0] || s->has_int[1];
 }
 
-sls_status_t sls_src_write_vtk(const char *path, const sls_mesh_src_t *s, sls_log_fn log, void *log_user)
+sls_status_t sls_src_write_vtk(const char *path, FILE *f, const sls_mesh_src_t *s, sls_log_fn log, void *log_user)
 {
   static const char *const real_name[2] = {"f_shape", "shape"}, *const int_name[2] = {"volume", "sweep_layer"};
   sls_atomic_file_t a;
@@ -137,7 +153,7 @@ sls_status_t sls_src_write_vtk(const char *path, const sls_mesh_src_t *s, sls_lo
   sls_status_t st;
   size_t i;
   int k;
-  if ((st = sls_writer_open(path, &a, &w, log, log_user)) != SLS_OK)
+  if ((st = src_open(path, f, &a, &w, log, log_user)) != SLS_OK)
     return st;
   sls_wb_puts(&w, "# vtk DataFile Version 4.2\nsweepls hexahedral mesh\nASCII\nDATASET UNSTRUCTURED_GRID\n");
   sls_wb_printf(&w, "POINTS %zu double\n", s->nnodes);
@@ -159,10 +175,10 @@ sls_status_t sls_src_write_vtk(const char *path, const sls_mesh_src_t *s, sls_lo
       sls_wb_printf(&w, "SCALARS %s int 1\nLOOKUP_TABLE default\n", int_name[k]);
       s->ints(s, &w, k);
     }
-  return sls_wb_finish(&w, &a, SLS_OK, log, log_user);
+  return src_finish(f, &w, &a, log, log_user);
 }
 
-sls_status_t sls_src_write_vtu(const char *path, const sls_mesh_src_t *s, sls_log_fn log, void *log_user)
+sls_status_t sls_src_write_vtu(const char *path, FILE *f, const sls_mesh_src_t *s, sls_log_fn log, void *log_user)
 {
   static const char *const real_name[2] = {"f_shape", "shape"}, *const int_name[2] = {"volume", "sweep_layer"};
   sls_atomic_file_t a;
@@ -171,7 +187,7 @@ sls_status_t sls_src_write_vtu(const char *path, const sls_mesh_src_t *s, sls_lo
   sls_status_t st;
   size_t i;
   int k;
-  if ((st = sls_writer_open(path, &a, &w, log, log_user)) != SLS_OK)
+  if ((st = src_open(path, f, &a, &w, log, log_user)) != SLS_OK)
     return st;
   sls_wb_puts(&w, "<?xml version=\"1.0\"?>\n"
               "<VTKFile type=\"UnstructuredGrid\" version=\"1.0\" byte_order=\"LittleEndian\" header_type=\"UInt64\">\n"
@@ -206,7 +222,7 @@ sls_status_t sls_src_write_vtu(const char *path, const sls_mesh_src_t *s, sls_lo
     sls_wb_puts(&w, "      </CellData>\n");
   }
   sls_wb_puts(&w, "    </Piece>\n  </UnstructuredGrid>\n</VTKFile>\n");
-  return sls_wb_finish(&w, &a, SLS_OK, log, log_user);
+  return src_finish(f, &w, &a, log, log_user);
 }
 
 /* "$Entities" for one volume entity (tag 1) with the box. */
@@ -218,7 +234,7 @@ static void msh_box_line(sls_wbuf_t *w, const char *lead, const double box[6], c
   sls_wb_puts(w, tail);
 }
 
-sls_status_t sls_src_write_msh(const char *path, const sls_mesh_src_t *s, const sls_msh_part_t *part,
+sls_status_t sls_src_write_msh(const char *path, FILE *f, const sls_mesh_src_t *s, const sls_msh_part_t *part,
                                sls_log_fn log, void *log_user)
 {
   static const char *const real_name[2] = {"f_shape", "shape"};
@@ -230,7 +246,7 @@ sls_status_t sls_src_write_msh(const char *path, const sls_mesh_src_t *s, const 
   sls_status_t st;
   if (part && (part->part < 1 || part->part > part->nparts))
     return SLS_ERR_INVALID_ARGUMENT;
-  if ((st = sls_writer_open(path, &a, &w, log, log_user)) != SLS_OK)
+  if ((st = src_open(path, f, &a, &w, log, log_user)) != SLS_OK)
     return st;
   sls_wb_puts(&w, "$MeshFormat\n4.1 0 8\n$EndMeshFormat\n$Entities\n0 0 0 1\n");
   msh_box_line(&w, "1 ", part ? part->box : s->box, " 0 0\n");
@@ -259,7 +275,7 @@ sls_status_t sls_src_write_msh(const char *path, const sls_mesh_src_t *s, const 
       s->reals(s, &w, k, 1, etag0);
       sls_wb_puts(&w, "$EndElementData\n");
     }
-  return sls_wb_finish(&w, &a, SLS_OK, log, log_user);
+  return src_finish(f, &w, &a, log, log_user);
 }
 
 /* ---- the in-memory writers ------------------------------------------------- */
@@ -271,7 +287,7 @@ sls_status_t sls_hexmesh_write_vtk(const char *path, const sls_hexmesh_t *m, sls
   if (st != SLS_OK)
     return st;
   mem_source(m, &s);
-  return sls_src_write_vtk(path, &s, log, log_user);
+  return sls_src_write_vtk(path, NULL, &s, log, log_user);
 }
 
 sls_status_t sls_hexmesh_write_vtu(const char *path, const sls_hexmesh_t *m, sls_log_fn log, void *log_user)
@@ -281,7 +297,7 @@ sls_status_t sls_hexmesh_write_vtu(const char *path, const sls_hexmesh_t *m, sls
   if (st != SLS_OK)
     return st;
   mem_source(m, &s);
-  return sls_src_write_vtu(path, &s, log, log_user);
+  return sls_src_write_vtu(path, NULL, &s, log, log_user);
 }
 
 sls_status_t sls_hexmesh_write_msh(const char *path, const sls_hexmesh_t *m, sls_log_fn log, void *log_user)
@@ -292,7 +308,7 @@ sls_status_t sls_hexmesh_write_msh(const char *path, const sls_hexmesh_t *m, sls
     return st;
   mem_source(m, &s);
   s.has_int[0] = s.has_int[1] = 0; /* .msh carries the qualities only */
-  return sls_src_write_msh(path, &s, NULL, log, log_user);
+  return sls_src_write_msh(path, NULL, &s, NULL, log, log_user);
 }
 
 sls_status_t sls_hexmesh_write_msh_part(const char *path, const sls_hexmesh_t *m, const sls_msh_part_t *part,
@@ -306,7 +322,7 @@ sls_status_t sls_hexmesh_write_msh_part(const char *path, const sls_hexmesh_t *m
     return SLS_ERR_INVALID_ARGUMENT;
   mem_source(m, &s);
   s.has_int[0] = s.has_int[1] = 0;
-  return sls_src_write_msh(path, &s, part, log, log_user);
+  return sls_src_write_msh(path, NULL, &s, part, log, log_user);
 }
 
 /* ---- the .pvtu index ------------------------------------------------------- */

@@ -31,11 +31,13 @@ struct sls_mesh_src {
   void (*ints)(const sls_mesh_src_t *s, sls_wbuf_t *w, int which);
 };
 
-/* The writers of one format; part (msh only) NULL for a whole mesh, else
+/* The writers of one format: to path (under a temporary name, renamed
+ * when complete), or, when f is not NULL, to the open stream f (path then
+ * only names it in messages).  part (msh only) NULL for a whole mesh, else
  * the piece of a partitioned mesh it describes. */
-sls_status_t sls_src_write_vtk(const char *path, const sls_mesh_src_t *s, sls_log_fn log, void *user);
-sls_status_t sls_src_write_vtu(const char *path, const sls_mesh_src_t *s, sls_log_fn log, void *user);
-sls_status_t sls_src_write_msh(const char *path, const sls_mesh_src_t *s, const sls_msh_part_t *part,
+sls_status_t sls_src_write_vtk(const char *path, FILE *f, const sls_mesh_src_t *s, sls_log_fn log, void *user);
+sls_status_t sls_src_write_vtu(const char *path, FILE *f, const sls_mesh_src_t *s, sls_log_fn log, void *user);
+sls_status_t sls_src_write_msh(const char *path, FILE *f, const sls_mesh_src_t *s, const sls_msh_part_t *part,
                                sls_log_fn log, void *user);
 
 #endif

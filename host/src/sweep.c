@@ -352,7 +352,8 @@ sls_status_t sls_sweep(sls_volume_t *const *vols, size_t count, const sls_sweep_
         if (r->status[v] == SLS_OK) {
           r->status[v] = f->status;
           r->failed_layer[v] = to;
-          snprintf(msg, sizeof msg, "volume %zu (%s): the fit from layer %zu to layer %zu failed: %s", v, vol->name,
+          snprintf(msg, sizeof msg, "volume %zu (%s): the fit from layer %zu to layer %zu failed: %s",
+                   opt->volume_base + v, vol->name,
                    from, to, sls_status_string(f->status));
           logf_(&opt->proj, SLS_LOG_WARNING, msg);
         }

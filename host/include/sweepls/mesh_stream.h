@@ -86,6 +86,13 @@ sls_status_t sls_hexstream_quality_dev(sls_hexstream_t *s, sls_quality_acc_t *a,
 sls_status_t sls_hexstream_write(sls_hexstream_t *s, const char *path, int with_quality,
                                  const sls_msh_part_t *part, sls_log_fn log, void *log_user);
 
+/* The same to an open stream f (not closed; the caller checks it), in the
+ * format of name's extension; name is used in messages.  For a writer that
+ * publishes the file itself (an MPI rank linking its piece in place once
+ * every rank has written). */
+sls_status_t sls_hexstream_write_stream(sls_hexstream_t *s, FILE *f, const char *name, int with_quality,
+                                        const sls_msh_part_t *part, sls_log_fn log, void *log_user);
+
 /* The same piece layout from a mesh in memory. */
 sls_status_t sls_hexmesh_write_msh_part(const char *path, const sls_hexmesh_t *m, const sls_msh_part_t *part,
                                         sls_log_fn log, void *log_user);

@@ -32,6 +32,8 @@ typedef struct sls_sweep_options {
   int correction;         /* boundary error correction, default 1 */
   sls_progress_fn progress; /* may be NULL */
   void *progress_user;
+  size_t volume_base;     /* messages number vols[v] as volume_base + v (default 0: a
+                           * caller sweeping a long list in groups gives each group's first) */
 } sls_sweep_options_t;
 
 void sls_sweep_options_init(sls_sweep_options_t *opt);
