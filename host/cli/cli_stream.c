@@ -425,6 +425,15 @@ static int share_volumes(vsrc_t *s, const sls_cli_par_t *par, vol_at_t **at_out)
   }
   if (s->last < s->pos)
     s->last = s->pos;
+  {
+    char msg[160];
+    uint64_t mine = 0;
+    for (k = s->pos; k < s->last; k++)
+      mine += at[k].nquads * at[k].nlayers;
+    snprintf(msg, sizeof msg, "rank %d of %d: volumes %zu..%zu (%llu hexes)", par->rank, par->size, s->pos, s->last,
+             (unsigned long long)mine);
+    sls_cli_log(NULL, SLS_LOG_INFO, msg);
+  }
   *at_out = at;
   return 0;
 }
