@@ -13,8 +13,10 @@ JOBS=${SWEEPLS_JOBS:-$(nproc 2>/dev/null || echo 2)}
 # The Python package's tests (tests/python): pytest, matplotlib for the
 # report's pictures, chromium to look at the report, python3-venv and git
 # for the pip install from a clean clone (scikit-build-core from PyPI).
+# MPI (issue 10): Open MPI's compiler wrappers and mpirun, so that the CLI
+# is built with MPI (SWEEPLS_MPI=AUTO finds it) and test_mpi runs.
 "$ROOT/scripts/setup.sh" python3-numpy python3-meshio python3-vtk9 gmsh clang libclang-rt-14-dev valgrind \
-  python3-pytest python3-matplotlib python3-venv git chromium
+  python3-pytest python3-matplotlib python3-venv git chromium openmpi-bin libopenmpi-dev
 "$ROOT/scripts/build.sh"
 if [ "${CI:-}" = "true" ]; then
   ndev=$(clinfo -l 2>/dev/null | grep -c 'Device #' || true)
@@ -40,17 +42,21 @@ if [ "$rc" -ne 0 ]; then
   exit "$rc"
 fi
 if [ "${CI:-}" = "true" ]; then
-  # The opencl-labelled tests exit 77 (skipped) without a device: in CI they must have run.
-  skipped=""
-  for t in $(cd "$BUILD" && ctest -N -L opencl | sed -n 's/^ *Test *#[0-9]*: *//p'); do
-    if grep -q " $t \.* *\*\*\*Skipped" "$LOG"; then
-      skipped="$skipped $t"
+  # The opencl-labelled tests exit 77 (skipped) without a device, the
+  # mpi-labelled ones without MPI (a CLI built without it, no mpirun): in CI
+  # they must have run.
+  for label in opencl mpi; do
+    skipped=""
+    for t in $(cd "$BUILD" && ctest -N -L "$label" | sed -n 's/^ *Test *#[0-9]*: *//p'); do
+      if grep -q " $t \.* *\*\*\*Skipped" "$LOG"; then
+        skipped="$skipped $t"
+      fi
+    done
+    if [ -n "$skipped" ]; then
+      echo "test: CI=true but these $label tests were skipped:$skipped" >&2
+      exit 1
     fi
   done
-  if [ -n "$skipped" ]; then
-    echo "test: CI=true but these OpenCL tests were skipped:$skipped" >&2
-    exit 1
-  fi
   if grep -q " test_valgrind \.* *\*\*\*Skipped" "$LOG"; then
     echo "test: CI=true but test_valgrind was skipped (no valgrind?)" >&2
     exit 1

@@ -122,10 +122,17 @@ add_test(NAME test_example
 set_tests_properties(test_example PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120 LABELS "cli;python;models")
 # --- bounded-memory sweeps and MPI (issue 10) ------------------------------
 add_executable(peak_rss peak_rss.c)
+# asan: memory is not measured (the sanitizer's quarantine and shadow
+# memory are not the sweep's) and Open MPI's own leaks are not reported
+if(SWEEPLS_SANITIZE)
+  set(SWEEPLS_BUILD_KIND asan)
+else()
+  set(SWEEPLS_BUILD_KIND plain)
+endif()
 foreach(be reference opencl)
   add_test(NAME test_stream_${be}
     COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_stream.sh $<TARGET_FILE:sweepls_cli> $<TARGET_FILE:peak_rss>
-            ${CMAKE_CURRENT_BINARY_DIR}/stream_work_${be} ${be})
+            ${CMAKE_CURRENT_BINARY_DIR}/stream_work_${be} ${be} ${SWEEPLS_BUILD_KIND})
   set_tests_properties(test_stream_${be} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600 LABELS "cli;stream")
 endforeach()
 set_tests_properties(test_stream_opencl PROPERTIES LABELS "cli;stream;opencl")
@@ -136,7 +143,7 @@ else()
 endif()
 add_test(NAME test_mpi
   COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/mpi/test_mpi.sh $<TARGET_FILE:sweepls_cli> ${SWEEPLS_MPIEXEC}
-          ${CMAKE_CURRENT_SOURCE_DIR}/data/models ${CMAKE_CURRENT_BINARY_DIR}/mpi_work)
+          ${CMAKE_CURRENT_SOURCE_DIR}/data/models ${CMAKE_CURRENT_BINARY_DIR}/mpi_work ${SWEEPLS_BUILD_KIND})
 set_tests_properties(test_mpi PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 900 LABELS "cli;mpi")
 # --- the Python package (issue 11): pytest over the build tree's library ----
 # (not in the sanitizer build: it has no shared library, and python cannot

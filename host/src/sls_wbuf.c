@@ -1,6 +1,6 @@
 /* The writers' output path (sls_wbuf.h): number formatting, the buffer,
  * the threaded sections. */
-#define _POSIX_C_SOURCE 200809L /* sysconf */
+#define _GNU_SOURCE /* sysconf, sched_getaffinity */
 #include "sls_wbuf.h"
 
 #include <float.h>
@@ -10,6 +10,7 @@
 #include <string.h>
 
 #include <pthread.h>
+#include <sched.h>
 #include <unistd.h>
 
 /* Every number goes through a 1 MiB buffer and the formatters below, not
@@ -361,9 +362,16 @@ static void *wb_job_run(void *arg)
   return NULL;
 }
 
+/* The cores this process may run on (an MPI rank bound to one core formats
+ * alone), at most WB_MAXTHR. */
 static int wb_threads(void)
 {
   long n = sysconf(_SC_NPROCESSORS_ONLN);
+#if defined(__linux__) && defined(CPU_COUNT)
+  cpu_set_t set;
+  if (sched_getaffinity(0, sizeof set, &set) == 0 && CPU_COUNT(&set) > 0)
+    n = CPU_COUNT(&set);
+#endif
   return n < 1 ? 1 : n > WB_MAXTHR ? WB_MAXTHR : (int)n;
 }
 

@@ -3,12 +3,13 @@
 # in-memory run in every format, failures and parse errors as before, and a
 # peak memory that stays under the budget plus a fixed overhead and does
 # not grow with the number of volumes.
-# usage: test_stream.sh SWEEPLS PEAK_RSS WORK_DIR BACKEND (reference|opencl)
+# usage: test_stream.sh SWEEPLS PEAK_RSS WORK_DIR BACKEND (reference|opencl) [plain|asan]
 set -u
 SWEEPLS=$1
 PEAK=$2
 WORK=$3
 BE=$4
+KIND=${5:-plain}
 HERE=$(dirname "$0")
 PY=/usr/bin/python3
 rm -rf "$WORK"
@@ -99,12 +100,16 @@ grep -q "^sweepls: error: --memory: expected a size such as 512M or 2G, got '12X
   fail "--memory 12X: $(cat "$WORK/badmem.err")"
 sweep 2 zeromem --memory 0 "$WORK/b24.vol"
 
-# 5. peak memory.  The fixed overhead: the same command's peak on a tiny
+# 5. peak memory (not in the sanitizer build: its quarantine keeps what
+# is freed and its shadow memory grows with what is used).  The fixed overhead: the same command's peak on a tiny
 # volume (the runtime: PoCL and LLVM for opencl) plus 24 MB (the writer's
 # buffers, the spill's buffers and the next volume read ahead).  Streaming
 # stays under budget + overhead and flat from 48 to 96 volumes; the
 # in-memory run of 96 volumes (1.06 M hexes) is far above both, so the
 # measure can tell.
+if [ "$KIND" = asan ]; then
+  echo "sanitizer build: the peak memory checks are left to the plain build"
+else
 "$SWEEPLS" gen bulk --count 48 -o "$WORK/b48.vol" >/dev/null || fail "gen bulk 48"
 "$SWEEPLS" gen bulk --count 96 -o "$WORK/b96.vol" >/dev/null || fail "gen bulk 96"
 "$PEAK" "$WORK/rss0" $S --gen paper1 >/dev/null 2>&1 || fail "tiny sweep"
@@ -122,6 +127,7 @@ echo "peak RSS (KiB): tiny $base; --memory 16M: 48 volumes $r48, 96 volumes $r96
 [ "$r96" -le "$limit" ] || fail "96 volumes under --memory 16M peaked at $r96 KiB > $limit KiB"
 [ "$r96" -le $((r48 + 8 * 1024)) ] || fail "the peak grew from 48 to 96 volumes: $r48 -> $r96 KiB"
 [ "$rmem" -ge $((r96 + 60 * 1024)) ] || fail "in memory ($rmem KiB) is not far above streaming ($r96 KiB)"
+fi
 
 rm -f "$WORK"/*.vol "$WORK"/*.vtu "$WORK"/*.vtk "$WORK"/*.msh
 if [ "$fails" -ne 0 ]; then

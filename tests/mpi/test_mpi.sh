@@ -5,12 +5,13 @@
 # partitioned .msh), the reduced summary and --quality-json are the
 # single-process ones, the volumes are shared by hex count; a failing
 # volume, a rank killed mid-run and a rank that cannot write.
-# usage: test_mpi.sh SWEEPLS MPIEXEC|none MODELS_DIR WORK_DIR
+# usage: test_mpi.sh SWEEPLS MPIEXEC|none MODELS_DIR WORK_DIR [plain|asan]
 set -u
 SWEEPLS=$1
 MPIEXEC=$2
 MODELS=$3
 WORK=$4
+KIND=${5:-plain}
 HERE=$(dirname "$0")
 PY=/usr/bin/python3
 if [ "$MPIEXEC" = none ]; then
@@ -20,6 +21,14 @@ fi
 if ! command -v "$MPIEXEC" >/dev/null 2>&1; then
   echo "no $MPIEXEC: skipped"
   exit 77
+fi
+if [ "$KIND" = asan ]; then
+  # Open MPI does not free its components' memory at MPI_Finalize and
+  # unloads them, so LeakSanitizer cannot tell its leaks from ours by name:
+  # leaks are not checked here (ASan's memory errors and UBSan still are;
+  # test_stream checks the streaming code the ranks run for leaks)
+  ASAN_OPTIONS="${ASAN_OPTIONS:+$ASAN_OPTIONS:}detect_leaks=0"
+  export ASAN_OPTIONS
 fi
 rm -rf "$WORK"
 mkdir -p "$WORK" || exit 1
