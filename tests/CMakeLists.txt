@@ -121,6 +121,7 @@ add_test(NAME test_example
           ${PROJECT_SOURCE_DIR}/examples ${CMAKE_CURRENT_BINARY_DIR}/example_work)
 set_tests_properties(test_example PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120 LABELS "cli;python;models")
 # --- bounded-memory sweeps and MPI (issue 10) ------------------------------
+sls_add_test(test_stream SOURCES test_stream.c ARGS ${CMAKE_CURRENT_BINARY_DIR} TIMEOUT 120 LABELS stream)
 add_executable(peak_rss peak_rss.c)
 # asan: memory is not measured (the sanitizer's quarantine and shadow
 # memory are not the sweep's) and Open MPI's own leaks are not reported

@@ -33,6 +33,11 @@ vg 0 "project built-in sample" project --backend reference -o "$WORK/sample.json
 "$SWEEPLS" gen paper2 --res 6 --layers 4 -o "$WORK/p2.vol" || { echo "FAIL: gen"; exit 1; }
 vg 0 "sweep paper2 (res 6) to .vtk" sweep --backend reference -o "$WORK/p2.vtk" --quality-json "$WORK/q.json" "$WORK/p2.vol"
 vg 0 "sweep --gen paper2 to .msh" sweep --backend reference --gen paper2 -o "$WORK/p2.msh"
+# bounded memory: groups of one volume, spilled and written back, each format
+"$SWEEPLS" gen bulk --count 3 --res 4 --layers 3 -o "$WORK/b3.vol" || { echo "FAIL: gen bulk"; exit 1; }
+for ext in vtk pvtu msh; do
+  vg 0 "sweep 3 volumes --memory 1k to .$ext" sweep --backend reference --memory 1k -o "$WORK/b3.$ext" "$WORK/b3.vol"
+done
 vg 0 "quality .vtk" quality "$WORK/p2.vtk"
 vg 0 "quality .msh" quality "$WORK/p2.msh"
 vg 2 "sweep bad input" sweep --backend reference "$DATA/../bad/vol_nonmanifold.vol"
