@@ -117,6 +117,19 @@ def bench_big(a, res):
                   "ns_per_hex": {"in_memory": 1e9 * tm["median"] / hexes, "streamed": 1e9 * ts["median"] / hexes},
                   "peak_bytes_per_hex": {"in_memory": pm["median"] / hexes, "streamed": ps["median"] / hexes},
                   "time_ratio_streamed_over_memory": ts["median"] / tm["median"]}
+    # rank 0's index of the input (what every MPI run does first), timed by the CLI itself
+    if shutil.which(a.mpirun):
+        env = dict(os.environ, SWEEPLS_VERBOSE="1")
+        cmd = [a.mpirun, "-n", "1", "--oversubscribe", "--allow-run-as-root", a.cli, "sweep", vol, "--memory", a.budget]
+        p = subprocess.run(cmd, env=env, capture_output=True, text=True)
+        for line in p.stderr.splitlines():
+            if "info: index:" in line:
+                w = line.split()
+                secs, nbytes = float(w[-2]), int(w[-5])
+                res["big"]["index"] = {"s": secs, "bytes": nbytes, "bytes_per_s": nbytes / secs,
+                                       "input_bytes_per_hex": nbytes / hexes}
+                print("index: %d bytes in %.3f s (%.2f GB/s), %.1f input bytes/hex" %
+                      (nbytes, secs, nbytes / secs / 1e9, nbytes / hexes), flush=True)
     print("big: %d hexes; in memory %.2f s (%.0f ns/hex), %.0f MB (%.0f B/hex); streamed %.2f s (%.0f ns/hex), "
           "%.0f MB (%.1f B/hex); time ratio %.3f" %
           (hexes, tm["median"], 1e9 * tm["median"] / hexes, pm["median"] / 1e6, pm["median"] / hexes,

@@ -21,6 +21,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
+#include <time.h>
 #include <unistd.h>
 
 #include "sls_io.h"
@@ -370,6 +371,8 @@ static int share_volumes(vsrc_t *s, const sls_cli_par_t *par, vol_at_t **at_out)
   uint64_t n = 0, total = 0, cum = 0, head[2] = {0, 0};
   size_t f, k, cap = 0;
   int bad = 0;
+  struct timespec t0, t1;
+  clock_gettime(CLOCK_MONOTONIC, &t0);
   if (par->rank == 0)
     for (f = 0; f < s->nfiles && !bad; f++) {
       sls_volume_index_entry_t *e = NULL;
@@ -392,6 +395,13 @@ static int share_volumes(vsrc_t *s, const sls_cli_par_t *par, vol_at_t **at_out)
       }
       free(e);
     }
+  clock_gettime(CLOCK_MONOTONIC, &t1);
+  if (par->rank == 0 && !bad) {
+    char msg[160];
+    snprintf(msg, sizeof msg, "index: %llu volumes in %llu bytes, %.3f s", (unsigned long long)n,
+             (unsigned long long)s->bytes_total, (double)(t1.tv_sec - t0.tv_sec) + 1e-9 * (double)(t1.tv_nsec - t0.tv_nsec));
+    sls_cli_log(NULL, SLS_LOG_INFO, msg);
+  }
   head[0] = (uint64_t)bad;
   head[1] = n;
   sls_cli_par_bcast(par, head, sizeof head);
