@@ -27,6 +27,7 @@ import argparse
 import json
 import os
 import platform
+import re
 import shutil
 import statistics
 import subprocess
@@ -123,9 +124,9 @@ def bench_big(a, res):
         cmd = [a.mpirun, "-n", "1", "--oversubscribe", "--allow-run-as-root", a.cli, "sweep", vol, "--memory", a.budget]
         p = subprocess.run(cmd, env=env, capture_output=True, text=True)
         for line in p.stderr.splitlines():
-            if "info: index:" in line:
-                w = line.split()
-                secs, nbytes = float(w[-2]), int(w[-5])
+            m = re.search(r"info: index: \d+ volumes in (\d+) bytes, ([0-9.]+) s", line)
+            if m:
+                nbytes, secs = int(m.group(1)), max(float(m.group(2)), 1e-6)
                 res["big"]["index"] = {"s": secs, "bytes": nbytes, "bytes_per_s": nbytes / secs,
                                        "input_bytes_per_hex": nbytes / hexes}
                 print("index: %d bytes in %.3f s (%.2f GB/s), %.1f input bytes/hex" %
@@ -139,6 +140,9 @@ def bench_big(a, res):
 
 
 def bench_ranks(a, res):
+    if not shutil.which(a.mpirun):
+        print("ranks: no %s: left out" % a.mpirun, flush=True)
+        return
     vol = gen(a.cli, a.ranks_count, os.path.join(a.dir, "bulk%d.vol" % a.ranks_count))
     env = dict(os.environ, POCL_MAX_PTHREAD_COUNT="1")
     out = {}
