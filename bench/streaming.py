@@ -21,7 +21,7 @@ after each run (20 M hexes write about 3 GB of .msh).
 
 usage: bench/streaming.py [--cli build/sweepls] [--dir DIR] [--count 1810]
        [--budget 512M] [--series 100,200,450,900] [--reps 3]
-       [--ranks-count 360] [--only series,big,ranks] [--json FILE]
+       [--ranks-count 900] [--ranks-reps 5] [--only series,big,ranks] [--json FILE]
 """
 import argparse
 import json
@@ -149,7 +149,7 @@ def bench_ranks(a, res):
     hexes = 0
     for n in (1, 2):
         walls, sizes = [], []
-        for r in range(a.reps):
+        for r in range(a.ranks_reps):
             d = os.path.join(a.dir, "ranks%d" % n)
             os.makedirs(d, exist_ok=True)
             cmd = [a.mpirun, "-n", str(n), "--bind-to", "core", "--oversubscribe", "--allow-run-as-root",
@@ -181,7 +181,8 @@ def main():
     ap.add_argument("--budget", default="512M")
     ap.add_argument("--series", default="100,200,450,900")
     ap.add_argument("--reps", type=int, default=3)
-    ap.add_argument("--ranks-count", type=int, default=360)
+    ap.add_argument("--ranks-count", type=int, default=900)
+    ap.add_argument("--ranks-reps", type=int, default=5)
     ap.add_argument("--mpirun", default="mpirun")
     ap.add_argument("--only", default="series,big,ranks")
     ap.add_argument("--json")

@@ -149,7 +149,7 @@ set_tests_properties(test_mpi PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 900 LABELS 
 # the streaming figures' script runs (tiny sizes, one repetition; it asserts no timing)
 add_test(NAME bench_streaming_smoke
   COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/bench/streaming.py --cli $<TARGET_FILE:sweepls_cli>
-          --dir ${CMAKE_CURRENT_BINARY_DIR}/bench_streaming_smoke --count 12 --series 4,8 --ranks-count 6 --reps 1
+          --dir ${CMAKE_CURRENT_BINARY_DIR}/bench_streaming_smoke --count 12 --series 4,8 --ranks-count 6 --reps 1 --ranks-reps 1
           --budget 2M --mpirun ${SWEEPLS_MPIEXEC} --json ${CMAKE_CURRENT_BINARY_DIR}/bench_streaming_smoke.json)
 set_tests_properties(bench_streaming_smoke PROPERTIES LABELS bench TIMEOUT 300)
 # --- the Python package (issue 11): pytest over the build tree's library ----

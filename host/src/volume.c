@@ -917,30 +917,25 @@ cleanup:
 struct sls_volume_reader {
   parser_t p;
   FILE *f;
+  int own;      /* f opened here (closed with the reader) */
   char *path;
   size_t index; /* the next volume's place in the file */
   int seeked;   /* started at an index entry: the file's start was not seen */
 };
 
-sls_status_t sls_volume_reader_open(const char *path, sls_log_fn log, void *log_user, sls_volume_reader_t **out)
+static sls_status_t reader_new(FILE *f, int own, const char *name, sls_log_fn log, void *log_user,
+                               sls_volume_reader_t **out)
 {
-  sls_volume_reader_t *r;
-  if (!path || !out)
-    return SLS_ERR_INVALID_ARGUMENT;
-  *out = NULL;
-  r = calloc(1, sizeof *r);
-  if (!r || !(r->path = malloc(strlen(path) + 1))) {
+  sls_volume_reader_t *r = calloc(1, sizeof *r);
+  if (!r || !(r->path = malloc(strlen(name) + 1))) {
     free(r);
+    if (own)
+      fclose(f);
     return SLS_ERR_NO_MEMORY;
   }
-  strcpy(r->path, path);
-  r->f = fopen(path, "rb");
-  if (!r->f) {
-    sls_io_logf(log, log_user, SLS_LOG_ERROR, "%s: cannot open", path);
-    free(r->path);
-    free(r);
-    return SLS_ERR_IO;
-  }
+  strcpy(r->path, name);
+  r->f = f;
+  r->own = own;
   sls_reader_init(&r->p.r, r->f, r->path);
   r->p.file = r->p.r.name;
   r->p.log = log;
@@ -949,12 +944,34 @@ sls_status_t sls_volume_reader_open(const char *path, sls_log_fn log, void *log_
   return SLS_OK;
 }
 
+sls_status_t sls_volume_reader_open(const char *path, sls_log_fn log, void *log_user, sls_volume_reader_t **out)
+{
+  FILE *f;
+  if (!path || !out)
+    return SLS_ERR_INVALID_ARGUMENT;
+  *out = NULL;
+  if (!(f = fopen(path, "rb"))) {
+    sls_io_logf(log, log_user, SLS_LOG_ERROR, "%s: cannot open", path);
+    return SLS_ERR_IO;
+  }
+  return reader_new(f, 1, path, log, log_user, out);
+}
+
+sls_status_t sls_volume_reader_open_stream(FILE *f, const char *name, sls_log_fn log, void *log_user,
+                                           sls_volume_reader_t **out)
+{
+  if (!f || !out)
+    return SLS_ERR_INVALID_ARGUMENT;
+  *out = NULL;
+  return reader_new(f, 0, name ? name : "<stream>", log, log_user, out);
+}
+
 void sls_volume_reader_close(sls_volume_reader_t *r)
 {
   if (!r)
     return;
   sls_reader_free(&r->p.r);
-  if (r->f)
+  if (r->f && r->own)
     fclose(r->f);
   free(r->path);
   free(r);
@@ -1081,26 +1098,39 @@ static int idx_line(idx_state_t *s)
 sls_status_t sls_volume_index_file(const char *path, sls_log_fn log, void *log_user,
                                    sls_volume_index_entry_t **entries, size_t *count)
 {
-  idx_state_t s;
   FILE *f;
+  sls_status_t st;
+  if (!path || !entries || !count)
+    return SLS_ERR_INVALID_ARGUMENT;
+  if (!(f = fopen(path, "rb"))) {
+    *entries = NULL;
+    *count = 0;
+    sls_io_logf(log, log_user, SLS_LOG_ERROR, "%s: cannot open", path);
+    return SLS_ERR_IO;
+  }
+  st = sls_volume_index_stream(f, path, log, log_user, entries, count);
+  fclose(f);
+  return st;
+}
+
+sls_status_t sls_volume_index_stream(FILE *f, const char *path, sls_log_fn log, void *log_user,
+                                     sls_volume_index_entry_t **entries, size_t *count)
+{
+  idx_state_t s;
   char *buf = NULL;
   size_t got;
   uint64_t base = 0;
   int inside = 0, skipping = 0; /* in a line: its head is being kept / it is a data line */
   sls_status_t st = SLS_OK;
-  if (!path || !entries || !count)
+  if (!f || !entries || !count)
     return SLS_ERR_INVALID_ARGUMENT;
   *entries = NULL;
   *count = 0;
+  if (!path)
+    path = "<stream>";
   memset(&s, 0, sizeof s);
-  if (!(f = fopen(path, "rb"))) {
-    sls_io_logf(log, log_user, SLS_LOG_ERROR, "%s: cannot open", path);
-    return SLS_ERR_IO;
-  }
-  if (!(buf = malloc(IDX_BLOCK))) {
-    fclose(f);
+  if (!(buf = malloc(IDX_BLOCK)))
     return SLS_ERR_NO_MEMORY;
-  }
   while (st == SLS_OK && (got = fread(buf, 1, IDX_BLOCK, f)) > 0) {
     const char *p = buf, *end = buf + got;
     while (p < end) {
@@ -1147,7 +1177,6 @@ sls_status_t sls_volume_index_file(const char *path, sls_log_fn log, void *log_u
     st = SLS_ERR_PARSE;
   }
   free(buf);
-  fclose(f);
   if (st != SLS_OK) {
     free(s.e);
     return st;

@@ -127,6 +127,11 @@ typedef struct sls_volume_reader sls_volume_reader_t;
  *   out [out] the reader (sls_volume_reader_close)
  * Returns SLS_OK, SLS_ERR_IO (cannot open; logged) or SLS_ERR_NO_MEMORY. */
 sls_status_t sls_volume_reader_open(const char *path, sls_log_fn log, void *log_user, sls_volume_reader_t **out);
+/* The same over an open stream f, read from where it is (not closed by
+ * the reader; sls_volume_reader_seek needs a seekable one); name is used in
+ * messages. */
+sls_status_t sls_volume_reader_open_stream(FILE *f, const char *name, sls_log_fn log, void *log_user,
+                                           sls_volume_reader_t **out);
 /* The next volume.
  *   out [out] the volume (the caller owns it), or NULL at the end of the file
  * Returns SLS_OK, or the reader's error (logged with the file and line);
@@ -150,6 +155,10 @@ void sls_volume_reader_close(sls_volume_reader_t *r);
  * file with no content (logged).  The counts are only read, not checked. */
 sls_status_t sls_volume_index_file(const char *path, sls_log_fn log, void *log_user,
                                    sls_volume_index_entry_t **entries, size_t *count);
+/* The same from an open stream, read from where it is to its end (offsets
+ * count from there); path names it in messages. */
+sls_status_t sls_volume_index_stream(FILE *f, const char *path, sls_log_fn log, void *log_user,
+                                     sls_volume_index_entry_t **entries, size_t *count);
 
 /* Write one volume (analysed) in the format above, doubles with %.17g. */
 sls_status_t sls_volume_write(FILE *f, const sls_volume_t *v);
