@@ -22,6 +22,7 @@ after each run (20 M hexes write about 3 GB of .msh).
 usage: bench/streaming.py [--cli build/sweepls] [--dir DIR] [--count 1810]
        [--budget 512M] [--series 100,200,450,900] [--reps 3]
        [--ranks-count 900] [--ranks-reps 5] [--only series,big,ranks] [--json FILE]
+       bench/streaming.py --summarize RUN.json ...    (the tables of bench/README.md)
 """
 import argparse
 import json
@@ -139,41 +140,170 @@ def bench_big(a, res):
     cleanup([vol])
 
 
+def shares_of(a, vol, env, n):
+    """The runs of volumes `mpirun -n n` gives each rank (from its info lines)."""
+    p = subprocess.run([a.mpirun, "-n", str(n), "--oversubscribe", "--allow-run-as-root", a.cli, "sweep", vol,
+                        "--memory", a.budget], env=dict(env, SWEEPLS_VERBOSE="1"), capture_output=True, text=True)
+    return sorted((int(m.group(1)), int(m.group(2)), int(m.group(3))) for m in
+                  re.finditer(r"rank (\d+) of \d+: volumes (\d+)\.\.(\d+)", p.stderr))
+
+
+def split_file(vol, shares, dirname):
+    lines = open(vol).readlines()
+    starts = [i for i, l in enumerate(lines) if l.startswith("sweepls-volume")] + [len(lines)]
+    out = []
+    for r, v0, v1 in shares:
+        h = os.path.join(dirname, "share%d.vol" % r)
+        with open(h, "w") as f:
+            f.writelines(lines[starts[v0]:starts[v1]])
+        out.append(h)
+    return out
+
+
+def run_pair(a, halves, env):
+    """Both shares at once, without MPI, each process pinned to its core:
+    wall time until both are done, CPU seconds of both."""
+    outs = [os.path.join(a.dir, "share%d.msh" % k) for k in range(2)]
+    t0 = time.monotonic()
+    procs = [subprocess.Popen(["taskset", "-c", str(k), a.cli, "sweep", halves[k], "--memory", a.budget, "-o", outs[k]],
+                              env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL) for k in range(2)]
+    cpu, bad = 0.0, 0
+    for q in procs:
+        _, status, ru = os.wait4(q.pid, 0)
+        q.returncode = os.waitstatus_to_exitcode(status)
+        cpu += ru.ru_utime + ru.ru_stime
+        bad |= q.returncode != 0
+    wall = time.monotonic() - t0
+    cleanup(outs)
+    if bad:
+        raise RuntimeError("the two independent processes failed")
+    return wall, cpu
+
+
+def run_ranks(a, vol, env, n):
+    d = os.path.join(a.dir, "ranks%d" % n)
+    os.makedirs(d, exist_ok=True)
+    cmd = [a.mpirun, "-n", str(n), "--bind-to", "core", "--oversubscribe", "--allow-run-as-root",
+           a.cli, "sweep", vol, "--memory", a.budget, "-o", os.path.join(d, "m.msh")]
+    t0 = time.monotonic()
+    p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, env=env)
+    so = p.stdout.read().decode()
+    _, status, ru = os.wait4(p.pid, 0)
+    wall = time.monotonic() - t0
+    p.stdout.close()
+    size = sum(os.path.getsize(os.path.join(d, f)) for f in os.listdir(d))
+    cleanup([d])
+    if os.waitstatus_to_exitcode(status) != 0:
+        raise RuntimeError("%s failed" % " ".join(cmd))
+    return wall, ru.ru_utime + ru.ru_stime, hexes_of(so.splitlines()[0]), size
+
+
 def bench_ranks(a, res):
+    """1 rank, 2 ranks and the pair of independent processes, interleaved
+    within each repetition (the order rotating) so that whatever else runs
+    on the machine weighs on all three alike; the ratios per repetition."""
     if not shutil.which(a.mpirun):
         print("ranks: no %s: left out" % a.mpirun, flush=True)
         return
     vol = gen(a.cli, a.ranks_count, os.path.join(a.dir, "bulk%d.vol" % a.ranks_count))
     env = dict(os.environ, POCL_MAX_PTHREAD_COUNT="1")
-    out = {}
-    hexes = 0
-    for n in (1, 2):
-        walls, sizes = [], []
-        for r in range(a.ranks_reps):
-            d = os.path.join(a.dir, "ranks%d" % n)
-            os.makedirs(d, exist_ok=True)
-            cmd = [a.mpirun, "-n", str(n), "--bind-to", "core", "--oversubscribe", "--allow-run-as-root",
-                   a.cli, "sweep", vol, "--memory", a.budget, "-o", os.path.join(d, "m.msh")]
-            pieces = [os.path.join(d, "m_%d.msh" % (i + 1)) for i in range(n)]
-            w, rss, so, size = run(cmd, env=env, out=pieces)
-            hexes = hexes_of(so.splitlines()[0])
-            walls.append(w)
-            sizes.append(size)
-            cleanup([d])
-            print("ranks %d rep %d: %.2f s (%.3g hexes/s)" % (n, r, w, hexes / w), flush=True)
-        t = stats(walls)
-        out[str(n)] = {"s": t, "hexes_per_s": hexes / t["median"], "msh_bytes": sizes[0]}
-    res["ranks"] = {"count": a.ranks_count, "hexes": hexes, "per_rank": out,
-                    "msh_bytes_per_hex": out["1"]["msh_bytes"] / hexes,
-                    "speedup_2_over_1": out["1"]["s"]["median"] / out["2"]["s"]["median"]}
-    print("ranks: %d hexes; 1 rank %.3g hexes/s, 2 ranks %.3g hexes/s: speed-up %.2f; .msh %.1f bytes/hex" %
-          (hexes, out["1"]["hexes_per_s"], out["2"]["hexes_per_s"], res["ranks"]["speedup_2_over_1"],
-           res["ranks"]["msh_bytes_per_hex"]), flush=True)
-    cleanup([vol])
+    shares = shares_of(a, vol, env, 2)
+    halves = split_file(vol, shares, a.dir)
+    reps, hexes, size = [], 0, 0
+    kinds = ["1", "2", "pair"]
+    for r in range(a.ranks_reps):
+        row = {"load": os.getloadavg()[0]}
+        for kind in kinds[r % 3:] + kinds[:r % 3]:
+            if kind == "pair":
+                row["pair"] = run_pair(a, halves, env)
+            else:
+                w, cpu, hexes, sz = run_ranks(a, vol, env, int(kind))
+                row[kind] = (w, cpu)
+                size = sz if kind == "1" else size
+        row["speedup"] = row["1"][0] / row["2"][0]
+        row["pair_speedup"] = row["1"][0] / row["pair"][0]
+        row["mpi_over_pair"] = row["2"][0] / row["pair"][0]
+        row["cpu_2_over_1"] = row["2"][1] / row["1"][1]
+        reps.append(row)
+        print("ranks rep %d (load %.1f): 1 rank %.2f s, 2 ranks %.2f s, pair %.2f s: speed-up %.2f, pair %.2f, "
+              "2 ranks / pair %.3f; CPU 2 ranks / 1 rank %.3f" %
+              (r, row["load"], row["1"][0], row["2"][0], row["pair"][0], row["speedup"], row["pair_speedup"],
+               row["mpi_over_pair"], row["cpu_2_over_1"]), flush=True)
+    med = statistics.median
+    t1, t2 = med([x["1"][0] for x in reps]), med([x["2"][0] for x in reps])
+    res["ranks"] = {"count": a.ranks_count, "hexes": hexes, "shares": shares, "reps": reps,
+                    "msh_bytes_per_hex": size / hexes,
+                    "one_rank": {"s": stats([x["1"][0] for x in reps]), "hexes_per_s": hexes / t1,
+                                 "cpu_s": stats([x["1"][1] for x in reps])},
+                    "two_ranks": {"s": stats([x["2"][0] for x in reps]), "hexes_per_s": hexes / t2,
+                                  "cpu_s": stats([x["2"][1] for x in reps])},
+                    "pair": {"s": stats([x["pair"][0] for x in reps]), "cpu_s": stats([x["pair"][1] for x in reps])},
+                    "speedup": stats([x["speedup"] for x in reps]),
+                    "pair_speedup": stats([x["pair_speedup"] for x in reps]),
+                    "mpi_over_pair": stats([x["mpi_over_pair"] for x in reps]),
+                    "cpu_2_over_1": stats([x["cpu_2_over_1"] for x in reps])}
+    rk = res["ranks"]
+    print("ranks: %d hexes; 1 rank %.3g hexes/s, 2 ranks %.3g hexes/s; speed-up median %.2f (%.2f..%.2f), "
+          "two independent processes %.2f, 2 ranks / pair %.3f, CPU 2 ranks / 1 rank %.3f; .msh %.1f bytes/hex" %
+          (hexes, rk["one_rank"]["hexes_per_s"], rk["two_ranks"]["hexes_per_s"], rk["speedup"]["median"],
+           rk["speedup"]["min"], rk["speedup"]["max"], rk["pair_speedup"]["median"], rk["mpi_over_pair"]["median"],
+           rk["cpu_2_over_1"]["median"], rk["msh_bytes_per_hex"]), flush=True)
+    cleanup([vol] + halves)
+
+
+def summarize(paths):
+    """The Markdown tables of bench/README.md from several runs' JSON: the
+    median of the runs' medians (and the smallest min, the largest max)."""
+    runs = [json.load(open(p)) for p in paths]
+    med = statistics.median
+    print("Machine: %s, %d cores, %.0f GiB; %d run(s)\n" % (runs[0]["machine"]["cpu"], runs[0]["machine"]["cores"],
+                                                          runs[0]["machine"]["memory_bytes"] / 2**30, len(runs)))
+    series = [r["series"] for r in runs if "series" in r]
+    if series:
+        print("| volumes | hexes | in memory s | in memory MB | streamed s | streamed MB |")
+        print("|---:|---:|---:|---:|---:|---:|")
+        for i, row in enumerate(series[0]):
+            rows = [s[i] for s in series]
+            print("| %d | %d | %.2f | %.0f | %.2f | %.0f |" % (
+                row["count"], row["hexes"], med([x["in_memory"]["s"] for x in rows]),
+                med([x["in_memory"]["peak_bytes"] for x in rows]) / 1e6, med([x["streamed"]["s"] for x in rows]),
+                med([x["streamed"]["peak_bytes"] for x in rows]) / 1e6))
+        print()
+    big = [r["big"] for r in runs if "big" in r]
+    if big:
+        h = big[0]["hexes"]
+        for mode in ("in_memory", "streamed"):
+            t = [b[mode]["s"] for b in big]
+            p = [b[mode]["peak_bytes"] for b in big]
+            print("big %s: %d hexes, %s s median (min %.2f, max %.2f): %.0f ns/hex; peak %.0f MB: %.1f B/hex" % (
+                mode, h, "%.2f" % med([x["median"] for x in t]), min(x["min"] for x in t), max(x["max"] for x in t),
+                1e9 * med([x["median"] for x in t]) / h, med([x["median"] for x in p]) / 1e6,
+                med([x["median"] for x in p]) / h))
+        print("big: streamed / in memory, time, per run: %s; median %.3f" % (
+            ", ".join("%.3f" % b["time_ratio_streamed_over_memory"] for b in big),
+            med([b["time_ratio_streamed_over_memory"] for b in big])))
+        idx = [b["index"] for b in big if "index" in b]
+        if idx:
+            print("index: %.2f GB/s median (%s), %.1f input bytes/hex" % (
+                med([i["bytes_per_s"] for i in idx]) / 1e9, ", ".join("%.2f" % (i["bytes_per_s"] / 1e9) for i in idx),
+                idx[0]["input_bytes_per_hex"]))
+    ranks = [r["ranks"] for r in runs if "ranks" in r and "reps" in r["ranks"]]
+    if ranks:
+        for rk in ranks:
+            print("ranks (%d hexes, %d reps): 1 rank %.3g hexes/s, 2 ranks %.3g hexes/s; per repetition: speed-up %s "
+                  "(median %.2f); two independent processes %s (median %.2f); 2 ranks / pair median %.3f; CPU 2 ranks / "
+                  "1 rank median %.3f; .msh %.1f B/hex" % (
+                      rk["hexes"], len(rk["reps"]), rk["one_rank"]["hexes_per_s"], rk["two_ranks"]["hexes_per_s"],
+                      "/".join("%.2f" % x["speedup"] for x in rk["reps"]), rk["speedup"]["median"],
+                      "/".join("%.2f" % x["pair_speedup"] for x in rk["reps"]), rk["pair_speedup"]["median"],
+                      rk["mpi_over_pair"]["median"], rk["cpu_2_over_1"]["median"], rk["msh_bytes_per_hex"]))
 
 
 def main():
     here = os.path.dirname(os.path.abspath(__file__))
+    if len(sys.argv) > 2 and sys.argv[1] == "--summarize":
+        summarize(sys.argv[2:])
+        return 0
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--cli", default=os.path.join(here, "..", "build", "sweepls"))
     ap.add_argument("--dir", default=os.path.join(here, "..", "build", "bench-streaming"))

@@ -460,6 +460,30 @@ static void test_stream(const char *dir)
   }
   sls_hexstream_destroy(s);
   s = NULL;
+  /* only the summary's second pass: no mesh kept, none written */
+  {
+    sls_hexmesh_t *p = part_of(r, &whole, 0, n);
+    sls_quality_acc_t acc;
+    sls_quality_summary_t q1, q2;
+    for (v = 0; v < n; v++) {
+      N[v] = vols[v]->nnodes;
+      F[v] = vols[v]->nquads;
+      L[v] = vols[v]->nlayers;
+    }
+    CHECK(sls_hexstream_new(dir, SLS_HEXSTREAM_NO_MESH, cap_log, NULL, &s) == SLS_OK, "no-mesh stream");
+    CHECK(p && sls_hexstream_add(s, p, n, N, F, L) == SLS_OK, "no-mesh add");
+    sls_quality_acc_init(&acc);
+    sls_quality_acc_add(&acc, whole.f_shape, whole.shape, whole.nhex);
+    CHECK(sls_hexstream_quality_dev(s, &acc, sls_quality_acc_mean(&acc)) == SLS_OK, "no-mesh quality_dev");
+    sls_quality_acc_finish(&acc, &q2);
+    sls_quality_summarize(whole.f_shape, whole.shape, whole.nhex, &q1);
+    CHECK(memcmp(&q1, &q2, sizeof q1) == 0, "no-mesh summary");
+    snprintf(b, sizeof b, "%s/nomesh.vtu", dir);
+    CHECK(sls_hexstream_write(s, b, 1, NULL, NULL, NULL) == SLS_ERR_INVALID_ARGUMENT, "no-mesh write refused");
+    sls_hexmesh_destroy(p);
+    sls_hexstream_destroy(s);
+    s = NULL;
+  }
   CHECK(sls_hexstream_new("/nonexistent/dir", 0, cap_log, NULL, &s) == SLS_ERR_IO && !s, "no spill folder");
   free(whole.f_shape);
   free(whole.shape);

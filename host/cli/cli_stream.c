@@ -763,7 +763,8 @@ int sls_cli_sweep_stream(const sls_cli_sweep_args_t *a, const sls_cli_par_t *par
   }
   dir_of(a->out, dir, sizeof dir);
   if (st == SLS_OK)
-    st = sls_hexstream_new(dir, strcmp(R.ext, ".msh") ? SLS_HEXSTREAM_SHAPE : 0, sls_cli_log, NULL, &R.hs);
+    st = sls_hexstream_new(dir, !a->out ? SLS_HEXSTREAM_NO_MESH : strcmp(R.ext, ".msh") ? SLS_HEXSTREAM_SHAPE : 0,
+                           sls_cli_log, NULL, &R.hs);
   while (st == SLS_OK) {
     if (g.n) {
       if ((st = group_run(&R, &g)) != SLS_OK)

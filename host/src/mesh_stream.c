@@ -62,6 +62,8 @@ static sls_status_t spill_open(spill_t *sp, const char *dir, sls_log_fn log, voi
 
 static int spill_write(spill_t *sp, const void *p, size_t size, size_t n)
 {
+  if (!sp->f) /* not kept (SLS_HEXSTREAM_NO_MESH) */
+    return 0;
   if (sp->reading) {
     if (fseeko(sp->f, 0, SEEK_END) != 0)
       return -1;
@@ -104,7 +106,8 @@ sls_status_t sls_hexstream_new(const char *spill_dir, unsigned flags, sls_log_fn
   s->log = log;
   s->user = log_user;
   for (k = 0; k < SP_COUNT && st == SLS_OK; k++)
-    if (k != SP_SHAPE || (flags & SLS_HEXSTREAM_SHAPE))
+    if (k == SP_FSHAPE || (k == SP_SHAPE && (flags & SLS_HEXSTREAM_SHAPE) && !(flags & SLS_HEXSTREAM_NO_MESH)) ||
+        ((k == SP_XYZ || k == SP_VOLS) && !(flags & SLS_HEXSTREAM_NO_MESH)))
       st = spill_open(&s->sp[k], spill_dir, log, log_user);
   if (st != SLS_OK) {
     sls_hexstream_destroy(s);
@@ -177,7 +180,7 @@ sls_status_t sls_hexstream_add(sls_hexstream_t *s, const sls_hexmesh_t *m, size_
   err |= spill_write(&s->sp[SP_FSHAPE], m->f_shape, sizeof(double), m->nhex);
   if (s->flags & SLS_HEXSTREAM_SHAPE)
     err |= spill_write(&s->sp[SP_SHAPE], m->shape, sizeof(double), m->nhex);
-  for (v = 0; v < nvol && !err; v++) {
+  for (v = 0; v < nvol && !err && s->sp[SP_VOLS].f; v++) {
     if (sls_grow((void **)&rec, &cap, 3 + 8 * F[v], sizeof *rec)) {
       free(rec);
       s->failed = 1;
@@ -388,7 +391,7 @@ static sls_status_t stream_write(sls_hexstream_t *s, const char *path, FILE *f, 
 {
   sls_mesh_src_t src;
   char ext[16];
-  if (!s || !path || s->failed)
+  if (!s || !path || s->failed || (s->flags & SLS_HEXSTREAM_NO_MESH))
     return SLS_ERR_INVALID_ARGUMENT;
   sls_path_ext(format, ext, sizeof ext);
   st_source(s, with_quality, &src);

@@ -48,7 +48,9 @@ typedef struct sls_msh_part {
 typedef struct sls_hexstream sls_hexstream_t;
 
 enum {
-  SLS_HEXSTREAM_SHAPE = 1u << 0 /* keep shape as well as f_shape (the VTK formats write both) */
+  SLS_HEXSTREAM_SHAPE = 1u << 0,  /* keep shape as well as f_shape (the VTK formats write both) */
+  SLS_HEXSTREAM_NO_MESH = 1u << 1 /* keep only f_shape (and the counts and box): nothing to write,
+                                   * the summary's second pass only */
 };
 
 /* A new, empty stream.
