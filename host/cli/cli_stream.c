@@ -272,13 +272,13 @@ static sls_status_t group_sweep(run_t *R, const group_t *g, sls_sweep_result_t *
   sls_status_t st;
   so.proj = R->a->p->opt;
   so.progress = NULL;
-  so.volume_base = g->no[0]; /* a group is a run of consecutive volumes */
-  st = sls_sweep(g->v, g->n, &so, R->eng.cl, r);
+  /* a group is a run of consecutive volumes: messages number them in the whole list */
+  st = sls_sweep_numbered(g->v, g->n, g->no[0], &so, R->eng.cl, r);
   if (st == SLS_OK || !R->eng.cl || R->a->p->backend != SLS_CLI_BACKEND_AUTO)
     return st;
   sls_cli_warning("OpenCL sweep failed (%s); using the reference backend", sls_status_string(st));
   drop_opencl(R);
-  return sls_sweep(g->v, g->n, &so, NULL, r);
+  return sls_sweep_numbered(g->v, g->n, g->no[0], &so, NULL, r);
 }
 
 static sls_status_t group_quality(run_t *R, sls_hexmesh_t *m)

@@ -244,6 +244,12 @@ void sls_sweep_result_destroy(sls_sweep_result_t *r)
 sls_status_t sls_sweep(sls_volume_t *const *vols, size_t count, const sls_sweep_options_t *opt,
                        sls_opencl_t *cl, sls_sweep_result_t **out)
 {
+  return sls_sweep_numbered(vols, count, 0, opt, cl, out);
+}
+
+sls_status_t sls_sweep_numbered(sls_volume_t *const *vols, size_t count, size_t first,
+                                const sls_sweep_options_t *opt, sls_opencl_t *cl, sls_sweep_result_t **out)
+{
   sls_sweep_options_t defaults;
   sls_sweep_plan_t pl;
   sls_sweep_result_t *r = NULL;
@@ -353,7 +359,7 @@ sls_status_t sls_sweep(sls_volume_t *const *vols, size_t count, const sls_sweep_
           r->status[v] = f->status;
           r->failed_layer[v] = to;
           snprintf(msg, sizeof msg, "volume %zu (%s): the fit from layer %zu to layer %zu failed: %s",
-                   opt->volume_base + v, vol->name,
+                   first + v, vol->name,
                    from, to, sls_status_string(f->status));
           logf_(&opt->proj, SLS_LOG_WARNING, msg);
         }

@@ -32,8 +32,6 @@ typedef struct sls_sweep_options {
   int correction;         /* boundary error correction, default 1 */
   sls_progress_fn progress; /* may be NULL */
   void *progress_user;
-  size_t volume_base;     /* messages number vols[v] as volume_base + v (default 0: a
-                           * caller sweeping a long list in groups gives each group's first) */
 } sls_sweep_options_t;
 
 void sls_sweep_options_init(sls_sweep_options_t *opt);
@@ -63,6 +61,10 @@ typedef struct sls_sweep_result {
 sls_status_t sls_sweep(sls_volume_t *const *vols, size_t count, const sls_sweep_options_t *opt,
                        sls_opencl_t *cl, sls_sweep_result_t **out);
 void sls_sweep_result_destroy(sls_sweep_result_t *r);
+/* The same as sls_sweep, its messages numbering vols[v] as first + v (a
+ * long list swept in groups names each volume by its place in the list). */
+sls_status_t sls_sweep_numbered(sls_volume_t *const *vols, size_t count, size_t first,
+                                const sls_sweep_options_t *opt, sls_opencl_t *cl, sls_sweep_result_t **out);
 
 /* About how many bytes sweeping v takes at its peak, with its mesh and
  * qualities: the volume, the batch of its layer fits and their results,
