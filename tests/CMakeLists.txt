@@ -146,11 +146,17 @@ add_test(NAME test_mpi
   COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/mpi/test_mpi.sh $<TARGET_FILE:sweepls_cli> ${SWEEPLS_MPIEXEC}
           ${CMAKE_CURRENT_SOURCE_DIR}/data/models ${CMAKE_CURRENT_BINARY_DIR}/mpi_work ${SWEEPLS_BUILD_KIND})
 set_tests_properties(test_mpi PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 900 LABELS "cli;mpi")
-# the streaming figures' script runs (tiny sizes, one repetition; it asserts no timing)
+# the streaming figures' script runs (tiny sizes, one repetition; it asserts no timing);
+# in the sanitizer build without its MPI part (Open MPI's leaks: see test_mpi)
+if(SWEEPLS_SANITIZE)
+  set(SWEEPLS_SMOKE_PARTS series,big)
+else()
+  set(SWEEPLS_SMOKE_PARTS series,big,ranks)
+endif()
 add_test(NAME bench_streaming_smoke
   COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/bench/streaming.py --cli $<TARGET_FILE:sweepls_cli>
           --dir ${CMAKE_CURRENT_BINARY_DIR}/bench_streaming_smoke --count 12 --series 4,8 --ranks-count 6 --reps 1 --ranks-reps 1
-          --budget 2M --mpirun ${SWEEPLS_MPIEXEC} --json ${CMAKE_CURRENT_BINARY_DIR}/bench_streaming_smoke.json)
+          --budget 2M --mpirun ${SWEEPLS_MPIEXEC} --only ${SWEEPLS_SMOKE_PARTS} --json ${CMAKE_CURRENT_BINARY_DIR}/bench_streaming_smoke.json)
 set_tests_properties(bench_streaming_smoke PROPERTIES LABELS bench TIMEOUT 300)
 # --- the Python package (issue 11): pytest over the build tree's library ----
 # (not in the sanitizer build: it has no shared library, and python cannot
