@@ -198,6 +198,8 @@ static int sweep_whole(const sls_cli_sweep_args_t *a, const char *gen, const sls
     if (par->size > 1)
       sls_cli_warning("gmsh models and built-in volumes are swept as one unit: by rank 0 alone, written as "
                       "without MPI");
+    else if (a->budget_given)
+      sls_cli_warning("--memory: a run with gmsh models or built-in volumes is swept whole, in memory");
     if (sls_cli_inputs_read(&in, a->files, a->nfiles, gen))
       goto done;
     if (sls_cli_engine_open(&eng, a->p))

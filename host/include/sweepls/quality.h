@@ -76,17 +76,19 @@ typedef struct sls_xsum {
   int64_t nan, pinf, ninf;        /* special values added */
 } sls_xsum_t;
 
+/* [out] s: the empty sum. */
 void sls_xsum_init(sls_xsum_t *s);
-/* s += x (exactly). */
+/* [in,out] s += x [in], exactly (x may be any double). */
 void sls_xsum_add(sls_xsum_t *s, double x);
 /* Carries propagated: every digit but the last in [0, 2^32), pending 0.
  * Normalised sums can be added digit by digit (up to 2^30 of them) as
  * int64 without overflow, e.g. by MPI_SUM. */
 void sls_xsum_normalize(sls_xsum_t *s);
-/* dst += src (src unchanged). */
+/* [in,out] dst += [in] src (src unchanged). */
 void sls_xsum_merge(sls_xsum_t *dst, const sls_xsum_t *src);
-/* The sum rounded to the nearest double (ties to even); +-inf beyond the
- * range or with infinities of one sign; NaN with a NaN or both infinities. */
+/* [in] s.  Returns the sum rounded to the nearest double (ties to even);
+ * +-inf beyond the range or with infinities of one sign; NaN with a NaN or
+ * both infinities. */
 double sls_xsum_value(const sls_xsum_t *s);
 
 /* ---- a summary in parts -------------------------------------------------
@@ -102,16 +104,19 @@ typedef struct sls_quality_acc {
   sls_xsum_t f_sum, s_sum, f_dev2;   /* sum f, sum shape, sum (f - mean)^2 */
 } sls_quality_acc_t;
 
+/* [out] a: nothing seen yet. */
 void sls_quality_acc_init(sls_quality_acc_t *a);
-/* Pass 1 over n hexes (shape may be NULL). */
+/* Pass 1: [in,out] a takes [in] f_shape[n] and shape[n] (shape may be NULL). */
 void sls_quality_acc_add(sls_quality_acc_t *a, const double *f_shape, const double *shape, size_t n);
-/* The f_shape mean of what pass 1 saw (NaN when nothing). */
+/* [in] a after pass 1 (merged).  Returns the f_shape mean (NaN when nothing). */
 double sls_quality_acc_mean(const sls_quality_acc_t *a);
-/* Pass 2: sum (f - mean)^2 over n hexes. */
+/* Pass 2: [in,out] a takes sum (f - mean)^2 over [in] f_shape[n], with [in]
+ * mean from sls_quality_acc_mean of the whole. */
 void sls_quality_acc_add_dev(sls_quality_acc_t *a, const double *f_shape, size_t n, double mean);
-/* dst += src: counts, extremes and both passes' sums. */
+/* [in,out] dst += [in] src: counts, extremes and both passes' sums. */
 void sls_quality_acc_merge(sls_quality_acc_t *dst, const sls_quality_acc_t *src);
-/* The summary (shape fields NaN unless every hex came with a shape). */
+/* [in] a after both passes; [out] out the summary (shape fields NaN unless
+ * every hex came with a shape). */
 void sls_quality_acc_finish(const sls_quality_acc_t *a, sls_quality_summary_t *out);
 
 /* {"elements":E,"inverted":I,"f_shape":{"min":..,"max":..,"mean":..,"std":..},
