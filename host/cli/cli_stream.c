@@ -680,7 +680,9 @@ static int finish(run_t *R)
   if (bad)
     return SLS_CLI_EXIT_USAGE;
   if (R->a->out) {
-    sls_status_t st = par->mpi ? write_pieces(R, before, box) : write_single(R);
+    /* under MPI .pvtu and .msh are pieces; .vtk and .vtu (one rank only) one file */
+    int pieces = par->mpi && (!strcmp(R->ext, ".pvtu") || !strcmp(R->ext, ".msh"));
+    sls_status_t st = pieces ? write_pieces(R, before, box) : write_single(R);
     if (st != SLS_OK)
       return SLS_CLI_EXIT_USAGE;
   }

@@ -127,7 +127,10 @@ mpi nonzero 2 w "$WORK/b.vol" -o "$WORK/w/m.pvtu"
 [ "$(ls -A "$WORK/w")" = "m_1.vtu" ] || fail "cannot write: left $(ls -A "$WORK/w")"
 grep -q "a rank could not write its piece; no piece is left" "$WORK/w.err" || fail "cannot write: $(grep sweepls "$WORK/w.err")"
 
-# 5. one file per rank is not a format: .vtk / .vtu with two ranks
+# 5. one file per rank is not a format: .vtk / .vtu with two ranks; with
+# one rank they are the one file
+mpi 0 1 vtk1 "$WORK/b.vol" -o "$WORK/one.vtu"
+same "$WORK/single.vtu" "$WORK/one.vtu"
 mpi nonzero 2 vtk "$WORK/b.vol" -o "$WORK/x.vtk"
 grep -q "with 2 ranks the mesh is written in pieces: use .pvtu" "$WORK/vtk.err" || fail ".vtk with 2 ranks: $(cat "$WORK/vtk.err")"
 
