@@ -228,6 +228,100 @@ class HexMesh(ctypes.Structure):  # sls_hexmesh_t
 
 
 VolumePP = ctypes.POINTER(ctypes.POINTER(Volume))
+c_int_p = ctypes.POINTER(ctypes.c_int)
+
+
+class MshEntity(ctypes.Structure):  # sls_msh_entity_t
+    _fields_ = [
+        ("tag", ctypes.c_int),
+        ("box", ctypes.c_double * 6),
+        ("nphys", ctypes.c_size_t),
+        ("phys", c_int_p),
+        ("nbound", ctypes.c_size_t),
+        ("bound", c_int_p),
+    ]
+
+
+class MshPhysical(ctypes.Structure):  # sls_msh_physical_t
+    _fields_ = [("dim", ctypes.c_int), ("tag", ctypes.c_int), ("name", ctypes.c_char_p)]
+
+
+class MshBlock(ctypes.Structure):  # sls_msh_block_t
+    _fields_ = [
+        ("dim", ctypes.c_int),
+        ("tag", ctypes.c_int),
+        ("type", ctypes.c_int),
+        ("nper", ctypes.c_size_t),
+        ("count", ctypes.c_size_t),
+        ("etag", c_size_p),
+        ("nodes", c_size_p),
+        ("where", ctypes.c_size_t),
+        ("layer_quads", ctypes.c_size_t),
+    ]
+
+
+class MshPeriodic(ctypes.Structure):  # sls_msh_periodic_t
+    _fields_ = [
+        ("dim", ctypes.c_int),
+        ("tag", ctypes.c_int),
+        ("master", ctypes.c_int),
+        ("npairs", ctypes.c_size_t),
+        ("pairs", c_size_p),
+    ]
+
+
+class Msh(ctypes.Structure):  # sls_msh_t
+    _fields_ = [
+        ("name", ctypes.c_char_p),
+        ("version", ctypes.c_double),
+        ("binary", ctypes.c_int),
+        ("has_entities", ctypes.c_int),
+        ("nnodes", ctypes.c_size_t),
+        ("node_tag", c_size_p),
+        ("xyz", c_double_p),
+        ("node_dim", c_int_p),
+        ("node_ent", c_int_p),
+        ("nent", ctypes.c_size_t * 4),
+        ("ent", ctypes.POINTER(MshEntity) * 4),
+        ("nphys", ctypes.c_size_t),
+        ("phys", ctypes.POINTER(MshPhysical)),
+        ("nblocks", ctypes.c_size_t),
+        ("blocks", ctypes.POINTER(MshBlock)),
+        ("nperiodic", ctypes.c_size_t),
+        ("periodic", ctypes.POINTER(MshPeriodic)),
+    ]
+
+
+class ModelVolume(ctypes.Structure):  # sls_model_volume_t
+    _fields_ = [
+        ("tag", ctypes.c_int),
+        ("name", ctypes.c_char_p),
+        ("status", ctypes.c_int),
+        ("message", ctypes.c_char_p),
+        ("vol", ctypes.POINTER(Volume)),
+        ("cap_node", c_size_p),
+        ("target_node", c_size_p),
+        ("column_node", c_size_p),
+        ("target_made", ctypes.c_int),
+        ("source_surf", c_int_p),
+        ("nsource", ctypes.c_size_t),
+        ("target_surf", c_int_p),
+        ("ntarget", ctypes.c_size_t),
+    ]
+
+
+class Model(ctypes.Structure):  # sls_model_t
+    _fields_ = [
+        ("msh", ctypes.POINTER(Msh)),
+        ("nvolumes", ctypes.c_size_t),
+        ("vols", ctypes.POINTER(ModelVolume)),
+        ("nmade", ctypes.c_size_t),
+        ("nbatches", ctypes.c_size_t),
+    ]
+
+
+MshP = ctypes.POINTER(Msh)
+ModelP = ctypes.POINTER(Model)
 
 
 def _sig(name, restype, *argtypes):
@@ -270,12 +364,26 @@ _sig("sls_volume_check_layers", _I, ctypes.POINTER(Volume), LOG_FN, _P)
 _sig("sls_volume_read_file", _I, ctypes.c_char_p, LOG_FN, _P, ctypes.POINTER(VolumePP), c_size_p)
 _sig("sls_hexmesh_read", _I, ctypes.c_char_p, LOG_FN, _P, ctypes.POINTER(ctypes.POINTER(HexMesh)))
 _sig("sls_hexmesh_destroy", None, ctypes.POINTER(HexMesh))
+_sig("sls_msh_file_is_msh", _I, ctypes.c_char_p)
+_sig("sls_msh_new", _I, ctypes.c_char_p, ctypes.POINTER(MshP))
+_sig("sls_msh_destroy", None, MshP)
+_sig("sls_msh_read_file", _I, ctypes.c_char_p, LOG_FN, _P, ctypes.POINTER(MshP))
+_sig("sls_msh_append", _I, MshP, MshP, c_int_p)
+_sig("sls_msh_add_swept_volume", _I, MshP, ctypes.POINTER(Volume), ctypes.POINTER(SweepResult), _S)
+_sig("sls_msh_hexmesh", _I, MshP, ctypes.POINTER(ctypes.POINTER(HexMesh)))
+_sig("sls_model_prepare", _I, MshP, ctypes.POINTER(Options), _P, ctypes.POINTER(ModelP))
+_sig("sls_model_destroy", None, ModelP)
+_sig("sls_model_ready", None, ModelP, ctypes.POINTER(ctypes.POINTER(Volume)), c_size_p, c_size_p)
+_sig("sls_model_output", _I, ModelP, ctypes.POINTER(SweepResult), c_size_p, ctypes.POINTER(MshP))
 _sig("sls_gen_params_init", None, _P)
 _sig("sls_gen", _I, ctypes.c_char_p, _P, LOG_FN, _P, ctypes.POINTER(VolumePP), c_size_p)
 
 SLS_OK = 0
+SLS_ERR_INVALID_ARGUMENT = 7
 SLS_ERR_NO_PLATFORM = 11
 STATUS_COUNT = 15
+NONE = ctypes.c_size_t(-1).value  # (size_t)-1
+MSH_HEX = 5  # gmsh element type of a hexahedron
 STATUS_NAMES = np.array([lib.sls_status_string(i).decode() for i in range(STATUS_COUNT)])
 CASE_NAMES = np.array([lib.sls_case_string(i).decode() for i in range(7)])
 FUNCTIONALS = {"H": 0, "F": 1, "G": 2, "H-user": 3}
@@ -287,6 +395,9 @@ version = lib.sls_version().decode()
 
 def status_name(st: int) -> str:
     return lib.sls_status_string(st).decode()
+
+
+assert status_name(SLS_ERR_INVALID_ARGUMENT) == "invalid_argument"  # the enum as sweepls.h numbers it
 
 
 # ---------------------------------------------------------------- logging

@@ -267,35 +267,112 @@ class Volume:
 VolumeSource = Union[PathLike, Volume, Tuple, Sequence]
 
 
+class _Model:
+    """A gmsh model among the inputs: read, then prepared (sls_model_prepare
+    takes the sls_msh_t over)."""
+
+    def __init__(self, path: str, msh):
+        self.path = path
+        self.msh = msh  # POINTER(Msh) until prepared
+        self.model = None  # POINTER(Model) once prepared
+        self.index: Optional[np.ndarray] = None  # [nvolumes] size_t: volume v's place in the sweep, or NONE
+        self.rows: List[int] = []  # [nvolumes]: volume v's row in summary["volumes"]
+
+    def free(self):
+        if self.msh:
+            _lib.lib.sls_msh_destroy(self.msh)
+        if self.model:
+            _lib.lib.sls_model_destroy(self.model)
+        self.msh = self.model = None
+
+
 class _CVolumes:
-    """The C volumes of a sweep and who frees them."""
+    """The C volumes of a sweep and who frees them.
+
+    Inputs are collected in ``pending`` (volumes, and gmsh models until they
+    are prepared); ``flatten`` then lays them out in the input order, as the
+    CLI does: ``ptrs`` / ``src`` the volumes to sweep, ``rows`` one
+    (sweep index or None, model k or -1, model volume v or -1) per volume
+    of the input, prepared or not (the rows of summary["volumes"])."""
 
     def __init__(self):
         self.ptrs: List = []
         self.lists: List[Tuple] = []  # (array from the reader, count)
         self.single: List = []
         self.src: List[str] = []
+        self.pending: List[Tuple] = []  # ("volume", ptr, src) or ("model", _Model)
+        self.models: List[_Model] = []
+        self.rows: List[Tuple[Optional[int], int, int]] = []
+
+    def add(self, ptr, src: str) -> None:
+        self.pending.append(("volume", ptr, src))
+
+    def flatten(self) -> None:
+        """Every volume ready to sweep into ptrs, in the input order (a
+        model's ready volumes at the model's place, in its entity order)."""
+        self.ptrs, self.src, self.rows = [], [], []
+        for item in self.pending:
+            if item[0] == "volume":
+                self.rows.append((len(self.ptrs), -1, -1))
+                self.ptrs.append(item[1])
+                self.src.append(item[2])
+                continue
+            m = item[1]
+            nv = m.model.contents.nvolumes
+            vols = (ctypes.POINTER(_lib.Volume) * max(nv, 1))()
+            idx = (ctypes.c_size_t * max(nv, 1))()
+            n = ctypes.c_size_t()
+            _lib.lib.sls_model_ready(m.model, vols, idx, ctypes.byref(n))
+            first = len(self.ptrs)
+            m.index = np.full(nv, _lib.NONE, dtype=_lib.SIZE_T)
+            m.rows = []
+            k = self.models.index(m)
+            for v in range(nv):
+                if idx[v] != _lib.NONE:
+                    m.index[v] = first + idx[v]
+                m.rows.append(len(self.rows))
+                self.rows.append((int(m.index[v]) if idx[v] != _lib.NONE else None, k, v))
+            for i in range(n.value):
+                self.ptrs.append(vols[i])
+                self.src.append(m.path)
 
     def free(self):
         for arr, n in self.lists:
             _lib.lib.sls_volume_list_destroy(arr, n)
         for v in self.single:
             _lib.lib.sls_volume_destroy(v)
-        self.lists, self.single, self.ptrs = [], [], []
+        for m in self.models:
+            m.free()  # a model's volumes are its own
+        self.lists, self.single, self.ptrs, self.pending, self.models = [], [], [], [], []
+
+
+def _read_msh(p: str):
+    """A gmsh model read by the library; SweeplsError with its FILE:LINE
+    (or FILE: byte N) message otherwise."""
+    mp = _lib.MshP()
+    with _lib.Messages() as m:
+        st = _lib.lib.sls_msh_read_file(os.fsencode(p), _lib.LOG_CB, None, ctypes.byref(mp))
+        m.check(st, "" if m.lines and m.lines[-1].startswith(p) else p)  # the message names the file
+    return mp
 
 
 def _add_path(cv: _CVolumes, path: PathLike) -> None:
     """Every volume of a file.  The one place where a path's format is
-    decided: a ``sweepls-volume 1`` file here; gmsh models go here too."""
+    decided: a gmsh model (first line ``$MeshFormat``, sls_msh_file_is_msh),
+    prepared later with the others; else a ``sweepls-volume 1`` file."""
     p = os.fspath(path)
+    if _lib.lib.sls_msh_file_is_msh(os.fsencode(p)):
+        m = _Model(p, _read_msh(p))
+        cv.models.append(m)
+        cv.pending.append(("model", m))
+        return
     arr = _lib.VolumePP()
     n = ctypes.c_size_t()
     with _lib.Messages() as m:
         m.check(_lib.lib.sls_volume_read_file(os.fsencode(p), _lib.LOG_CB, None, ctypes.byref(arr), ctypes.byref(n)), p)
     cv.lists.append((arr, n.value))
     for i in range(n.value):
-        cv.ptrs.append(arr[i])
-        cv.src.append(p)
+        cv.add(arr[i], p)
 
 
 def _add_arrays(cv: _CVolumes, vol: Volume, index: int) -> None:
@@ -329,11 +406,11 @@ def _add_arrays(cv: _CVolumes, vol: Volume, index: int) -> None:
             lay = np.ascontiguousarray(lay)
             ctypes.memmove(c.layers, lay.ctypes.data, lay.nbytes)
         m.check(_lib.lib.sls_volume_check_layers(v, _lib.LOG_CB, None), what)
-    cv.ptrs.append(v)
-    cv.src.append("<arrays>")
+    cv.add(v, "<arrays>")
 
 
 def _volumes(source: VolumeSource) -> _CVolumes:
+    """Every input read (gmsh models read, not yet prepared)."""
     cv = _CVolumes()
     items = source if isinstance(source, list) else [source]
     try:
@@ -347,12 +424,67 @@ def _volumes(source: VolumeSource) -> _CVolumes:
             else:
                 raise ValueError(f"source: expected a path, a sweepls.Volume, a tuple (source, quads, target, layers) "
                                  f"or a list of those, got {type(it).__name__}")
-        if not cv.ptrs:
+        if not cv.pending:
             raise ValueError("source: no volume to sweep")
     except BaseException:
         cv.free()
         raise
     return cv
+
+
+def _prepare_models(cv: _CVolumes, opt: _lib.Options, cl: Optional[int], backend: str) -> Optional[int]:
+    """sls_model_prepare on every model, as ``sweepls sweep`` does: the
+    made caps' projection on cl; with backend auto a failing device falls
+    back to the reference (the file read again: prepare consumed it), and
+    the rest of the run stays there.  Volumes that cannot be prepared are
+    named in a SweeplsWarning (the CLI's words).  Returns the backend left."""
+    for m in cv.models:
+        msh, m.msh = m.msh, None
+        out = _lib.ModelP()
+        with _lib.Messages() as msg:
+            st = _lib.lib.sls_model_prepare(msh, ctypes.byref(opt), cl, ctypes.byref(out))
+            if st not in (_lib.SLS_OK, _lib.SLS_ERR_INVALID_ARGUMENT) and cl and backend == "auto":
+                warnings.warn(f"{m.path}: OpenCL failed making the target caps ({_lib.status_name(st)}); "
+                              f"using the reference backend", SweeplsWarning, stacklevel=3)
+                cl = None
+                st = _lib.lib.sls_model_prepare(_read_msh(m.path), ctypes.byref(opt), None, ctypes.byref(out))
+            if out:
+                m.model = out
+            msg.check(st, m.path)
+        M = m.model.contents
+        if M.nmade:
+            _lib._log.info("%s: made %d target cap(s) in %d projection batch(es)", m.path, M.nmade, M.nbatches)
+        for v in range(M.nvolumes):
+            V = M.vols[v]
+            if V.status != _lib.SLS_OK:
+                warnings.warn(f"{m.path}: volume '{_text(V.name)}' (entity {V.tag}): {_text(V.message)}; "
+                              f"volume left out", SweeplsWarning, stacklevel=3)
+    return cl
+
+
+def _text(b: Optional[bytes]) -> str:
+    return b.decode("utf-8", "replace") if b else ""
+
+
+def _layer_fit_failures(r: _lib.SweepResult, cv: _CVolumes) -> List[str]:
+    """The CLI's message for every volume whose layer fit failed (numbered
+    by its place in the sweep, as the CLI numbers it)."""
+    status = _lib.as_array(r.status, r.nvolumes, np.intc)
+    failed = _lib.as_array(r.failed_layer, r.nvolumes, _lib.SIZE_T)
+    return [f"{cv.src[w]}: volume {w} '{_text(cv.ptrs[w].contents.name)}': the layer fit to layer {int(failed[w])} "
+            f"failed: {_lib.status_name(status[w])}; volume left out" for w in range(r.nvolumes) if status[w]]
+
+
+def _entry(r: _lib.SweepResult, cv: _CVolumes, w: int, entity: Optional[int]) -> Dict:
+    """summary["volumes"] for volume w of the sweep."""
+    c = cv.ptrs[w].contents
+    st = int(r.status[w])
+    n = int(r.node_off[w + 1] - r.node_off[w])
+    h = int(r.hex_off[w + 1] - r.hex_off[w])
+    return {"name": _text(c.name), "source": cv.src[w], "status": _lib.status_name(st),
+            "failed_layer": int(r.failed_layer[w]) if st else None, "layers": int(c.nlayers), "nodes": n, "hexes": h,
+            "entity": entity,
+            "message": f"the layer fit to layer {int(r.failed_layer[w])} failed: {_lib.status_name(st)}" if st else ""}
 
 
 def _mesh_of_result(r: _lib.SweepResult, cv: _CVolumes):
@@ -362,17 +494,13 @@ def _mesh_of_result(r: _lib.SweepResult, cv: _CVolumes):
     node_off = _lib.as_array(r.node_off, nv + 1, _lib.SIZE_T).astype(np.int64)
     hex_off = _lib.as_array(r.hex_off, nv + 1, _lib.SIZE_T).astype(np.int64)
     status = _lib.as_array(r.status, nv, np.intc)
-    failed = _lib.as_array(r.failed_layer, nv, _lib.SIZE_T)
     nodes = _lib.as_array(r.nodes, 3 * r.nnodes, np.float64, (r.nnodes, 3))
     hexes = _lib.as_array(r.hexes, 8 * r.nhexes, _lib.SIZE_T, (r.nhexes, 8)).astype(np.int64)
     keep_n, keep_h, lay, vols, table = [], [], [], [], []
     on = 0
     for v in range(nv):
         c = cv.ptrs[v].contents
-        entry = {"name": c.name.decode("utf-8", "replace"), "source": cv.src[v], "status": _lib.status_name(status[v]),
-                 "failed_layer": int(failed[v]) if status[v] else None, "layers": int(c.nlayers),
-                 "nodes": int(node_off[v + 1] - node_off[v]), "hexes": int(hex_off[v + 1] - hex_off[v])}
-        table.append(entry)
+        table.append(_entry(r, cv, v, None))
         if status[v] != _lib.SLS_OK:
             continue
         n0, n1, h0, h1 = node_off[v], node_off[v + 1], hex_off[v], hex_off[v + 1]
@@ -384,6 +512,98 @@ def _mesh_of_result(r: _lib.SweepResult, cv: _CVolumes):
     cat = lambda a, shape, dt: np.concatenate(a) if a else np.empty(shape, dtype=dt)  # noqa: E731
     return (cat(keep_n, (0, 3), np.float64), cat(keep_h, (0, 8), np.int64), cat(lay, (0,), np.int64),
             cat(vols, (0,), np.int64), table)
+
+
+@dataclass
+class _ModelMesh:
+    nodes: np.ndarray
+    hexes: np.ndarray
+    layer: np.ndarray  # cell_layer: -1 for hexes the sweep did not make
+    volume: np.ndarray  # the row in summary["volumes"], -1 likewise
+    entity: np.ndarray  # cell_volume: the volume entity's tag
+    node_tag: np.ndarray
+    table: List[Dict]
+
+
+def _blocks(msh) -> List:
+    c = msh.contents
+    return [c.blocks[b] for b in range(c.nblocks)]
+
+
+def _model_mesh(rp, cv: _CVolumes, notes: List[str]) -> _ModelMesh:
+    """The conforming mesh of a run with models, as ``sweepls sweep`` builds
+    it (sls_cli_inputs_mesh): each model's sls_model_output appended into
+    one mesh (the first keeps its tags, later ones are shifted: a note
+    says so), then every volume not from a model as an entity of its own;
+    its hexes by sls_msh_hexmesh.  notes gets the warnings to give."""
+    L = _lib.lib
+    r = rp.contents
+    status = _lib.as_array(r.status, r.nvolumes, np.intc)
+    allp = _lib.MshP()
+    hm = ctypes.POINTER(_lib.HexMesh)()
+    block_row: List[int] = []  # per block of the mesh: the row of the volume whose sweep made it, else -1
+    entity: Dict[int, Optional[int]] = {}  # row -> entity tag in the mesh
+    with _lib.Messages() as msg:
+        msg.check(L.sls_msh_new(b"sweep", ctypes.byref(allp)), "mesh")
+        try:
+            for m in cv.models:
+                M = m.model.contents
+                one = _lib.MshP()
+                msg.check(L.sls_model_output(m.model, rp, m.index.ctypes.data_as(_lib.c_size_p), ctypes.byref(one)),
+                          "mesh")
+                try:
+                    row_of_tag = {M.vols[v].tag: m.rows[v] for v in range(M.nvolumes)}
+                    block_row += [row_of_tag.get(b.tag, -1) if b.dim == 3 and b.type == _lib.MSH_HEX and b.layer_quads
+                                  else -1 for b in _blocks(one)]
+                    n3, o3 = allp.contents.nent[3], one.contents.nent[3]
+                    first3 = one.contents.ent[3][0].tag if o3 else 0
+                    shifted = ctypes.c_int()
+                    msg.check(L.sls_msh_append(allp, one, ctypes.byref(shifted)), "mesh")
+                    shift = allp.contents.ent[3][n3].tag - first3 if o3 else 0
+                finally:
+                    L.sls_msh_destroy(one)
+                for v in range(M.nvolumes):
+                    entity[m.rows[v]] = M.vols[v].tag + shift
+                if shifted.value:
+                    notes.append(f"{m.path}: its node, element, entity and physical tags are shifted above the "
+                                 f"earlier model's")
+            for row, (w, k, _) in enumerate(cv.rows):
+                if k < 0 and status[w] == _lib.SLS_OK:
+                    msg.check(L.sls_msh_add_swept_volume(allp, cv.ptrs[w], rp, w), "mesh")
+                    c = allp.contents
+                    block_row.append(row)
+                    entity[row] = c.blocks[c.nblocks - 1].tag
+            msg.check(L.sls_msh_hexmesh(allp, ctypes.byref(hm)), "mesh")
+            h = hm.contents
+            c = allp.contents
+            used = np.zeros(c.nnodes, dtype=bool)
+            volume = []
+            for b, bl in enumerate(_blocks(allp)):
+                used[_lib.as_array(bl.nodes, bl.count * bl.nper, _lib.SIZE_T)] = True
+                if bl.type == _lib.MSH_HEX:
+                    volume.append(np.full(bl.count, block_row[b], dtype=np.int64))
+            node_tag = _lib.as_array(c.node_tag, c.nnodes, _lib.SIZE_T)[used].astype(np.int64)
+            out = _ModelMesh(
+                nodes=_lib.as_array(h.nodes, 3 * h.nnodes, np.float64, (h.nnodes, 3)),
+                hexes=_lib.as_array(h.hex, 8 * h.nhex, _lib.SIZE_T, (h.nhex, 8)).astype(np.int64),
+                layer=_lib.as_array(h.cell_layer, h.nhex, np.intc).astype(np.int64),
+                volume=np.concatenate(volume) if volume else np.empty(0, dtype=np.int64),
+                entity=_lib.as_array(h.cell_volume, h.nhex, np.intc).astype(np.int64),
+                node_tag=node_tag, table=[])
+            assert len(node_tag) == h.nnodes and len(out.volume) == h.nhex  # sls_msh_hexmesh's own rules
+        finally:
+            if hm:
+                L.sls_hexmesh_destroy(hm)
+            L.sls_msh_destroy(allp)
+    for row, (w, k, v) in enumerate(cv.rows):
+        if w is not None:
+            out.table.append(_entry(r, cv, w, entity.get(row)))
+            continue
+        V = cv.models[k].model.contents.vols[v]
+        out.table.append({"name": _text(V.name), "source": cv.models[k].path, "status": _lib.status_name(V.status),
+                          "failed_layer": None, "layers": None, "nodes": 0, "hexes": 0, "entity": entity.get(row),
+                          "message": _text(V.message)})
+    return out
 
 
 def sweep(source: VolumeSource, functional: str = "H", mode: str = "caps", correction: bool = True,
@@ -423,14 +643,19 @@ def sweep(source: VolumeSource, functional: str = "H", mode: str = "caps", corre
     tau = tau_value(tau)
     cv = _volumes(source)
     r = ctypes.POINTER(_lib.SweepResult)()
+    notes: List[str] = []
+    mm: Optional[_ModelMesh] = None
     try:
         so = _lib.SweepOptions()
         _lib.lib.sls_sweep_options_init(ctypes.byref(so))
         so.proj = _lib.make_options(functional, tau, precision)
         so.mode = 1 if mode == "advancing" else 0
         so.correction = 1 if correction else 0
-        arr = (ctypes.POINTER(_lib.Volume) * len(cv.ptrs))(*cv.ptrs)
         cl = _lib.engine(backend, device, precision)
+        if cv.models:
+            cl = _prepare_models(cv, so.proj, cl, backend)
+        cv.flatten()
+        arr = (ctypes.POINTER(_lib.Volume) * len(cv.ptrs))(*cv.ptrs)
         with _lib.Messages() as m:
             st = _lib.lib.sls_sweep(arr, len(cv.ptrs), ctypes.byref(so), cl, ctypes.byref(r))
             if st != _lib.SLS_OK and cl and backend == "auto":
@@ -439,21 +664,29 @@ def sweep(source: VolumeSource, functional: str = "H", mode: str = "caps", corre
                 cl = None
                 st = _lib.lib.sls_sweep(arr, len(cv.ptrs), ctypes.byref(so), None, ctypes.byref(r))
             m.check(st, "sweep")
-        nodes, hexes, layer, volume, table = _mesh_of_result(r.contents, cv)
+        failures = _layer_fit_failures(r.contents, cv)
+        if cv.models:
+            mm = _model_mesh(r, cv, notes)
+            nodes, hexes, table = mm.nodes, mm.hexes, mm.table
+        else:
+            nodes, hexes, layer, volume, table = _mesh_of_result(r.contents, cv)
     finally:
         if r:
             _lib.lib.sls_sweep_result_destroy(r)
         cv.free()
-    for i, e in enumerate(table):
-        if e["status"] != "ok":
-            warnings.warn(f"{e['source']}: volume {i} '{e['name']}': the layer fit to layer {e['failed_layer']} "
-                          f"failed: {e['status']}; volume left out", SweeplsWarning, stacklevel=2)
+    for text in failures + notes:
+        warnings.warn(text, SweeplsWarning, stacklevel=2)
     f = np.empty(len(hexes))
     s = np.empty(len(hexes))
     ran = _quality_c(cl, backend, precision, nodes, hexes.view(_lib.SIZE_T), f, s)
     summary = summarize(f, s)
     summary["volumes"] = table
     summary["backend"] = ran
-    mesh = meshio.Mesh(nodes, [("hexahedron", hexes)],
-                       cell_data={"f_shape": [f], "shape": [s], "sweep_layer": [layer], "sweep_volume": [volume]})
+    if mm is None:
+        mesh = meshio.Mesh(nodes, [("hexahedron", hexes)],
+                           cell_data={"f_shape": [f], "shape": [s], "sweep_layer": [layer], "sweep_volume": [volume]})
+    else:
+        mesh = meshio.Mesh(nodes, [("hexahedron", hexes)], point_data={"node_tag": mm.node_tag},
+                           cell_data={"f_shape": [f], "shape": [s], "sweep_layer": [mm.layer],
+                                      "sweep_volume": [mm.volume], "volume": [mm.entity]})
     return mesh, summary
