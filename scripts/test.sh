@@ -12,9 +12,10 @@ JOBS=${SWEEPLS_JOBS:-$(nproc 2>/dev/null || echo 2)}
 # valgrind for the memcheck test.
 # The Python package's tests (tests/python): pytest, matplotlib for the
 # report's pictures, chromium to look at the report, python3-venv and git
-# for the pip install from a clean clone (scikit-build-core from PyPI).
+# for the pip install from a clean clone (scikit-build-core from PyPI);
+# python3-gmsh builds the models of tests/model and test_sweep_models.py.
 "$ROOT/scripts/setup.sh" python3-numpy python3-meshio python3-vtk9 gmsh clang libclang-rt-14-dev valgrind \
-  python3-pytest python3-matplotlib python3-venv git chromium
+  python3-pytest python3-matplotlib python3-venv git chromium python3-gmsh
 "$ROOT/scripts/build.sh"
 if [ "${CI:-}" = "true" ]; then
   ndev=$(clinfo -l 2>/dev/null | grep -c 'Device #' || true)

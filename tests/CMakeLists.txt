@@ -124,7 +124,7 @@ set_tests_properties(test_example PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120 LAB
 # (not in the sanitizer build: it has no shared library, and python cannot
 # load an ASan one without preloading the runtime)
 if(TARGET sweepls_shared AND NOT SWEEPLS_SANITIZE)
-  foreach(t project sweep report pip_install)
+  foreach(t project sweep sweep_models report pip_install)
     add_test(NAME test_python_${t}
       COMMAND ${SWEEPLS_PYTHON} -m pytest -q -p no:cacheprovider --basetemp=${CMAKE_CURRENT_BINARY_DIR}/pytest_${t}
               ${CMAKE_CURRENT_SOURCE_DIR}/python/test_${t}.py)

@@ -108,6 +108,81 @@ int main(void)
   r = NULL;
   remove("test_mesh_io_51.vtk");
 
+  /* cell data sweep_layer and volume: the writer's SCALARS read back
+   * (after f_shape and shape, which are skipped) */
+  m->cell_layer = malloc(m->nhex * sizeof *m->cell_layer);
+  m->cell_volume = malloc(m->nhex * sizeof *m->cell_volume);
+  if (m->cell_layer && m->cell_volume) {
+    size_t h;
+    for (h = 0; h < m->nhex; h++) {
+      m->cell_layer[h] = (int)(h / 36) - (h == 5); /* one -1: a hex the sweep did not make */
+      m->cell_volume[h] = 7 + (int)(h % 3);
+    }
+    logbuf[0] = 0;
+    CHECK(sls_hexmesh_write("test_mesh_io_cd.vtk", m, cap_log, NULL) == SLS_OK, "write cell data: %s", logbuf);
+    CHECK(sls_hexmesh_read("test_mesh_io_cd.vtk", cap_log, NULL, &r) == SLS_OK, "read cell data: %s", logbuf);
+    if (r) {
+      same_mesh("cell data", m, r);
+      CHECK(r->cell_layer && r->cell_volume && !r->f_shape && !r->shape, "cell data arrays read");
+      if (r->cell_layer && r->cell_volume && r->nhex == m->nhex)
+        CHECK(!memcmp(r->cell_layer, m->cell_layer, m->nhex * sizeof(int)) &&
+                  !memcmp(r->cell_volume, m->cell_volume, m->nhex * sizeof(int)), "cell data values");
+    }
+    sls_hexmesh_destroy(r);
+    r = NULL;
+    remove("test_mesh_io_cd.vtk");
+  }
+  free(m->cell_layer);
+  free(m->cell_volume);
+  m->cell_layer = NULL;
+  m->cell_volume = NULL;
+
+  /* as meshio writes them: POINT_DATA first, FIELD arrays, a quad cell in
+   * between (its value dropped); VECTORS and COLOR_SCALARS skipped */
+#define CD_HEAD                                                                                              \
+  "# vtk DataFile Version 4.2\nmeshio\nASCII\nDATASET UNSTRUCTURED_GRID\n"                                   \
+  "POINTS 12 double\n0 0 0 1 0 0 1 1 0 0 1 0\n0 0 1 1 0 1 1 1 1 0 1 1\n0 0 2 1 0 2 1 1 2 0 1 2\n"          \
+  "CELLS 3 23\n8 0 1 2 3 4 5 6 7\n4 4 5 6 7\n8 4 5 6 7 8 9 10 11\nCELL_TYPES 3\n12\n9\n12\n"
+  write_text("test_mesh_io_cd.vtk", CD_HEAD "POINT_DATA 12\nFIELD FieldData 1\nnode_tag 1 12 int64\n"
+                                            "1 2 3 4 5 6 7 8 9 10 11 12\nVECTORS v double\n"
+                                            "0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0\n"
+                                            "CELL_DATA 3\nCOLOR_SCALARS c 2\n0 0 0 0 0 0\n"
+                                            "FIELD FieldData 3\nf_shape 1 3 double\n1 0.5 1\n"
+                                            "sweep_layer 1 3 int64\n0 -1 1\nvolume 1 3 int64\n4 9 5\n");
+  logbuf[0] = 0;
+  CHECK(sls_hexmesh_read("test_mesh_io_cd.vtk", cap_log, NULL, &r) == SLS_OK, "read meshio's: %s", logbuf);
+  if (r) {
+    CHECK(r->nhex == 2 && r->cell_layer && r->cell_volume, "meshio's cell data read");
+    if (r->nhex == 2 && r->cell_layer && r->cell_volume)
+      CHECK(r->cell_layer[0] == 0 && r->cell_layer[1] == 1 && r->cell_volume[0] == 4 && r->cell_volume[1] == 5,
+            "meshio's cell data: the quad's value dropped: %d %d %d %d", r->cell_layer[0], r->cell_layer[1],
+            r->cell_volume[0], r->cell_volume[1]);
+  }
+  sls_hexmesh_destroy(r);
+  r = NULL;
+  /* a "volume" that is not a volume index (a float) is left out, not an error */
+  write_text("test_mesh_io_cd.vtk", CD_HEAD "CELL_DATA 3\nSCALARS volume float\nLOOKUP_TABLE default\n"
+                                            "0.125 0.25 0.125\nSCALARS sweep_layer int 1\nLOOKUP_TABLE default\n"
+                                            "0 0 1\n");
+  logbuf[0] = 0;
+  CHECK(sls_hexmesh_read("test_mesh_io_cd.vtk", cap_log, NULL, &r) == SLS_OK, "read float volume: %s", logbuf);
+  if (r)
+    CHECK(!r->cell_volume && r->cell_layer && r->cell_layer[1] == 1 && strstr(logbuf, "'volume'"),
+          "float volume left out: %s", logbuf);
+  sls_hexmesh_destroy(r);
+  r = NULL;
+  /* values cut short, and a count that is not the grid's: errors with the line */
+  write_text("test_mesh_io_cd.vtk", CD_HEAD "CELL_DATA 3\nSCALARS sweep_layer int 1\nLOOKUP_TABLE default\n0 0\n");
+  logbuf[0] = 0;
+  CHECK(sls_hexmesh_read("test_mesh_io_cd.vtk", cap_log, NULL, &r) == SLS_ERR_PARSE && !r &&
+            strstr(logbuf, "test_mesh_io_cd.vtk:20:") && strstr(logbuf, "sweep_layer"), "cut short: %s", logbuf);
+  write_text("test_mesh_io_cd.vtk", CD_HEAD "CELL_DATA 2\nSCALARS sweep_layer int 1\nLOOKUP_TABLE default\n0 0\n");
+  logbuf[0] = 0;
+  CHECK(sls_hexmesh_read("test_mesh_io_cd.vtk", cap_log, NULL, &r) == SLS_ERR_PARSE && !r &&
+            strstr(logbuf, "test_mesh_io_cd.vtk:17:") && strstr(logbuf, "3 cells"), "cell count: %s", logbuf);
+  remove("test_mesh_io_cd.vtk");
+#undef CD_HEAD
+
   /* gmsh 2.2 with sparse node tags, a physical-names section and a quad */
   write_text("test_mesh_io_22.msh",
              "$MeshFormat\n2.2 0 8\n$EndMeshFormat\n$PhysicalNames\n1\n3 1 \"vol ume\"\n$EndPhysicalNames\n"

@@ -21,7 +21,11 @@ typedef struct mreader {
   size_t *hex_line; /* line of each hex (msh: to report unknown node tags) */
   size_t cap_hl;
   size_t skipped;   /* cells that are not hexes */
+  int *layer;       /* [nh] .vtk cell data sweep_layer, or NULL */
+  int *volume;      /* [nh] .vtk cell data volume, or NULL */
 } mreader_t;
+
+#define NOT_HEX ((size_t)-1)
 
 #define RERR(R, ...)                                                                                \
   do {                                                                                              \
@@ -87,8 +91,11 @@ static sls_status_t finish(mreader_t *m, sls_hexmesh_t **out)
   h->nhex = m->nh;
   h->nodes = m->nodes ? m->nodes : calloc(3, sizeof(double));
   h->hex = m->hex ? m->hex : calloc(8, sizeof(size_t));
+  h->cell_layer = m->layer;
+  h->cell_volume = m->volume;
   m->nodes = NULL;
   m->hex = NULL;
+  m->layer = m->volume = NULL;
   if (!h->nodes || !h->hex) {
     sls_hexmesh_destroy(h);
     return SLS_ERR_NO_MEMORY;
@@ -106,6 +113,8 @@ static void mreader_free(mreader_t *m)
   free(m->nodes);
   free(m->hex);
   free(m->hex_line);
+  free(m->layer);
+  free(m->volume);
 }
 
 static int tok_is(const char *t, const char *k) { return t && !strcmp(t, k); }
@@ -140,12 +149,216 @@ static sls_status_t vtk_skip_field(mreader_t *m)
   return SLS_OK;
 }
 
+/* METADATA (VTK 9) runs to the next blank line. */
+static void vtk_skip_metadata(mreader_t *m)
+{
+  sls_reader_skip_line(&m->r);
+  while (sls_reader_line(&m->r)) {
+    char *s = m->r.buf;
+    while (*s == ' ' || *s == '\t')
+      s++;
+    if (!*s)
+      break;
+  }
+  sls_reader_skip_line(&m->r);
+}
+
+/* The next token, required: what names it in the message. */
+static char *tok_need(mreader_t *m, const char *what)
+{
+  char *t = sls_reader_token(&m->r);
+  if (!t)
+    RERR(m, "end of file where %s was expected", what);
+  return t;
+}
+
+/* n tuples of nc values of an attribute array.  dst not NULL (a cell array
+ * of one component the mesh keeps): the values go to the hexes (cell_hex:
+ * the hex of each cell, or NOT_HEX) as ints; an array with a value that is
+ * not an int is left out (logged).  Otherwise the values are skipped. */
+static sls_status_t vtk_values(mreader_t *m, const char *name, size_t n, size_t nc, const size_t *cell_hex,
+                               int **dst)
+{
+  size_t i, k;
+  int *vals = NULL, ints = 1;
+  if (nc == 0) /* no values (and no loop over a header's tuple count) */
+    return SLS_OK;
+  if (dst && nc == 1 && !(vals = malloc((m->nh ? m->nh : 1) * sizeof *vals)))
+    return SLS_ERR_NO_MEMORY;
+  for (i = 0; i < n; i++)
+    for (k = 0; k < nc; k++) {
+      char *t = sls_reader_token(&m->r);
+      double v;
+      if (!t) {
+        RERR(m, "end of file in the values of '%s' (%zu of %zu tuples read)", name, i, n);
+        free(vals);
+        return SLS_ERR_PARSE;
+      }
+      if (!vals)
+        continue;
+      if (!sls_parse_double(t, &v) || v != floor(v) || v < -2147483648.0 || v > 2147483647.0)
+        ints = 0;
+      else if (cell_hex[i] != NOT_HEX)
+        vals[cell_hex[i]] = (int)v;
+    }
+  if (vals && !ints) {
+    sls_io_logf(m->log, m->user, SLS_LOG_INFO, "%s: cell data '%s' has values that are not integers: not read",
+                m->r.name, name);
+    free(vals);
+    vals = NULL;
+  }
+  if (vals) {
+    free(*dst);
+    *dst = vals;
+  }
+  return SLS_OK;
+}
+
+/* Where a cell array of this name goes (NULL: not kept). */
+static int **kept_array(mreader_t *m, const char *name)
+{
+  return !strcmp(name, "sweep_layer") ? &m->layer : !strcmp(name, "volume") ? &m->volume : NULL;
+}
+
+/* A FIELD block in POINT_DATA / CELL_DATA (cells: 1 in CELL_DATA): "FIELD
+ * name k", then k arrays "name ncomp ntuples type" and their values. */
+static sls_status_t vtk_field(mreader_t *m, int cells, size_t n, const size_t *cell_hex)
+{
+  char name[128];
+  size_t k, a, nc, nt;
+  sls_status_t st;
+  char *t;
+  if (!tok_need(m, "the FIELD's name"))
+    return SLS_ERR_PARSE;
+  if ((st = tok_size(m, "FIELD array count", &k)) != SLS_OK)
+    return st;
+  for (a = 0; a < k; a++) {
+    if (!(t = tok_need(m, "an array name")))
+      return SLS_ERR_PARSE;
+    snprintf(name, sizeof name, "%s", t);
+    if ((st = tok_size(m, "component count", &nc)) != SLS_OK || (st = tok_size(m, "tuple count", &nt)) != SLS_OK)
+      return st;
+    if (!tok_need(m, "the array's data type"))
+      return SLS_ERR_PARSE;
+    if ((st = vtk_values(m, name, nt, nc, cell_hex, cells && nt == n ? kept_array(m, name) : NULL)) != SLS_OK)
+      return st;
+  }
+  return SLS_OK;
+}
+
+/* "SCALARS name type [ncomp]" and "LOOKUP_TABLE table", then the values. */
+static sls_status_t vtk_scalars(mreader_t *m, int cells, size_t n, const size_t *cell_hex)
+{
+  char name[128];
+  size_t nc = 1;
+  char *t;
+  if (!(t = tok_need(m, "the SCALARS' name")))
+    return SLS_ERR_PARSE;
+  snprintf(name, sizeof name, "%s", t);
+  if (!tok_need(m, "the SCALARS' data type") || !(t = tok_need(m, "LOOKUP_TABLE")))
+    return SLS_ERR_PARSE;
+  if (!tok_is(t, "LOOKUP_TABLE")) {
+    if (!sls_parse_size(t, &nc) || nc < 1 || nc > 4) {
+      RERR(m, "SCALARS %s: '%s' is not a component count (1 to 4)", name, t);
+      return SLS_ERR_PARSE;
+    }
+    if (!(t = tok_need(m, "LOOKUP_TABLE")))
+      return SLS_ERR_PARSE;
+  }
+  if (!tok_is(t, "LOOKUP_TABLE")) {
+    RERR(m, "SCALARS %s: expected LOOKUP_TABLE, got '%s'", name, t);
+    return SLS_ERR_PARSE;
+  }
+  if (!tok_need(m, "the lookup table's name"))
+    return SLS_ERR_PARSE;
+  return vtk_values(m, name, n, nc, cell_hex, cells ? kept_array(m, name) : NULL);
+}
+
+/* The other attributes: name, then what sets the values per tuple. */
+static sls_status_t vtk_other(mreader_t *m, const char *kw, size_t n)
+{
+  size_t per = 0, count = n;
+  sls_status_t st;
+  if (!tok_need(m, "the attribute's name"))
+    return SLS_ERR_PARSE;
+  if (tok_is(kw, "VECTORS") || tok_is(kw, "NORMALS"))
+    per = 3;
+  else if (tok_is(kw, "TENSORS"))
+    per = 9;
+  else if (tok_is(kw, "TENSORS6"))
+    per = 6;
+  else if (tok_is(kw, "GLOBAL_IDS") || tok_is(kw, "PEDIGREE_IDS"))
+    per = 1;
+  if (per) {
+    if (!tok_need(m, "the attribute's data type"))
+      return SLS_ERR_PARSE;
+  } else if (tok_is(kw, "TEXTURE_COORDINATES")) {
+    if ((st = tok_size(m, "texture dimension", &per)) != SLS_OK)
+      return st;
+    if (!tok_need(m, "the attribute's data type"))
+      return SLS_ERR_PARSE;
+  } else if (tok_is(kw, "COLOR_SCALARS")) {
+    if ((st = tok_size(m, "colour component count", &per)) != SLS_OK)
+      return st;
+  } else { /* LOOKUP_TABLE name size: size RGBA entries */
+    if ((st = tok_size(m, "lookup table size", &count)) != SLS_OK)
+      return st;
+    per = 4;
+  }
+  return vtk_values(m, kw, count, per, NULL, NULL);
+}
+
+/* The attributes after the grid: POINT_DATA and CELL_DATA sections.  Cell
+ * arrays sweep_layer and volume (SCALARS or FIELD arrays of one component)
+ * are kept; the rest is skipped.  Something that is not an attribute ends
+ * the reading (nothing after it is needed). */
+static sls_status_t vtk_attributes(mreader_t *m, size_t ncells, const size_t *cell_hex)
+{
+  size_t n = 0;
+  int cells = -1; /* before any section; then 0 POINT_DATA, 1 CELL_DATA */
+  sls_status_t st = SLS_OK;
+  char *t;
+  while (st == SLS_OK && (t = sls_reader_token(&m->r)) != NULL) {
+    if (tok_is(t, "POINT_DATA") || tok_is(t, "CELL_DATA")) {
+      size_t want;
+      cells = tok_is(t, "CELL_DATA");
+      want = cells ? ncells : m->nn;
+      if ((st = tok_size(m, cells ? "cell count" : "point count", &n)) != SLS_OK)
+        break;
+      if (n != want) {
+        RERR(m, "%s %zu, but the grid has %zu %s", cells ? "CELL_DATA" : "POINT_DATA", n, want,
+             cells ? "cells" : "points");
+        st = SLS_ERR_PARSE;
+      }
+    } else if (tok_is(t, "METADATA"))
+      vtk_skip_metadata(m);
+    else if (cells < 0)
+      break;
+    else if (tok_is(t, "SCALARS"))
+      st = vtk_scalars(m, cells, n, cell_hex);
+    else if (tok_is(t, "FIELD"))
+      st = vtk_field(m, cells, n, cell_hex);
+    else if (tok_is(t, "VECTORS") || tok_is(t, "NORMALS") || tok_is(t, "TENSORS") || tok_is(t, "TENSORS6") ||
+             tok_is(t, "GLOBAL_IDS") || tok_is(t, "PEDIGREE_IDS") || tok_is(t, "TEXTURE_COORDINATES") ||
+             tok_is(t, "COLOR_SCALARS") || tok_is(t, "LOOKUP_TABLE")) {
+      char kw[32];
+      snprintf(kw, sizeof kw, "%s", t);
+      st = vtk_other(m, kw, n);
+    } else
+      break;
+  }
+  if (st == SLS_OK && m->r.oom)
+    st = SLS_ERR_NO_MEMORY;
+  return st;
+}
+
 sls_status_t sls_hexmesh_read_vtk_stream(FILE *f, const char *path, sls_log_fn log, void *log_user,
                                          sls_hexmesh_t **out)
 {
   sls_status_t st = SLS_OK;
   mreader_t m;
   size_t *off = NULL, *conn = NULL, noff = 0, cap_off = 0, nconn = 0, cap_conn = 0, ncells = 0, i, k;
+  size_t *cell_hex = NULL; /* [ncells] the hex each cell became, or NOT_HEX */
   int have_points = 0, have_cells = 0, have_types = 0;
   char *t, *pending = NULL; /* a keyword read ahead (after an empty CELLS block) */
 
@@ -290,14 +503,21 @@ sls_status_t sls_hexmesh_read_vtk_stream(FILE *f, const char *path, sls_log_fn l
         st = SLS_ERR_PARSE;
         goto cleanup;
       }
+      free(cell_hex);
+      if (!(cell_hex = malloc((n ? n : 1) * sizeof *cell_hex))) { /* n: cells read, not a header's count */
+        st = SLS_ERR_NO_MEMORY;
+        goto cleanup;
+      }
       for (i = 0; i < n; i++) {
         size_t type, h[8], len = off[i + 1] - off[i];
+        cell_hex[i] = NOT_HEX;
         if ((st = tok_size(&m, "cell type", &type)) != SLS_OK)
           goto cleanup;
         if ((type != 12 && type != 11) || len != 8) {
           m.skipped++;
           continue;
         }
+        cell_hex[i] = m.nh;
         for (k = 0; k < 8; k++) {
           h[k] = conn[off[i] + k];
           if (h[k] >= m.nn) {
@@ -318,29 +538,23 @@ sls_status_t sls_hexmesh_read_vtk_stream(FILE *f, const char *path, sls_log_fn l
     } else if (tok_is(t, "FIELD")) {
       if ((st = vtk_skip_field(&m)) != SLS_OK)
         goto cleanup;
-    } else if (tok_is(t, "METADATA")) { /* runs to the next blank line */
-      sls_reader_skip_line(&m.r);
-      while (sls_reader_line(&m.r)) {
-        char *s = m.r.buf;
-        while (*s == ' ' || *s == '\t')
-          s++;
-        if (!*s)
-          break;
-      }
-      sls_reader_skip_line(&m.r);
+    } else if (tok_is(t, "METADATA")) {
+      vtk_skip_metadata(&m);
     } else if (tok_is(t, "POINT_DATA") || tok_is(t, "CELL_DATA")) {
       if (!have_cells || !have_points) {
         RERR(&m, "%s before POINTS and CELLS", t);
         st = SLS_ERR_PARSE;
         goto cleanup;
       }
-      break; /* attributes are not read */
+      break; /* the grid is incomplete: said below */
     } else {
       RERR(&m, "unexpected '%s' in an unstructured grid", t);
       st = SLS_ERR_PARSE;
       goto cleanup;
     }
   }
+  if (have_points && have_cells && have_types && (st = vtk_attributes(&m, ncells, cell_hex)) != SLS_OK)
+    goto cleanup;
   if (m.r.oom) {
     st = SLS_ERR_NO_MEMORY;
     goto cleanup;
@@ -354,6 +568,7 @@ sls_status_t sls_hexmesh_read_vtk_stream(FILE *f, const char *path, sls_log_fn l
 cleanup:
   free(off);
   free(conn);
+  free(cell_hex);
   mreader_free(&m);
   return st;
 }

@@ -153,8 +153,10 @@ def read_mesh(path: PathLike):
 
     ``.vtk`` (legacy ASCII) and ``.msh`` (gmsh 4.1 / 2.2 ASCII) go through
     the library's readers (errors name the file and line, SweeplsError);
-    other formats (``.vtu``, ...) through meshio, keeping the hexahedra's
-    cell data.  Other cell types are dropped.
+    a ``.vtk``'s integer cell data ``sweep_layer`` and ``volume`` come with
+    it (what ``sweepls sweep`` writes; the qualities are recomputed by
+    whoever needs them).  Other formats (``.vtu``, ...) go through meshio,
+    keeping the hexahedra's cell data.  Other cell types are dropped.
     """
     meshio = _meshio()
     p = os.fspath(path)
@@ -167,9 +169,11 @@ def read_mesh(path: PathLike):
             c = mp.contents
             nodes = _lib.as_array(c.nodes, 3 * c.nnodes, np.float64, (c.nnodes, 3))
             hexes = _lib.as_array(c.hex, 8 * c.nhex, _lib.SIZE_T, (c.nhex, 8)).astype(np.int64)
+            data = {name: [_lib.as_array(arr, c.nhex, np.intc).astype(np.int64)]
+                    for name, arr in (("sweep_layer", c.cell_layer), ("volume", c.cell_volume)) if arr}
         finally:
             _lib.lib.sls_hexmesh_destroy(mp)
-        return meshio.Mesh(nodes, [("hexahedron", hexes)])
+        return meshio.Mesh(nodes, [("hexahedron", hexes)], cell_data=data)
     if not os.path.isfile(p):
         raise SweeplsError("io_error", [f"{p}: cannot open: no such file"])
     try:

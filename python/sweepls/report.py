@@ -72,8 +72,11 @@ class MeshData:
 def layers(mesh, hexes: np.ndarray) -> Tuple[Optional[np.ndarray], Optional[np.ndarray], str]:
     """(layer, volume, how) of every hex, or (None, None, why not).
 
-    1. Cell data ``sweep_layer`` (and ``sweep_volume``) when the file has
-       it (meshes of ``sweepls.sweep`` written with meshio);
+    1. Cell data ``sweep_layer`` when the file has it (the CLI's .vtk and
+       .vtu, meshes of ``sweepls.sweep`` written with meshio), with
+       ``sweep_volume`` (the input volume's index) or else ``volume`` (the
+       entity tag of a model sweep) as the volume; layer -1 marks hexes the
+       sweep did not make (a model's own 3-D elements);
     2. else the numbering ``sweepls sweep`` writes (node (k, j) of a volume
        is off + k*N + j, layer k's hexes are layer 0's plus k*N), recognised
        from the connectivity (sweepls.sweep_layers), so any file the CLI
@@ -82,7 +85,7 @@ def layers(mesh, hexes: np.ndarray) -> Tuple[Optional[np.ndarray], Optional[np.n
     """
     _, data = _hex_blocks(mesh)
     if "sweep_layer" in data and len(data["sweep_layer"]) == len(hexes):
-        vol = data.get("sweep_volume")
+        vol = data.get("sweep_volume", data.get("volume"))
         return (np.asarray(data["sweep_layer"], dtype=np.int64),
                 None if vol is None else np.asarray(vol, dtype=np.int64), "the sweep_layer cell data")
     got = sweep_layers(hexes, len(mesh.points))
@@ -328,13 +331,15 @@ def fig_histogram(data: Sequence[MeshData]) -> str:
 
 def per_layer(d: MeshData) -> Optional[Tuple[np.ndarray, np.ndarray, np.ndarray]]:
     """(k, min f_shape, mean f_shape) per element layer k, over all volumes."""
-    if d.layer is None or len(d.layer) == 0:
+    swept = d.layer >= 0 if d.layer is not None else None  # -1: a hex the sweep did not make
+    if swept is None or not np.any(swept):
         return None
-    L = int(d.layer.max()) + 1
-    cnt = np.bincount(d.layer, minlength=L)
-    mean = np.bincount(d.layer, weights=d.f, minlength=L) / np.maximum(cnt, 1)
+    lay, f = d.layer[swept], d.f[swept]
+    L = int(lay.max()) + 1
+    cnt = np.bincount(lay, minlength=L)
+    mean = np.bincount(lay, weights=f, minlength=L) / np.maximum(cnt, 1)
     mn = np.full(L, np.inf)
-    np.minimum.at(mn, d.layer, d.f)
+    np.minimum.at(mn, lay, f)
     k = np.flatnonzero(cnt)
     return k, mn[k], mean[k]
 
@@ -403,8 +408,8 @@ def _summary_table(data: Sequence[MeshData]) -> str:
         rows.append((f"f_shape {name}", [_num(d.summary["f_shape"][k]) for d in data]))
     for k in ("min", "mean", "max"):
         rows.append((f"shape {k}", [_num(d.summary["shape"][k]) for d in data]))
-    rows.append(("element layers", [str(int(d.layer.max()) + 1) if d.layer is not None and len(d.layer) else "-"
-                                    for d in data]))
+    swept = [d.layer is not None and len(d.layer) and d.layer.max() >= 0 for d in data]
+    rows.append(("element layers", [str(int(d.layer.max()) + 1) if ok else "-" for d, ok in zip(data, swept)]))
     rows.append(("layers known from", [html.escape(d.layer_source) for d in data]))
     body = "".join(f'<tr><th class="l">{n}</th>' + "".join(f"<td>{v}</td>" for v in vals) + "</tr>"
                    for n, vals in rows)
@@ -415,7 +420,7 @@ def _worst_table(d: MeshData, i: int) -> str:
     rows = []
     for h in d.worst[:10]:
         c = d.points[d.hexes[h]].mean(axis=0)
-        lay = "-" if d.layer is None else str(int(d.layer[h]))
+        lay = "-" if d.layer is None or d.layer[h] < 0 else str(int(d.layer[h]))
         vol = "-" if d.volume is None else str(int(d.volume[h]))
         cls = ' class="inverted"' if d.f[h] <= 0 else ""
         rows.append(f"<tr{cls}><td>{h}</td><td>{_num(d.f[h])}</td><td>{_num(d.s[h])}</td><td>{lay}</td>"

@@ -34,7 +34,7 @@ static inline FILE *sls_fuzz_stream(const uint8_t *data, size_t size)
 }
 
 /* The body of the mesh-reader targets: read, and a mesh read must index
- * only nodes it has. */
+ * only nodes it has and hold its cell data for every hex. */
 #ifdef SWEEPLS_MESH_IO_H
 #include <stdlib.h>
 typedef sls_status_t (*sls_fuzz_mesh_reader_t)(FILE *f, const char *name, sls_log_fn log, void *log_user,
@@ -48,9 +48,13 @@ static inline int sls_fuzz_mesh(const uint8_t *data, size_t size, sls_fuzz_mesh_
   if (!f)
     return 0;
   if (rd(f, name, sls_fuzz_log, NULL, &m) == SLS_OK) {
+    volatile long sum = 0; /* the cell data, [nhex] each: every value read (ASan checks the bounds) */
     for (i = 0; i < 8 * m->nhex; i++)
       if (m->hex[i] >= m->nnodes)
         abort();
+    for (i = 0; i < m->nhex; i++)
+      sum += (m->cell_layer ? m->cell_layer[i] : 0) + (m->cell_volume ? m->cell_volume[i] : 0);
+    (void)sum;
     sls_hexmesh_destroy(m);
   }
   fclose(f);

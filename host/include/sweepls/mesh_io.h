@@ -13,7 +13,14 @@
  * Readers (hex cells only; other cells are skipped and counted in the log):
  *   .vtk  legacy ASCII UNSTRUCTURED_GRID: both the classic CELLS layout and
  *         the 5.x OFFSETS / CONNECTIVITY layout; other sections are skipped.
- *   .msh  gmsh 4.1 and 2.2 ASCII; elements of type 5.
+ *         Cell data "sweep_layer" and "volume" (SCALARS, or FIELD arrays
+ *         of one component, as meshio writes them) are read into
+ *         cell_layer and cell_volume when every value is an int (an array
+ *         with another value is left out, logged as info); the other
+ *         attributes of POINT_DATA and CELL_DATA are skipped, and the
+ *         reading ends at anything that is not an attribute.  A count that
+ *         does not match the grid's, or values cut short, is an error.
+ *   .msh  gmsh 4.1 and 2.2 ASCII; elements of type 5 (no cell data).
  * Memory grows with the data actually read, never from a header's counts.
  * Errors name the file and line.  The node order is VTK_HEXAHEDRON's,
  * which is gmsh's type 5 too.
@@ -53,7 +60,8 @@ sls_status_t sls_hexmesh_write_vtk(const char *path, const sls_hexmesh_t *m, sls
 sls_status_t sls_hexmesh_write_vtu(const char *path, const sls_hexmesh_t *m, sls_log_fn log, void *log_user);
 sls_status_t sls_hexmesh_write_msh(const char *path, const sls_hexmesh_t *m, sls_log_fn log, void *log_user);
 
-/* By extension (.vtk, .msh).  The mesh read has no cell data. */
+/* By extension (.vtk, .msh).  The mesh read has no f_shape and shape
+ * (NULL); a .vtk's cell_layer and cell_volume as said above (else NULL). */
 sls_status_t sls_hexmesh_read(const char *path, sls_log_fn log, void *log_user, sls_hexmesh_t **out);
 sls_status_t sls_hexmesh_read_vtk(const char *path, sls_log_fn log, void *log_user, sls_hexmesh_t **out);
 sls_status_t sls_hexmesh_read_msh(const char *path, sls_log_fn log, void *log_user, sls_hexmesh_t **out);
