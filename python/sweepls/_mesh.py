@@ -614,30 +614,65 @@ def sweep(source: VolumeSource, functional: str = "H", mode: str = "caps", corre
           tau: float = 1e-6, backend: str = "auto", precision: str = "double", *, device: Optional[int] = None):
     """Sweep volumes into a hexahedral mesh, as ``sweepls sweep`` does.
 
-    source : a path to a ``sweepls-volume 1`` file (every volume in it), a
-        sweepls.Volume, a tuple (source, quads, target, layers) of arrays
-        (see Volume), or a list of these; all are swept in one run.
-    functional : "H" (default), "F" or "G".
+    source : a path, a sweepls.Volume, a tuple (source, quads, target,
+        layers) of arrays (see Volume), or a list of these; all are swept in
+        one run (every layer fit in one batch).  A path is a
+        ``sweepls-volume 1`` file (every volume in it) or a gmsh model (a
+        file whose first line is ``$MeshFormat``: MSH 4.1 ASCII or binary,
+        or 2.2; README "Sweeping gmsh models" says what it must hold): its
+        volumes are prepared by the library (caps matched or made on the
+        backend, layers walked along the sides) and swept with the others.
+    functional : "H" (default), "F" or "G" (a model's made caps always use
+        H, as in the CLI).
     mode : "caps" (default: weighted projection from both caps) or
         "advancing" (layer by layer from both caps).
     correction : boundary error correction (inverse squared distance),
         default True.
     tau, backend, precision, device : as for sweepls.project; the quality
-        runs on the same backend (the OpenCL kernel or the reference).
+        runs on the same backend (the OpenCL kernel or the reference).  With
+        "auto", a device that fails (making a model's caps, sweeping or in
+        the quality kernel) gives a SweeplsWarning and the rest of the run
+        uses the reference, as the CLI does.
 
     Returns (mesh, summary).  mesh: a meshio.Mesh with one "hexahedron"
-    block (VTK_HEXAHEDRON node order, numbered as the CLI writes it) and
-    cell data "f_shape", "shape", "sweep_layer" (the element layer k, 0 at
-    the source cap) and "sweep_volume" (the volume's index in the input).
-    summary: the quality summary (see sweepls.summarize) plus "volumes", one
-    dict per input volume (name, source, status, failed_layer, layers, nodes,
-    hexes), and "backend".  A volume whose layer fit fails is left out of
-    the mesh with a SweeplsWarning naming it and the layer (its status in
-    summary["volumes"]), as the CLI does.
+    block (VTK_HEXAHEDRON node order) and cell data "f_shape", "shape",
+    "sweep_layer" (the element layer k, 0 at the source cap) and
+    "sweep_volume" (the volume's row in summary["volumes"], i.e. its index
+    in the input order).
+
+    - Without a model the mesh is numbered as the CLI writes it: volume by
+      volume, node (k, j) of a volume (layer k, cap node j of N) at
+      off + k*N + j (see sweepls.sweep_layers).
+    - With a model (alone or among other inputs) it is the CLI's one
+      conforming mesh, node for node and hex for hex the same as its .vtu
+      or .vtk of the same inputs: the models' meshes first (the first
+      model keeps its node, element, entity and physical tags, later ones
+      are shifted above, with a SweeplsWarning), then every other volume as
+      a volume entity of its own.  Its points are every node some element
+      of that mesh uses (a face two volumes share once; the surface nodes
+      of a volume left out too), with point data "node_tag": the node's tag
+      in the mesh ``sweepls sweep -o OUT.msh`` writes (an input node keeps
+      its tag).  Cell data "volume" is the hex's volume entity tag (as in
+      the CLI's VTK formats); a model's own 3-D elements that were not
+      swept stay, with sweep_layer and sweep_volume -1.
+
+    summary: the quality summary (see sweepls.summarize) plus "backend" and
+    "volumes", one dict per input volume in the input order (a model's in
+    the order of its 3-D entities): name, source (the path, or
+    "<arrays>"), status ("ok" or the library's status name), failed_layer,
+    layers, nodes and hexes (the sweep's counts, 0 for a volume not swept),
+    entity (its volume entity tag in a run with a model, else None) and
+    message ("" when ok).  A volume that is left out gives a SweeplsWarning
+    in the CLI's words and keeps its row: one whose layer fit fails
+    ("PATH: volume W 'NAME': the layer fit to layer K failed: STATUS;
+    volume left out", W its place in the sweep), and a model's volume that
+    cannot be prepared ("PATH: volume 'NAME' (entity T): MESSAGE; volume
+    left out"; layers None).
 
     Raises ValueError for bad arguments or arrays (naming them),
     SweeplsError with the library's message for a file that does not read
-    or a volume whose topology is wrong.
+    (``FILE:LINE: ...``, or ``FILE: byte N: ...`` for a binary .msh), a
+    volume whose topology is wrong or a whole-call failure.
     """
     meshio = _meshio()
     choice("functional", functional, ("H", "F", "G"))

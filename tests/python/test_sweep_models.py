@@ -29,7 +29,7 @@ sys.path.insert(0, os.path.join(ROOT, "tests", "model"))
 if gmsh is not None:
     import models  # noqa: E402  (tests/model/models.py: it imports gmsh)
 
-NAMES = ["stack", "side", "side_notarget", "loft_made", "loft_binary", "notch"]
+NAMES = ["stack", "side", "side_notarget", "loft_made", "loft_binary", "notch", "block_gmsh3d"]
 
 
 @pytest.fixture(scope="module")
@@ -43,6 +43,13 @@ def built(tmp_path_factory):
         gmsh.finalize()
     run_cli("gen", "paper2", "-o", d / "paper2.vol")
     out["paper2"] = {"path": str(d / "paper2.vol")}
+    # block_gmsh3d (gmsh meshed the volume with hexes too) with no "target"
+    # group: the volume cannot be prepared and its own hexes stay
+    text = open(out["block_gmsh3d"]["path"]).read()
+    assert text.count('"target"') == 1
+    path = d / "block_kept.msh"
+    path.write_text(text.replace('"target"', '"top"'))
+    out["block_kept"] = {"path": str(path)}
     return out
 
 
@@ -248,3 +255,27 @@ def test_report_of_a_model_sweep(built, tmp_path, ext):
     data = report.load(str(out), "stack")
     assert np.array_equal(data.layer, mesh.cell_data["sweep_layer"][0])
     assert np.array_equal(data.volume, mesh.cell_data["volume"][0])
+
+
+def test_model_hexes_not_swept_stay(built, tmp_path):
+    """A volume left out keeps the model's own hexes (gmsh's), as in the
+    CLI's mesh, with sweep_layer and sweep_volume -1; next to a swept
+    model, the report's per-layer figure takes only the swept hexes."""
+    kept, side = built["block_kept"]["path"], built["side"]["path"]
+    cli, _ = cli_vtu([kept, side], "reference", tmp_path / "cli.vtu", rc=(1,))
+    with pytest.warns(sweepls.SweeplsWarning, match="volume 'block' \\(entity 1\\): volume has no target surface"):
+        mesh, summary = sweepls.sweep([kept, side], backend="reference")
+    assert_same_mesh(mesh, cli)
+    lay, vol, ent = (mesh.cell_data[k][0] for k in ("sweep_layer", "sweep_volume", "volume"))
+    gmsh_hexes = ent == 1
+    assert np.count_nonzero(gmsh_hexes) == 512 and np.all(lay[gmsh_hexes] == -1) and np.all(vol[gmsh_hexes] == -1)
+    assert [e["status"] for e in summary["volumes"]] == ["invalid_argument", "ok", "ok"]
+    assert set(vol[~gmsh_hexes]) == {1, 2} and lay[~gmsh_hexes].min() == 0
+    run_cli("sweep", "--backend", "reference", kept, side, "-o", tmp_path / "cli.vtk", check_rc=(1,))
+    data = report.load(str(tmp_path / "cli.vtk"), "kept")
+    k, mn, mean = report.per_layer(data)
+    assert k.tolist() == list(range(built["side"]["layers"]))
+    for j in k:  # over the swept hexes of layer j only
+        sel = lay == j
+        assert mn[j] == data.f[sel].min() and np.isclose(mean[j], data.f[sel].mean(), rtol=1e-14, atol=0)
+    report.build([str(tmp_path / "cli.vtk")], output=str(tmp_path / "r.html"))
