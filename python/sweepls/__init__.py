@@ -6,8 +6,10 @@ numpy arrays in and out, over the C library (libsweepls, through ctypes):
 - ``project(x, y, loop_ptr, ...)``: a whole batch of layer fits in one
   call, the batch arrays handed to the library without copies;
 - ``read_batch(path)``: a ``sweepls-batch 1`` file into those arrays;
-- ``sweep(source)``: volumes into a hex mesh (meshio.Mesh with f_shape and
-  shape) and its quality summary; ``to_pyvista(mesh)`` with PyVista;
+- ``sweep(source)``: volumes (volume files, arrays, gmsh models) into a
+  hex mesh (meshio.Mesh with f_shape and shape; for models the CLI's
+  conforming mesh with the .msh node tags) and its quality summary;
+  ``to_pyvista(mesh)`` with PyVista;
 - ``quality(points, hexes)``: f_shape and shape per hex, OpenCL kernel or
   reference; ``summarize(f_shape, shape)``; ``read_mesh(path)``;
 - ``sweepls.report``: the HTML quality report (``python -m sweepls report``).
