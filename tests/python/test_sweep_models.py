@@ -181,7 +181,8 @@ def test_no_volume_can_be_prepared(built, tmp_path):
     with the model's surface nodes (the CLI's counts), no error."""
     path = built["notch"]["path"]
     p = run_cli("sweep", "--backend", "reference", path, check_rc=(1,))
-    with pytest.warns(sweepls.SweeplsWarning, match=r"volume 'notch' \(entity 1\): the target cap made .* would tangle"):
+    tangle = r"volume 'notch' \(entity 1\): the target cap made .* would tangle"
+    with pytest.warns(sweepls.SweeplsWarning, match=tangle):
         mesh, summary = sweepls.sweep(path, backend="reference")
     nn, nh = map(int, re.search(r"; (\d+) nodes, (\d+) hexes;", p.stdout).groups())
     assert len(mesh.points) == nn > 0 and len(mesh.cells[0].data) == nh == 0
