@@ -212,60 +212,48 @@ static long classify(size_t nloops, const double *s, size_t *bad)
   return (long)outer;
 }
 
-static sls_status_t analyse(sls_volume_t *v, const msgctx_t *c)
+/* Step 1: enough layers, nodes and quads; finite coordinates. */
+static sls_status_t check_basics(const sls_volume_t *v, const msgctx_t *c)
 {
-  sls_status_t st = SLS_ERR_INVALID_ARGUMENT;
-  half_edge_t *he = NULL;
-  size_t *next = NULL, *indeg = NULL, *used = NULL, *loop_start = NULL;
-  double *s = NULL, *st_area = NULL;
-  size_t nb = 0, i, j, q, nl = 0, pos;
   char w[512];
-  double n[3], scale, nn;
-
-  free_topology(v);
-  if (v->nlayers < 1) {
+  size_t i;
+  if (v->nlayers < 1 || v->nnodes < 3 || v->nquads < 1) {
     where(c, NULL, 0, w, sizeof w);
-    sls_io_logf(c->log, c->user, SLS_LOG_ERROR, "%s: layers must be >= 1", w);
-    goto cleanup;
+    sls_io_logf(c->log, c->user, SLS_LOG_ERROR, "%s: %s", w,
+                v->nlayers < 1 ? "layers must be >= 1" : "a cap needs at least one quad");
+    return SLS_ERR_INVALID_ARGUMENT;
   }
-  if (v->nnodes < 3 || v->nquads < 1) {
-    where(c, NULL, 0, w, sizeof w);
-    sls_io_logf(c->log, c->user, SLS_LOG_ERROR, "%s: a cap needs at least one quad", w);
-    goto cleanup;
-  }
-  for (i = 0; i < 3 * v->nnodes; i++) {
+  for (i = 0; i < 3 * v->nnodes; i++)
     if (!isfinite(v->source[i]) || !isfinite(v->target[i])) {
       int src = !isfinite(v->source[i]);
       where(c, src ? c->node_line : c->target_line, i / 3, w, sizeof w);
       sls_io_logf(c->log, c->user, SLS_LOG_ERROR, "%s: %s node %zu has a non-finite coordinate", w,
                   src ? "source" : "target", i / 3);
-      goto cleanup;
+      return SLS_ERR_INVALID_ARGUMENT;
     }
-  }
-  he = malloc(4 * v->nquads * sizeof *he);
-  next = malloc(v->nnodes * sizeof *next);
-  indeg = calloc(v->nnodes, sizeof *indeg);
-  used = calloc(v->nnodes, sizeof *used);
-  if (!he || !next || !indeg || !used) {
-    st = SLS_ERR_NO_MEMORY;
-    goto cleanup;
-  }
-  for (i = 0; i < v->nnodes; i++)
-    next[i] = SIZE_MAX;
+  return SLS_OK;
+}
+
+/* Step 2a: the quads' half-edges, sorted (he [4F]); every index in range,
+ * no node twice in a quad, every node used (used [N] marks). */
+static sls_status_t quad_edges(const sls_volume_t *v, const msgctx_t *c, half_edge_t *he, size_t *used)
+{
+  char w[512];
+  size_t q, i, j;
   for (q = 0; q < v->nquads; q++) {
     const size_t *qq = v->quads + 4 * q;
     for (i = 0; i < 4; i++) {
       if (qq[i] >= v->nnodes) {
         where(c, c->quad_line, q, w, sizeof w);
-        sls_io_logf(c->log, c->user, SLS_LOG_ERROR, "%s: quad %zu uses node %zu, but there are %zu nodes",
-                    w, q, qq[i], v->nnodes);
-        goto cleanup;
+        sls_io_logf(c->log, c->user, SLS_LOG_ERROR, "%s: quad %zu uses node %zu, but there are %zu nodes", w, q,
+                    qq[i], v->nnodes);
+        return SLS_ERR_INVALID_ARGUMENT;
       }
       for (j = 0; j < i; j++)
         if (qq[j] == qq[i]) {
           where(c, c->quad_line, q, w, sizeof w);
           sls_io_logf(c->log, c->user, SLS_LOG_ERROR, "%s: quad %zu uses node %zu twice", w, q, qq[i]);
-          goto cleanup;
+          return SLS_ERR_INVALID_ARGUMENT;
         }
       used[qq[i]] = 1;
     }
@@ -282,44 +270,56 @@ static sls_status_t analyse(sls_volume_t *v, const msgctx_t *c)
     if (!used[i]) {
       where(c, c->node_line, i, w, sizeof w);
       sls_io_logf(c->log, c->user, SLS_LOG_ERROR, "%s: node %zu is used by no quad", w, i);
-      goto cleanup;
+      return SLS_ERR_INVALID_ARGUMENT;
     }
   qsort(he, 4 * v->nquads, sizeof *he, cmp_half_edge);
-  for (i = 0; i < 4 * v->nquads; i = j) {
-    size_t cnt;
-    for (j = i + 1; j < 4 * v->nquads && he[j].lo == he[i].lo && he[j].hi == he[i].hi; j++)
+  return SLS_OK;
+}
+
+/* Step 2b: inner edges (two quads, opposite ways) and boundary edges (one
+ * quad) as next[a] = b in the quad's direction; a node may start and end
+ * at most one boundary edge, and the boundary must close. */
+static sls_status_t boundary_edges(const sls_volume_t *v, const msgctx_t *c, const half_edge_t *he, size_t *next,
+                                   size_t *indeg, size_t *nb)
+{
+  char w[512];
+  size_t i, j, n4 = 4 * v->nquads;
+  for (i = 0; i < v->nnodes; i++)
+    next[i] = SIZE_MAX;
+  for (i = 0; i < n4; i = j) {
+    size_t cnt, a, b;
+    for (j = i + 1; j < n4 && he[j].lo == he[i].lo && he[j].hi == he[i].hi; j++)
       ;
     cnt = j - i;
     if (cnt > 2) {
       where(c, c->quad_line, he[i + 2].quad, w, sizeof w);
-      sls_io_logf(c->log, c->user, SLS_LOG_ERROR,
-                  "%s: non-manifold edge (%zu, %zu): used by %zu quads (%zu, %zu, %zu%s)", w, he[i].lo,
-                  he[i].hi, cnt, he[i].quad, he[i + 1].quad, he[i + 2].quad, cnt > 3 ? ", ..." : "");
-      goto cleanup;
+      sls_io_logf(c->log, c->user, SLS_LOG_ERROR, "%s: non-manifold edge (%zu, %zu): used by %zu quads (%zu, %zu, %zu%s)",
+                  w, he[i].lo, he[i].hi, cnt, he[i].quad, he[i + 1].quad, he[i + 2].quad, cnt > 3 ? ", ..." : "");
+      return SLS_ERR_INVALID_ARGUMENT;
     }
     if (cnt == 2) {
       if (he[i].fwd == he[i + 1].fwd) {
         where(c, c->quad_line, he[i + 1].quad, w, sizeof w);
         sls_io_logf(c->log, c->user, SLS_LOG_ERROR,
-                    "%s: inconsistent orientation: quads %zu and %zu both run edge (%zu, %zu) the same way",
-                    w, he[i].quad, he[i + 1].quad, he[i].lo, he[i].hi);
-        goto cleanup;
+                    "%s: inconsistent orientation: quads %zu and %zu both run edge (%zu, %zu) the same way", w,
+                    he[i].quad, he[i + 1].quad, he[i].lo, he[i].hi);
+        return SLS_ERR_INVALID_ARGUMENT;
       }
       continue;
     }
-    {
-      size_t a = he[i].fwd ? he[i].lo : he[i].hi, b = he[i].fwd ? he[i].hi : he[i].lo;
-      if (next[a] != SIZE_MAX) {
-        where(c, c->node_line, a, w, sizeof w);
-        sls_io_logf(c->log, c->user, SLS_LOG_ERROR,
-                    "%s: boundary node %zu starts two boundary edges (to %zu and %zu): "
-                    "the cap is pinched there (non-manifold node)", w, a, next[a], b);
-        goto cleanup;
-      }
-      next[a] = b;
-      indeg[b]++;
+    a = he[i].fwd ? he[i].lo : he[i].hi;
+    b = he[i].fwd ? he[i].hi : he[i].lo;
+    if (next[a] != SIZE_MAX) {
+      where(c, c->node_line, a, w, sizeof w);
+      sls_io_logf(c->log, c->user, SLS_LOG_ERROR,
+                  "%s: boundary node %zu starts two boundary edges (to %zu and %zu): "
+                  "the cap is pinched there (non-manifold node)", w, a, next[a], b);
+      return SLS_ERR_INVALID_ARGUMENT;
     }
+    next[a] = b;
+    indeg[b]++;
   }
+  *nb = 0;
   for (i = 0; i < v->nnodes; i++) {
     int out = next[i] != SIZE_MAX;
     if ((size_t)out != indeg[i]) {
@@ -327,26 +327,33 @@ static sls_status_t analyse(sls_volume_t *v, const msgctx_t *c)
       sls_io_logf(c->log, c->user, SLS_LOG_ERROR,
                   "%s: the boundary does not close at node %zu (%zu boundary edges end there, %d start)", w, i,
                   indeg[i], out);
-      goto cleanup;
+      return SLS_ERR_INVALID_ARGUMENT;
     }
-    nb += (size_t)out;
+    *nb += (size_t)out;
   }
-  if (nb < 3) {
+  if (*nb < 3) {
     where(c, NULL, 0, w, sizeof w);
     sls_io_logf(c->log, c->user, SLS_LOG_ERROR, "%s: the cap has no boundary (a closed surface?)", w);
-    goto cleanup;
+    return SLS_ERR_INVALID_ARGUMENT;
   }
+  return SLS_OK;
+}
+
+/* Step 3: boundary[], boundary_index[], inner[], then the loops walked,
+ * each from its smallest node (loop_ptr, loop_nodes). */
+static sls_status_t walk_loops(sls_volume_t *v, const msgctx_t *c, const size_t *next, size_t nb, size_t *seen)
+{
+  char w[512];
+  size_t i, j, pos, nl = 0;
   v->nboundary = nb;
   v->ninner = v->nnodes - nb;
   v->boundary = malloc(nb * sizeof *v->boundary);
   v->boundary_index = malloc(v->nnodes * sizeof *v->boundary_index);
   v->inner = malloc((v->ninner ? v->ninner : 1) * sizeof *v->inner);
   v->loop_nodes = malloc(nb * sizeof *v->loop_nodes);
-  loop_start = malloc((nb + 1) * sizeof *loop_start);
-  if (!v->boundary || !v->boundary_index || !v->inner || !v->loop_nodes || !loop_start) {
-    st = SLS_ERR_NO_MEMORY;
-    goto cleanup;
-  }
+  v->loop_ptr = malloc((nb + 1) * sizeof *v->loop_ptr); /* at most nb / 3 loops */
+  if (!v->boundary || !v->boundary_index || !v->inner || !v->loop_nodes || !v->loop_ptr)
+    return SLS_ERR_NO_MEMORY;
   for (i = 0, j = 0, pos = 0; i < v->nnodes; i++) {
     if (next[i] != SIZE_MAX) {
       v->boundary_index[i] = pos;
@@ -356,151 +363,141 @@ static sls_status_t analyse(sls_volume_t *v, const msgctx_t *c)
       v->inner[j++] = i;
     }
   }
-  /* walk the loops, each from its smallest node; used[] now marks visits */
-  memset(used, 0, v->nnodes * sizeof *used);
-  pos = 0;
-  for (i = 0; i < nb; i++) {
+  memset(seen, 0, v->nnodes * sizeof *seen);
+  for (i = 0, pos = 0; i < nb; i++) {
     size_t start = v->boundary[i], cur = start, len = 0;
-    if (used[start])
+    if (seen[start])
       continue;
-    loop_start[nl++] = pos;
-    do {
-      if (used[cur]) { /* cannot happen with in = out = 1 everywhere; kept for safety */
-        where(c, c->node_line, cur, w, sizeof w);
-        sls_io_logf(c->log, c->user, SLS_LOG_ERROR, "%s: the boundary loop through node %zu does not close",
-                    w, start);
-        goto cleanup;
-      }
-      used[cur] = 1;
+    v->loop_ptr[nl++] = pos;
+    do { /* in = out = 1 at every boundary node: the walk comes back to start */
+      seen[cur] = 1;
       v->loop_nodes[pos++] = cur;
       len++;
       cur = next[cur];
-    } while (cur != start);
-    if (len < 3) {
+    } while (cur != start && !seen[cur]);
+    if (cur != start || len < 3) {
       where(c, c->node_line, start, w, sizeof w);
-      sls_io_logf(c->log, c->user, SLS_LOG_ERROR, "%s: boundary loop through node %zu has %zu nodes", w,
-                  start, len);
-      goto cleanup;
+      sls_io_logf(c->log, c->user, SLS_LOG_ERROR, "%s: boundary loop through node %zu %s", w, start,
+                  cur != start ? "does not close" : "has fewer than 3 nodes");
+      return SLS_ERR_INVALID_ARGUMENT;
     }
   }
-  loop_start[nl] = pos;
+  v->loop_ptr[nl] = pos;
   v->nloops = nl;
-  v->loop_ptr = malloc((nl + 1) * sizeof *v->loop_ptr);
-  s = malloc(nl * sizeof *s);
-  st_area = malloc(nl * sizeof *st_area);
-  if (!v->loop_ptr || !s || !st_area) {
-    st = SLS_ERR_NO_MEMORY;
-    goto cleanup;
-  }
-  memcpy(v->loop_ptr, loop_start, (nl + 1) * sizeof *loop_start);
+  return SLS_OK;
+}
 
-  /* orientation: source cap */
-  cap_area(v, v->source, n, &scale);
+/* Loop l first, the others after it in their order. */
+static sls_status_t outer_first(sls_volume_t *v, size_t outer)
+{
+  size_t nb = v->nboundary, nl = v->nloops, l, k = 0, acc = 0;
+  size_t *nodes = malloc(nb * sizeof *nodes), *ptr = malloc((nl + 1) * sizeof *ptr);
+  if (!nodes || !ptr) {
+    free(nodes);
+    free(ptr);
+    return SLS_ERR_NO_MEMORY;
+  }
+  for (l = 0; l < nl; l++) {
+    size_t src = l == 0 ? outer : (l <= outer ? l - 1 : l), len;
+    len = v->loop_ptr[src + 1] - v->loop_ptr[src];
+    memcpy(nodes + k, v->loop_nodes + v->loop_ptr[src], len * sizeof *nodes);
+    ptr[l] = acc;
+    acc += len;
+    k += len;
+  }
+  ptr[nl] = acc;
+  free(v->loop_nodes);
+  free(v->loop_ptr);
+  v->loop_nodes = nodes;
+  v->loop_ptr = ptr;
+  return SLS_OK;
+}
+
+/* Step 4 (and the target check): each loop's pseudo-area along the cap's
+ * unit vector area classifies it; returns the outer loop's index in
+ * *outer, or fails naming the loop (is_target: messages for the target). */
+static sls_status_t classify_loops(const sls_volume_t *v, const msgctx_t *c, const double *xyz, int is_target,
+                                   size_t *outer)
+{
+  char w[512];
+  double n[3], scale, nn, *s = calloc(v->nloops ? v->nloops : 1, sizeof *s);
+  size_t bad = 0, i;
+  long o;
+  if (!s)
+    return SLS_ERR_NO_MEMORY;
+  cap_area(v, xyz, n, &scale);
   nn = sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
   if (!(nn > 1e-12 * scale * scale)) {
-    where(c, NULL, 0, w, sizeof w);
+    where(c, is_target ? c->target_line : NULL, 0, w, sizeof w);
     sls_io_logf(c->log, c->user, SLS_LOG_ERROR,
-                "%s: the source cap has zero vector area: outer loop and holes cannot be told apart", w);
-    goto cleanup;
+                is_target ? "%s: the target cap has zero vector area: it does not fit its boundary"
+                          : "%s: the source cap has zero vector area: outer loop and holes cannot be told apart",
+                w);
+    free(s);
+    return SLS_ERR_INVALID_ARGUMENT;
   }
   for (i = 0; i < 3; i++)
     n[i] /= nn;
-  loop_areas(v, v->source, n, s);
-  {
-    size_t bad = 0;
-    long outer = classify(nl, s, &bad);
-    if (outer < 0) {
-      size_t node = v->loop_nodes[v->loop_ptr[bad]];
-      where(c, c->node_line, node, w, sizeof w);
-      sls_io_logf(c->log, c->user, SLS_LOG_ERROR,
-                  "%s: boundary loop through node %zu runs %s: the quads' orientation does not give one "
-                  "outer loop with holes running the other way", w, node,
-                  s[bad] > 0 ? "the same way as the outer loop" : "against the quads");
-      goto cleanup;
-    }
-    if (outer != 0) { /* rotate the outer loop to the front */
-      size_t ob = v->loop_ptr[outer], oe = v->loop_ptr[outer + 1], olen = oe - ob, l, k;
-      size_t *tmp = malloc(nb * sizeof *tmp);
-      if (!tmp) {
-        st = SLS_ERR_NO_MEMORY;
-        goto cleanup;
-      }
-      memcpy(tmp, v->loop_nodes + ob, olen * sizeof *tmp);
-      k = olen;
-      for (l = 0; l < nl; l++)
-        if ((long)l != outer) {
-          size_t len = v->loop_ptr[l + 1] - v->loop_ptr[l];
-          memcpy(tmp + k, v->loop_nodes + v->loop_ptr[l], len * sizeof *tmp);
-          k += len;
-        }
-      memcpy(v->loop_nodes, tmp, nb * sizeof *tmp);
-      free(tmp);
-      /* rebuild the pointers from lengths */
-      {
-        size_t *lens = malloc(nl * sizeof *lens), acc = 0;
-        if (!lens) {
-          st = SLS_ERR_NO_MEMORY;
-          goto cleanup;
-        }
-        lens[0] = olen;
-        for (l = 0, j = 1; l < nl; l++)
-          if ((long)l != outer)
-            lens[j++] = v->loop_ptr[l + 1] - v->loop_ptr[l];
-        for (l = 0; l < nl; l++) {
-          v->loop_ptr[l] = acc;
-          acc += lens[l];
-        }
-        v->loop_ptr[nl] = acc;
-        free(lens);
-      }
-    }
-  }
-  /* the target must classify the same loops the same way */
-  cap_area(v, v->target, n, &scale);
-  nn = sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
-  if (!(nn > 1e-12 * scale * scale)) {
-    where(c, c->target_line, 0, w, sizeof w);
+  loop_areas(v, xyz, n, s);
+  o = classify(v->nloops, s, &bad);
+  if (is_target && o != 0) {
+    size_t node = v->loop_nodes[v->loop_ptr[o < 0 ? bad : (size_t)o]];
+    where(c, c->target_line, node, w, sizeof w);
+    sls_io_logf(c->log, c->user, SLS_LOG_ERROR, "%s: the target cap does not fit its boundary: its loop through node %zu is %s",
+                w, node, o < 0 ? "oriented unlike the source's" : "the outer one, on the source a hole");
+  } else if (o < 0) {
+    size_t node = v->loop_nodes[v->loop_ptr[bad]];
+    where(c, c->node_line, node, w, sizeof w);
     sls_io_logf(c->log, c->user, SLS_LOG_ERROR,
-                "%s: the target cap has zero vector area: it does not fit its boundary", w);
-    goto cleanup;
+                "%s: boundary loop through node %zu runs %s: the quads' orientation does not give one "
+                "outer loop with holes running the other way", w, node,
+                s[bad] > 0 ? "the same way as the outer loop" : "against the quads");
   }
-  for (i = 0; i < 3; i++)
-    n[i] /= nn;
-  loop_areas(v, v->target, n, st_area);
-  {
-    size_t bad = 0;
-    long outer = classify(nl, st_area, &bad);
-    if (outer != 0) {
-      size_t node = v->loop_nodes[v->loop_ptr[outer < 0 ? bad : (size_t)outer]];
-      where(c, c->target_line, node, w, sizeof w);
-      sls_io_logf(c->log, c->user, SLS_LOG_ERROR,
-                  "%s: the target cap does not fit its boundary: its loop through node %zu is %s", w, node,
-                  outer < 0 ? "oriented unlike the source's" : "the outer one, on the source a hole");
-      goto cleanup;
-    }
-  }
+  free(s);
+  if (o < 0 || (is_target && o != 0))
+    return SLS_ERR_INVALID_ARGUMENT;
+  *outer = (size_t)o;
+  return SLS_OK;
+}
+
+/* The boundary, loops and inner nodes from the quads; the outer loop
+ * first; the target classifies the loops the same way; layers allocated. */
+static sls_status_t analyse(sls_volume_t *v, const msgctx_t *c)
+{
+  sls_status_t st;
+  half_edge_t *he = NULL;
+  size_t *next = NULL, *indeg = NULL, *used = NULL, nb = 0, outer = 0;
+
+  free_topology(v);
+  if ((st = check_basics(v, c)) != SLS_OK)
+    return st;
+  st = SLS_ERR_NO_MEMORY;
+  he = malloc(4 * v->nquads * sizeof *he);
+  next = malloc(v->nnodes * sizeof *next);
+  indeg = calloc(v->nnodes, sizeof *indeg);
+  used = calloc(v->nnodes, sizeof *used);
+  if (!he || !next || !indeg || !used)
+    goto fail;
+  if ((st = quad_edges(v, c, he, used)) != SLS_OK || (st = boundary_edges(v, c, he, next, indeg, &nb)) != SLS_OK ||
+      (st = walk_loops(v, c, next, nb, used)) != SLS_OK ||
+      (st = classify_loops(v, c, v->source, 0, &outer)) != SLS_OK ||
+      (outer != 0 && (st = outer_first(v, outer)) != SLS_OK) ||
+      (st = classify_loops(v, c, v->target, 1, &outer)) != SLS_OK)
+    goto fail;
   if (v->nlayers > 1 && !v->layers) {
-    if (v->nlayers - 1 > SIZE_MAX / 24 / nb) {
-      st = SLS_ERR_NO_MEMORY;
-      goto cleanup;
-    }
-    v->layers = calloc(3 * nb * (v->nlayers - 1), sizeof(double));
-    if (!v->layers) {
-      st = SLS_ERR_NO_MEMORY;
-      goto cleanup;
-    }
+    st = SLS_ERR_NO_MEMORY;
+    if (v->nlayers - 1 > SIZE_MAX / 24 / nb || !(v->layers = calloc(3 * nb * (v->nlayers - 1), sizeof(double))))
+      goto fail;
   }
   st = SLS_OK;
-cleanup:
-  if (st != SLS_OK)
-    free_topology(v);
+  goto done;
+fail:
+  free_topology(v);
+done:
   free(he);
   free(next);
   free(indeg);
   free(used);
-  free(loop_start);
-  free(s);
-  free(st_area);
   return st;
 }
 
