@@ -140,12 +140,198 @@ static sls_status_t vtk_skip_field(mreader_t *m)
   return SLS_OK;
 }
 
+/* The cells of a legacy VTK file as read: offsets into the connectivity. */
+typedef struct vtk_cells {
+  size_t *off, *conn, noff, cap_off, nconn, cap_conn, ncells;
+} vtk_cells_t;
+
+static sls_status_t vtk_header(mreader_t *m)
+{
+  char *t;
+  if (!sls_reader_line(&m->r) || strncmp(m->r.buf, "# vtk DataFile Version", 22) != 0) {
+    RERR(m, "not a legacy VTK file (no '# vtk DataFile Version' header)");
+    return SLS_ERR_PARSE;
+  }
+  if (!sls_reader_line(&m->r)) { /* title */
+    RERR(m, "end of file after the header");
+    return SLS_ERR_PARSE;
+  }
+  sls_reader_skip_line(&m->r);
+  t = sls_reader_token(&m->r);
+  if (!tok_is(t, "ASCII")) {
+    RERR(m, "only ASCII legacy VTK is read (found '%s')", t ? t : "end of file");
+    return t ? SLS_ERR_UNSUPPORTED : SLS_ERR_PARSE;
+  }
+  t = sls_reader_token(&m->r);
+  if (!tok_is(t, "DATASET") || !tok_is(sls_reader_token(&m->r), "UNSTRUCTURED_GRID")) {
+    RERR(m, "expected 'DATASET UNSTRUCTURED_GRID'");
+    return SLS_ERR_PARSE;
+  }
+  return SLS_OK;
+}
+
+static sls_status_t vtk_points(mreader_t *m)
+{
+  size_t n, i, k;
+  sls_status_t st;
+  if ((st = tok_size(m, "point count", &n)) != SLS_OK)
+    return st;
+  sls_reader_token(&m->r); /* data type: read as double whatever it is */
+  for (i = 0; i < n; i++) {
+    double p[3];
+    for (k = 0; k < 3; k++)
+      if ((st = tok_double(m, "point coordinate", &p[k])) != SLS_OK)
+        return st;
+    if ((st = add_node(m, p)) != SLS_OK)
+      return st;
+  }
+  return SLS_OK;
+}
+
+/* VTK 5.x: a offsets, then CONNECTIVITY with b entries. */
+static sls_status_t vtk_cells_offsets(mreader_t *m, vtk_cells_t *c, size_t a, size_t b)
+{
+  size_t i;
+  sls_status_t st;
+  char *t;
+  sls_reader_token(&m->r); /* type */
+  for (i = 0; i < a; i++) {
+    if (sls_grow((void **)&c->off, &c->cap_off, i + 1, sizeof *c->off))
+      return SLS_ERR_NO_MEMORY;
+    if ((st = tok_size(m, "offset", &c->off[i])) != SLS_OK)
+      return st;
+    if (i > 0 && c->off[i] < c->off[i - 1]) {
+      RERR(m, "offsets decrease");
+      return SLS_ERR_PARSE;
+    }
+  }
+  c->noff = a;
+  t = sls_reader_token(&m->r);
+  if (!tok_is(t, "CONNECTIVITY")) {
+    RERR(m, "expected CONNECTIVITY after the offsets, got '%s'", t ? t : "end of file");
+    return SLS_ERR_PARSE;
+  }
+  sls_reader_token(&m->r);
+  for (i = 0; i < b; i++) {
+    if (sls_grow((void **)&c->conn, &c->cap_conn, i + 1, sizeof *c->conn))
+      return SLS_ERR_NO_MEMORY;
+    if ((st = tok_size(m, "point index", &c->conn[i])) != SLS_OK)
+      return st;
+  }
+  c->nconn = b;
+  if (c->noff == 0 || c->off[0] != 0 || c->off[c->noff - 1] != c->nconn) {
+    RERR(m, "offsets do not match the connectivity (%zu entries)", c->nconn);
+    return SLS_ERR_PARSE;
+  }
+  c->ncells = c->noff - 1;
+  return SLS_OK;
+}
+
+/* Classic CELLS: a cells "k i1 .. ik", the first token (t) already read. */
+static sls_status_t vtk_cells_classic(mreader_t *m, vtk_cells_t *c, size_t a, char *t)
+{
+  size_t i, k;
+  sls_status_t st;
+  for (i = 0; i < a; i++) {
+    size_t kk;
+    if (i > 0)
+      t = sls_reader_token(&m->r);
+    if (!t || !sls_parse_size(t, &kk)) {
+      RERR(m, "cell %zu: expected a point count, got '%s'", i, t ? t : "end of file");
+      return SLS_ERR_PARSE;
+    }
+    if (sls_grow((void **)&c->off, &c->cap_off, i + 2, sizeof *c->off))
+      return SLS_ERR_NO_MEMORY;
+    c->off[i] = c->nconn;
+    for (k = 0; k < kk; k++) { /* grown per index read, never from the count */
+      if (sls_grow((void **)&c->conn, &c->cap_conn, c->nconn + 1, sizeof *c->conn))
+        return SLS_ERR_NO_MEMORY;
+      if ((st = tok_size(m, "point index", &c->conn[c->nconn++])) != SLS_OK)
+        return st;
+    }
+  }
+  if (sls_grow((void **)&c->off, &c->cap_off, a + 1, sizeof *c->off))
+    return SLS_ERR_NO_MEMORY;
+  c->off[a] = c->nconn;
+  c->noff = a + 1;
+  c->ncells = a;
+  return SLS_OK;
+}
+
+/* CELLS in either layout; *pending: a keyword read ahead after an empty
+ * classic block. */
+static sls_status_t vtk_cells(mreader_t *m, vtk_cells_t *c, char **pending)
+{
+  size_t a, b;
+  sls_status_t st;
+  char *t;
+  if ((st = tok_size(m, "cell count", &a)) != SLS_OK || (st = tok_size(m, "cell size", &b)) != SLS_OK)
+    return st;
+  t = sls_reader_token(&m->r);
+  if (tok_is(t, "OFFSETS"))
+    return vtk_cells_offsets(m, c, a, b);
+  if (a == 0)
+    *pending = t;
+  return vtk_cells_classic(m, c, a, t);
+}
+
+/* CELL_TYPES: the hexahedra (12) and voxels (11, reordered) become hexes. */
+static sls_status_t vtk_types(mreader_t *m, const vtk_cells_t *c)
+{
+  size_t n, i, k;
+  sls_status_t st;
+  if ((st = tok_size(m, "cell count", &n)) != SLS_OK)
+    return st;
+  if (n != c->ncells) {
+    RERR(m, "CELL_TYPES has %zu cells, CELLS %zu", n, c->ncells);
+    return SLS_ERR_PARSE;
+  }
+  for (i = 0; i < n; i++) {
+    size_t type, h[8], len = c->off[i + 1] - c->off[i];
+    if ((st = tok_size(m, "cell type", &type)) != SLS_OK)
+      return st;
+    if ((type != 12 && type != 11) || len != 8) {
+      m->skipped++;
+      continue;
+    }
+    for (k = 0; k < 8; k++) {
+      h[k] = c->conn[c->off[i] + k];
+      if (h[k] >= m->nn) {
+        RERR(m, "cell %zu uses point %zu, but there are %zu points", i, h[k], m->nn);
+        return SLS_ERR_PARSE;
+      }
+    }
+    if (type == 11) { /* voxel: swap to hexahedron order */
+      size_t s;
+      s = h[2], h[2] = h[3], h[3] = s;
+      s = h[6], h[6] = h[7], h[7] = s;
+    }
+    if ((st = add_hex(m, h)) != SLS_OK)
+      return st;
+  }
+  return SLS_OK;
+}
+
+/* METADATA runs to the next blank line. */
+static void vtk_skip_metadata(mreader_t *m)
+{
+  sls_reader_skip_line(&m->r);
+  while (sls_reader_line(&m->r)) {
+    char *s = m->r.buf;
+    while (*s == ' ' || *s == '\t')
+      s++;
+    if (!*s)
+      break;
+  }
+  sls_reader_skip_line(&m->r);
+}
+
 sls_status_t sls_hexmesh_read_vtk_stream(FILE *f, const char *path, sls_log_fn log, void *log_user,
                                          sls_hexmesh_t **out)
 {
-  sls_status_t st = SLS_OK;
+  sls_status_t st;
   mreader_t m;
-  size_t *off = NULL, *conn = NULL, noff = 0, cap_off = 0, nconn = 0, cap_conn = 0, ncells = 0, i, k;
+  vtk_cells_t c;
   int have_points = 0, have_cells = 0, have_types = 0;
   char *t, *pending = NULL; /* a keyword read ahead (after an empty CELLS block) */
 
@@ -153,207 +339,57 @@ sls_status_t sls_hexmesh_read_vtk_stream(FILE *f, const char *path, sls_log_fn l
     return SLS_ERR_INVALID_ARGUMENT;
   *out = NULL;
   memset(&m, 0, sizeof m);
+  memset(&c, 0, sizeof c);
   if (!path)
     path = "<input>";
   sls_reader_init(&m.r, f, path);
   m.log = log;
   m.user = log_user;
-  if (!sls_reader_line(&m.r) || strncmp(m.r.buf, "# vtk DataFile Version", 22) != 0) {
-    RERR(&m, "not a legacy VTK file (no '# vtk DataFile Version' header)");
-    st = SLS_ERR_PARSE;
+  if ((st = vtk_header(&m)) != SLS_OK)
     goto cleanup;
-  }
-  if (!sls_reader_line(&m.r)) { /* title */
-    RERR(&m, "end of file after the header");
-    st = SLS_ERR_PARSE;
-    goto cleanup;
-  }
-  sls_reader_skip_line(&m.r);
-  t = sls_reader_token(&m.r);
-  if (!tok_is(t, "ASCII")) {
-    RERR(&m, "only ASCII legacy VTK is read (found '%s')", t ? t : "end of file");
-    st = t ? SLS_ERR_UNSUPPORTED : SLS_ERR_PARSE;
-    goto cleanup;
-  }
-  t = sls_reader_token(&m.r);
-  if (!tok_is(t, "DATASET") || !tok_is(sls_reader_token(&m.r), "UNSTRUCTURED_GRID")) {
-    RERR(&m, "expected 'DATASET UNSTRUCTURED_GRID'");
-    st = SLS_ERR_PARSE;
-    goto cleanup;
-  }
-  while (!(have_points && have_cells && have_types) &&
-         (t = pending ? pending : sls_reader_token(&m.r)) != NULL) {
+  while (!(have_points && have_cells && have_types) && (t = pending ? pending : sls_reader_token(&m.r)) != NULL) {
     pending = NULL;
+    st = SLS_OK;
     if (tok_is(t, "POINTS")) {
-      size_t n;
-      if ((st = tok_size(&m, "point count", &n)) != SLS_OK)
-        goto cleanup;
-      sls_reader_token(&m.r); /* data type: read as double whatever it is */
-      for (i = 0; i < n; i++) {
-        double p[3];
-        for (k = 0; k < 3; k++)
-          if ((st = tok_double(&m, "point coordinate", &p[k])) != SLS_OK)
-            goto cleanup;
-        if ((st = add_node(&m, p)) != SLS_OK)
-          goto cleanup;
-      }
+      st = vtk_points(&m);
       have_points = 1;
     } else if (tok_is(t, "CELLS")) {
-      size_t a, b;
-      if ((st = tok_size(&m, "cell count", &a)) != SLS_OK || (st = tok_size(&m, "cell size", &b)) != SLS_OK)
-        goto cleanup;
-      t = sls_reader_token(&m.r);
-      if (tok_is(t, "OFFSETS")) { /* VTK 5.x: a offsets, then b connectivity entries */
-        sls_reader_token(&m.r);    /* type */
-        for (i = 0; i < a; i++) {
-          if (sls_grow((void **)&off, &cap_off, i + 1, sizeof *off)) {
-            st = SLS_ERR_NO_MEMORY;
-            goto cleanup;
-          }
-          if ((st = tok_size(&m, "offset", &off[i])) != SLS_OK)
-            goto cleanup;
-          if (i > 0 && off[i] < off[i - 1]) {
-            RERR(&m, "offsets decrease");
-            st = SLS_ERR_PARSE;
-            goto cleanup;
-          }
-        }
-        noff = a;
-        t = sls_reader_token(&m.r);
-        if (!tok_is(t, "CONNECTIVITY")) {
-          RERR(&m, "expected CONNECTIVITY after the offsets, got '%s'", t ? t : "end of file");
-          st = SLS_ERR_PARSE;
-          goto cleanup;
-        }
-        sls_reader_token(&m.r);
-        for (i = 0; i < b; i++) {
-          if (sls_grow((void **)&conn, &cap_conn, i + 1, sizeof *conn)) {
-            st = SLS_ERR_NO_MEMORY;
-            goto cleanup;
-          }
-          if ((st = tok_size(&m, "point index", &conn[i])) != SLS_OK)
-            goto cleanup;
-        }
-        nconn = b;
-        if (noff == 0 || off[0] != 0 || off[noff - 1] != nconn) {
-          RERR(&m, "offsets do not match the connectivity (%zu entries)", nconn);
-          st = SLS_ERR_PARSE;
-          goto cleanup;
-        }
-        ncells = noff - 1;
-      } else { /* classic: a cells, "k i1 .. ik" each, the first token already read */
-        if (a == 0)
-          pending = t;
-        for (i = 0; i < a; i++) {
-          size_t kk;
-          if (i > 0)
-            t = sls_reader_token(&m.r);
-          if (!t || !sls_parse_size(t, &kk)) {
-            RERR(&m, "cell %zu: expected a point count, got '%s'", i, t ? t : "end of file");
-            st = SLS_ERR_PARSE;
-            goto cleanup;
-          }
-          if (sls_grow((void **)&off, &cap_off, i + 2, sizeof *off)) {
-            st = SLS_ERR_NO_MEMORY;
-            goto cleanup;
-          }
-          off[i] = nconn;
-          for (k = 0; k < kk; k++) { /* grown per index read, never from the count */
-            if (sls_grow((void **)&conn, &cap_conn, nconn + 1, sizeof *conn)) {
-              st = SLS_ERR_NO_MEMORY;
-              goto cleanup;
-            }
-            if ((st = tok_size(&m, "point index", &conn[nconn++])) != SLS_OK)
-              goto cleanup;
-          }
-        }
-        if (sls_grow((void **)&off, &cap_off, a + 1, sizeof *off)) {
-          st = SLS_ERR_NO_MEMORY;
-          goto cleanup;
-        }
-        off[a] = nconn;
-        noff = a + 1;
-        ncells = a;
-      }
+      st = vtk_cells(&m, &c, &pending);
       have_cells = 1;
+    } else if (tok_is(t, "CELL_TYPES") && (!have_cells || !have_points)) {
+      RERR(&m, "CELL_TYPES before POINTS and CELLS");
+      st = SLS_ERR_PARSE;
     } else if (tok_is(t, "CELL_TYPES")) {
-      size_t n;
-      if (!have_cells || !have_points) {
-        RERR(&m, "CELL_TYPES before POINTS and CELLS");
-        st = SLS_ERR_PARSE;
-        goto cleanup;
-      }
-      if ((st = tok_size(&m, "cell count", &n)) != SLS_OK)
-        goto cleanup;
-      if (n != ncells) {
-        RERR(&m, "CELL_TYPES has %zu cells, CELLS %zu", n, ncells);
-        st = SLS_ERR_PARSE;
-        goto cleanup;
-      }
-      for (i = 0; i < n; i++) {
-        size_t type, h[8], len = off[i + 1] - off[i];
-        if ((st = tok_size(&m, "cell type", &type)) != SLS_OK)
-          goto cleanup;
-        if ((type != 12 && type != 11) || len != 8) {
-          m.skipped++;
-          continue;
-        }
-        for (k = 0; k < 8; k++) {
-          h[k] = conn[off[i] + k];
-          if (h[k] >= m.nn) {
-            RERR(&m, "cell %zu uses point %zu, but there are %zu points", i, h[k], m.nn);
-            st = SLS_ERR_PARSE;
-            goto cleanup;
-          }
-        }
-        if (type == 11) { /* voxel: swap to hexahedron order */
-          size_t s;
-          s = h[2], h[2] = h[3], h[3] = s;
-          s = h[6], h[6] = h[7], h[7] = s;
-        }
-        if ((st = add_hex(&m, h)) != SLS_OK)
-          goto cleanup;
-      }
+      st = vtk_types(&m, &c);
       have_types = 1;
-    } else if (tok_is(t, "FIELD")) {
-      if ((st = vtk_skip_field(&m)) != SLS_OK)
-        goto cleanup;
-    } else if (tok_is(t, "METADATA")) { /* runs to the next blank line */
-      sls_reader_skip_line(&m.r);
-      while (sls_reader_line(&m.r)) {
-        char *s = m.r.buf;
-        while (*s == ' ' || *s == '\t')
-          s++;
-        if (!*s)
-          break;
-      }
-      sls_reader_skip_line(&m.r);
-    } else if (tok_is(t, "POINT_DATA") || tok_is(t, "CELL_DATA")) {
-      if (!have_cells || !have_points) {
-        RERR(&m, "%s before POINTS and CELLS", t);
-        st = SLS_ERR_PARSE;
-        goto cleanup;
-      }
-      break; /* attributes are not read */
+    } else if (tok_is(t, "FIELD"))
+      st = vtk_skip_field(&m);
+    else if (tok_is(t, "METADATA"))
+      vtk_skip_metadata(&m);
+    else if (tok_is(t, "POINT_DATA") || tok_is(t, "CELL_DATA")) {
+      if (have_cells && have_points)
+        break; /* attributes are not read */
+      RERR(&m, "%s before POINTS and CELLS", t);
+      st = SLS_ERR_PARSE;
     } else {
       RERR(&m, "unexpected '%s' in an unstructured grid", t);
       st = SLS_ERR_PARSE;
-      goto cleanup;
     }
+    if (st != SLS_OK)
+      goto cleanup;
   }
-  if (m.r.oom) {
-    st = SLS_ERR_NO_MEMORY;
+  st = SLS_ERR_NO_MEMORY;
+  if (m.r.oom)
     goto cleanup;
-  }
+  st = SLS_ERR_PARSE;
   if (!have_points || !have_cells || !have_types) {
     RERR(&m, "end of file: missing %s", !have_points ? "POINTS" : !have_cells ? "CELLS" : "CELL_TYPES");
-    st = SLS_ERR_PARSE;
     goto cleanup;
   }
   st = finish(&m, out);
 cleanup:
-  free(off);
-  free(conn);
+  free(c.off);
+  free(c.conn);
   mreader_free(&m);
   return st;
 }
@@ -422,230 +458,241 @@ static sls_status_t msh_expect(mreader_t *m, const char *what)
   return SLS_OK;
 }
 
+/* The node tags and the hexes' node tags read so far (resolved at the end). */
+typedef struct msh_tags {
+  tagidx_t *tags;
+  size_t ntags, cap_tags;
+  long long *etags; /* 8 per hex */
+  size_t net, cap_et;
+} msh_tags_t;
+
+static sls_status_t msh_format(mreader_t *m, int *v4)
+{
+  sls_status_t st;
+  double version = 0;
+  size_t ft;
+  if ((st = msh_expect(m, "$MeshFormat")) != SLS_OK)
+    return st;
+  if ((st = tok_double(m, "format version", &version)) != SLS_OK || (st = tok_size(m, "file type", &ft)) != SLS_OK)
+    return st;
+  if (ft != 0) {
+    RERR(m, "binary .msh files are not read");
+    return SLS_ERR_UNSUPPORTED;
+  }
+  if (!(version >= 2.0 && version < 3.0) && !(version >= 4.1 && version < 5.0)) {
+    RERR(m, "gmsh format %g is not read (4.1 and 2.2 are)", version);
+    return SLS_ERR_UNSUPPORTED;
+  }
+  *v4 = version >= 4.0;
+  sls_reader_skip_line(&m->r);
+  return msh_expect(m, "$EndMeshFormat");
+}
+
+static sls_status_t msh_tag(mreader_t *m, msh_tags_t *t, size_t idx)
+{
+  long long tg;
+  char *s = sls_reader_token(&m->r);
+  if (!s || !sls_parse_long(s, &tg)) {
+    RERR(m, "expected a node tag, got '%s'", s ? s : "end of file");
+    return SLS_ERR_PARSE;
+  }
+  if (sls_grow((void **)&t->tags, &t->cap_tags, t->ntags + 1, sizeof *t->tags))
+    return SLS_ERR_NO_MEMORY;
+  t->tags[t->ntags].tag = tg;
+  t->tags[t->ntags++].idx = idx;
+  return SLS_OK;
+}
+
+static sls_status_t msh_point(mreader_t *m)
+{
+  double p[3];
+  size_t k;
+  sls_status_t st;
+  for (k = 0; k < 3; k++)
+    if ((st = tok_double(m, "node coordinate", &p[k])) != SLS_OK)
+      return st;
+  return add_node(m, p);
+}
+
+/* $Nodes: 4.1 blocks (n tags, then n coordinate lines, parametric
+ * coordinates skipped) or 2.2 lines "tag x y z". */
+static sls_status_t msh_nodes(mreader_t *m, int v4, msh_tags_t *t)
+{
+  size_t nblocks = 1, nb, n, i, dummy;
+  sls_status_t st;
+  if (v4) {
+    if ((st = tok_size(m, "entity block count", &nblocks)) != SLS_OK || (st = tok_size(m, "node count", &dummy)) != SLS_OK)
+      return st;
+    sls_reader_skip_line(&m->r); /* min and max tags */
+  }
+  for (nb = 0; nb < nblocks; nb++) {
+    if (!v4) {
+      if ((st = tok_size(m, "node count", &n)) != SLS_OK)
+        return st;
+      for (i = 0; i < n; i++)
+        if ((st = msh_tag(m, t, m->nn)) != SLS_OK || (st = msh_point(m)) != SLS_OK)
+          return st;
+      continue;
+    }
+    {
+      size_t dim, etag, param, base = m->nn;
+      if ((st = tok_size(m, "entity dimension", &dim)) != SLS_OK || (st = tok_size(m, "entity tag", &etag)) != SLS_OK ||
+          (st = tok_size(m, "parametric flag", &param)) != SLS_OK || (st = tok_size(m, "node count", &n)) != SLS_OK)
+        return st;
+      for (i = 0; i < n; i++)
+        if ((st = msh_tag(m, t, base + i)) != SLS_OK)
+          return st;
+      for (i = 0; i < n; i++) {
+        if ((st = msh_point(m)) != SLS_OK)
+          return st;
+        sls_reader_skip_line(&m->r); /* parametric coordinates, if any */
+      }
+    }
+  }
+  return msh_expect(m, "$EndNodes");
+}
+
+/* One element: its tag (and in 2.2 its type and tags) and, for a hex, its
+ * 8 node tags; other types are skipped. */
+static sls_status_t msh_element(mreader_t *m, int v4, size_t *type, msh_tags_t *t)
+{
+  size_t h[8] = {0}, etag, k, nt;
+  sls_status_t st;
+  char *s;
+  if ((st = tok_size(m, "element tag", &etag)) != SLS_OK)
+    return st;
+  if (!v4) {
+    if ((st = tok_size(m, "element type", type)) != SLS_OK || (st = tok_size(m, "tag count", &nt)) != SLS_OK)
+      return st;
+    for (k = 0; *type == 5 && k < nt; k++)
+      if (!sls_reader_token(&m->r)) {
+        RERR(m, "end of file in an element");
+        return SLS_ERR_PARSE;
+      }
+  }
+  if (*type != 5) {
+    m->skipped++;
+    sls_reader_skip_line(&m->r);
+    return SLS_OK;
+  }
+  if (sls_grow((void **)&t->etags, &t->cap_et, t->net + 8, sizeof *t->etags))
+    return SLS_ERR_NO_MEMORY;
+  for (k = 0; k < 8; k++) {
+    s = sls_reader_token(&m->r);
+    if (!s || !sls_parse_long(s, &t->etags[t->net + k])) {
+      RERR(m, "element %zu: expected a node tag, got '%s'", etag, s ? s : "end of file");
+      return SLS_ERR_PARSE;
+    }
+  }
+  t->net += 8;
+  if ((st = add_hex(m, h)) != SLS_OK)
+    return st;
+  sls_reader_skip_line(&m->r);
+  return SLS_OK;
+}
+
+static sls_status_t msh_elements(mreader_t *m, int v4, msh_tags_t *t)
+{
+  size_t nblocks = 1, nb, n, type = 0, i, dummy;
+  sls_status_t st;
+  if (v4) {
+    if ((st = tok_size(m, "entity block count", &nblocks)) != SLS_OK ||
+        (st = tok_size(m, "element count", &dummy)) != SLS_OK)
+      return st;
+    sls_reader_skip_line(&m->r);
+  }
+  for (nb = 0; nb < nblocks; nb++) {
+    if (v4) {
+      size_t dim, etag;
+      if ((st = tok_size(m, "entity dimension", &dim)) != SLS_OK || (st = tok_size(m, "entity tag", &etag)) != SLS_OK ||
+          (st = tok_size(m, "element type", &type)) != SLS_OK || (st = tok_size(m, "element count", &n)) != SLS_OK)
+        return st;
+    } else if ((st = tok_size(m, "element count", &n)) != SLS_OK)
+      return st;
+    for (i = 0; i < n; i++)
+      if ((st = msh_element(m, v4, &type, t)) != SLS_OK)
+        return st;
+  }
+  return msh_expect(m, "$EndElements");
+}
+
+/* Node tags -> indices: unique tags, every hex's tags known. */
+static sls_status_t msh_resolve(mreader_t *m, msh_tags_t *t, const char *path)
+{
+  size_t i, j, k;
+  if (t->ntags)
+    qsort(t->tags, t->ntags, sizeof *t->tags, cmp_tag);
+  for (i = 1; i < t->ntags; i++)
+    if (t->tags[i].tag == t->tags[i - 1].tag) {
+      sls_io_logf(m->log, m->user, SLS_LOG_ERROR, "%s: node tag %lld appears twice", path, t->tags[i].tag);
+      return SLS_ERR_PARSE;
+    }
+  for (j = 0; j < m->nh; j++)
+    for (k = 0; k < 8; k++) {
+      tagidx_t key, *hit;
+      key.tag = t->etags[8 * j + k];
+      key.idx = 0;
+      hit = t->ntags ? bsearch(&key, t->tags, t->ntags, sizeof *t->tags, cmp_tag) : NULL;
+      if (!hit) {
+        sls_io_logf(m->log, m->user, SLS_LOG_ERROR, "%s:%zu: element uses node tag %lld, which no node has", path,
+                    m->hex_line[j], key.tag);
+        return SLS_ERR_PARSE;
+      }
+      m->hex[8 * j + k] = hit->idx;
+    }
+  return SLS_OK;
+}
+
 sls_status_t sls_hexmesh_read_msh_stream(FILE *f, const char *path, sls_log_fn log, void *log_user,
                                          sls_hexmesh_t **out)
 {
-  sls_status_t st = SLS_OK;
+  sls_status_t st;
   mreader_t m;
-  tagidx_t *tags = NULL;
-  size_t ntags = 0, cap_tags = 0, i, k, j;
-  long long *etags = NULL; /* node tags of hexes, resolved at the end */
-  size_t cap_et = 0, net = 0;
+  msh_tags_t t;
   int v4 = 0, have_nodes = 0, have_elems = 0;
-  double version = 0;
-  char *t;
+  char *s;
 
   if (!f || !out)
     return SLS_ERR_INVALID_ARGUMENT;
   *out = NULL;
   memset(&m, 0, sizeof m);
+  memset(&t, 0, sizeof t);
   if (!path)
     path = "<input>";
   sls_reader_init(&m.r, f, path);
   m.log = log;
   m.user = log_user;
-  if ((st = msh_expect(&m, "$MeshFormat")) != SLS_OK)
+  if ((st = msh_format(&m, &v4)) != SLS_OK)
     goto cleanup;
-  {
-    size_t ft;
-    if ((st = tok_double(&m, "format version", &version)) != SLS_OK || (st = tok_size(&m, "file type", &ft)) != SLS_OK)
-      goto cleanup;
-    if (ft != 0) {
-      RERR(&m, "binary .msh files are not read");
-      st = SLS_ERR_UNSUPPORTED;
-      goto cleanup;
-    }
-    if (!(version >= 2.0 && version < 3.0) && !(version >= 4.1 && version < 5.0)) {
-      RERR(&m, "gmsh format %g is not read (4.1 and 2.2 are)", version);
-      st = SLS_ERR_UNSUPPORTED;
-      goto cleanup;
-    }
-    v4 = version >= 4.0;
-    sls_reader_skip_line(&m.r);
-    if ((st = msh_expect(&m, "$EndMeshFormat")) != SLS_OK)
-      goto cleanup;
-  }
-  while ((t = sls_reader_token(&m.r)) != NULL) {
-    if (tok_is(t, "$Nodes")) {
-      size_t nblocks = 1, nb, n;
-      if (v4) {
-        size_t dummy;
-        if ((st = tok_size(&m, "entity block count", &nblocks)) != SLS_OK ||
-            (st = tok_size(&m, "node count", &dummy)) != SLS_OK)
-          goto cleanup;
-        sls_reader_skip_line(&m.r); /* min and max tags */
-      }
-      for (nb = 0; nb < nblocks; nb++) {
-        size_t param = 0, start;
-        if (v4) {
-          size_t dim, etag;
-          if ((st = tok_size(&m, "entity dimension", &dim)) != SLS_OK ||
-              (st = tok_size(&m, "entity tag", &etag)) != SLS_OK ||
-              (st = tok_size(&m, "parametric flag", &param)) != SLS_OK ||
-              (st = tok_size(&m, "node count", &n)) != SLS_OK)
-            goto cleanup;
-          start = ntags;
-          for (i = 0; i < n; i++) {
-            long long tg;
-            t = sls_reader_token(&m.r);
-            if (!t || !sls_parse_long(t, &tg)) {
-              RERR(&m, "expected a node tag, got '%s'", t ? t : "end of file");
-              st = SLS_ERR_PARSE;
-              goto cleanup;
-            }
-            if (sls_grow((void **)&tags, &cap_tags, ntags + 1, sizeof *tags)) {
-              st = SLS_ERR_NO_MEMORY;
-              goto cleanup;
-            }
-            tags[ntags].tag = tg;
-            tags[ntags].idx = m.nn + (ntags - start);
-            ntags++;
-          }
-          for (i = 0; i < n; i++) {
-            double p[3];
-            for (k = 0; k < 3; k++)
-              if ((st = tok_double(&m, "node coordinate", &p[k])) != SLS_OK)
-                goto cleanup;
-            sls_reader_skip_line(&m.r); /* parametric coordinates, if any */
-            if ((st = add_node(&m, p)) != SLS_OK)
-              goto cleanup;
-          }
-        } else {
-          if ((st = tok_size(&m, "node count", &n)) != SLS_OK)
-            goto cleanup;
-          for (i = 0; i < n; i++) {
-            long long tg;
-            double p[3];
-            t = sls_reader_token(&m.r);
-            if (!t || !sls_parse_long(t, &tg)) {
-              RERR(&m, "expected a node tag, got '%s'", t ? t : "end of file");
-              st = SLS_ERR_PARSE;
-              goto cleanup;
-            }
-            for (k = 0; k < 3; k++)
-              if ((st = tok_double(&m, "node coordinate", &p[k])) != SLS_OK)
-                goto cleanup;
-            if (sls_grow((void **)&tags, &cap_tags, ntags + 1, sizeof *tags)) {
-              st = SLS_ERR_NO_MEMORY;
-              goto cleanup;
-            }
-            tags[ntags].tag = tg;
-            tags[ntags].idx = m.nn;
-            ntags++;
-            if ((st = add_node(&m, p)) != SLS_OK)
-              goto cleanup;
-          }
-        }
-      }
-      if ((st = msh_expect(&m, "$EndNodes")) != SLS_OK)
-        goto cleanup;
+  while ((s = sls_reader_token(&m.r)) != NULL) {
+    if (tok_is(s, "$Nodes")) {
+      st = msh_nodes(&m, v4, &t);
       have_nodes = 1;
-    } else if (tok_is(t, "$Elements")) {
-      size_t nblocks = 1, nb, n, type = 0;
-      if (v4) {
-        size_t dummy;
-        if ((st = tok_size(&m, "entity block count", &nblocks)) != SLS_OK ||
-            (st = tok_size(&m, "element count", &dummy)) != SLS_OK)
-          goto cleanup;
-        sls_reader_skip_line(&m.r);
-      }
-      for (nb = 0; nb < nblocks; nb++) {
-        if (v4) {
-          size_t dim, etag;
-          if ((st = tok_size(&m, "entity dimension", &dim)) != SLS_OK ||
-              (st = tok_size(&m, "entity tag", &etag)) != SLS_OK ||
-              (st = tok_size(&m, "element type", &type)) != SLS_OK ||
-              (st = tok_size(&m, "element count", &n)) != SLS_OK)
-            goto cleanup;
-        } else if ((st = tok_size(&m, "element count", &n)) != SLS_OK)
-          goto cleanup;
-        for (i = 0; i < n; i++) {
-          size_t h[8] = {0}, etag;
-          if ((st = tok_size(&m, "element tag", &etag)) != SLS_OK)
-            goto cleanup;
-          if (!v4) {
-            size_t nt;
-            if ((st = tok_size(&m, "element type", &type)) != SLS_OK || (st = tok_size(&m, "tag count", &nt)) != SLS_OK)
-              goto cleanup;
-            if (type == 5)
-              for (k = 0; k < nt; k++)
-                if (!sls_reader_token(&m.r)) {
-                  RERR(&m, "end of file in an element");
-                  st = SLS_ERR_PARSE;
-                  goto cleanup;
-                }
-          }
-          if (type != 5) {
-            m.skipped++;
-            sls_reader_skip_line(&m.r);
-            continue;
-          }
-          if (sls_grow((void **)&etags, &cap_et, net + 8, sizeof *etags)) {
-            st = SLS_ERR_NO_MEMORY;
-            goto cleanup;
-          }
-          for (k = 0; k < 8; k++) {
-            t = sls_reader_token(&m.r);
-            if (!t || !sls_parse_long(t, &etags[net + k])) {
-              RERR(&m, "element %zu: expected a node tag, got '%s'", etag, t ? t : "end of file");
-              st = SLS_ERR_PARSE;
-              goto cleanup;
-            }
-          }
-          net += 8;
-          if ((st = add_hex(&m, h)) != SLS_OK)
-            goto cleanup;
-          sls_reader_skip_line(&m.r);
-        }
-      }
-      if ((st = msh_expect(&m, "$EndElements")) != SLS_OK)
-        goto cleanup;
+    } else if (tok_is(s, "$Elements")) {
+      st = msh_elements(&m, v4, &t);
       have_elems = 1;
-    } else if (t[0] == '$') {
-      if ((st = msh_skip_section(&m, t)) != SLS_OK)
-        goto cleanup;
-    } else {
-      RERR(&m, "unexpected '%s' between sections", t);
+    } else if (s[0] == '$')
+      st = msh_skip_section(&m, s);
+    else {
+      RERR(&m, "unexpected '%s' between sections", s);
       st = SLS_ERR_PARSE;
-      goto cleanup;
     }
+    if (st != SLS_OK)
+      goto cleanup;
   }
-  if (m.r.oom) {
-    st = SLS_ERR_NO_MEMORY;
+  st = SLS_ERR_NO_MEMORY;
+  if (m.r.oom)
     goto cleanup;
-  }
   if (!have_nodes || !have_elems) {
     RERR(&m, "end of file: no %s section", have_nodes ? "$Elements" : "$Nodes");
     st = SLS_ERR_PARSE;
     goto cleanup;
   }
-  /* node tags -> indices */
-  if (ntags)
-    qsort(tags, ntags, sizeof *tags, cmp_tag);
-  for (i = 1; i < ntags; i++)
-    if (tags[i].tag == tags[i - 1].tag) {
-      sls_io_logf(log, log_user, SLS_LOG_ERROR, "%s: node tag %lld appears twice", path, tags[i].tag);
-      st = SLS_ERR_PARSE;
-      goto cleanup;
-    }
-  for (j = 0; j < m.nh; j++)
-    for (k = 0; k < 8; k++) {
-      tagidx_t key, *hit;
-      key.tag = etags[8 * j + k];
-      key.idx = 0;
-      hit = ntags ? bsearch(&key, tags, ntags, sizeof *tags, cmp_tag) : NULL;
-      if (!hit) {
-        sls_io_logf(log, log_user, SLS_LOG_ERROR, "%s:%zu: element uses node tag %lld, which no node has", path,
-                    m.hex_line[j], key.tag);
-        st = SLS_ERR_PARSE;
-        goto cleanup;
-      }
-      m.hex[8 * j + k] = hit->idx;
-    }
-  st = finish(&m, out);
+  if ((st = msh_resolve(&m, &t, path)) == SLS_OK)
+    st = finish(&m, out);
 cleanup:
-  free(tags);
-  free(etags);
+  free(t.tags);
+  free(t.etags);
   mreader_free(&m);
   return st;
 }
