@@ -68,9 +68,10 @@ static sls_status_t shape_triangles(const sls_msh_t *m, const sls_model_volume_t
     for (t = 0; t < V->ntarget; t++)
       for (b = 0; b < m->nblocks; b++) {
         const sls_msh_block_t *bl = &m->blocks[b];
-        int ncorner = bl->type == 2 || bl->type == 9 || (bl->type >= 20 && bl->type <= 25) ? 3 : 4;
-        if (bl->dim != 2 || bl->tag != V->target_surf[t])
-          continue;
+        int tri = bl->type == 2 || bl->type == 9 || (bl->type >= 20 && bl->type <= 25);
+        int quad = bl->type == 3 || bl->type == 10 || bl->type == 16, ncorner = tri ? 3 : 4;
+        if (bl->dim != 2 || bl->tag != V->target_surf[t] || !(tri || quad))
+          continue; /* a line or point element on a surface has no area to land on */
         for (i = 0; i < bl->count; i++) {
           const size_t *e = bl->nodes + i * bl->nper;
           int k, ntr = ncorner - 2, c;
