@@ -588,11 +588,16 @@ static sls_status_t make_one(sls_mprep_t *P, size_t v, const sls_result_t *r, co
   if (r->status != SLS_OK)
     return sls_mvol_fail(V, r->status, "the projection that makes the target cap failed: %s",
                          sls_status_string(r->status));
-  if (W->has_shape) {
-    if ((st = shape_triangles(P->m, V, &s)) != SLS_OK || (st = shape_grid(&s)) != SLS_OK)
-      goto done;
-  } else if ((st = shape_plane(P, v, &s)) != SLS_OK)
+  if (W->has_shape && (st = shape_triangles(P->m, V, &s)) != SLS_OK)
     goto done;
+  if (s.ntri) {
+    if ((st = shape_grid(&s)) != SLS_OK)
+      goto done;
+  } else { /* no element with an area: the plane of the boundary */
+    shape_free(&s);
+    if ((st = shape_plane(P, v, &s)) != SLS_OK)
+      goto done;
+  }
   st = SLS_ERR_NO_MEMORY;
   pos = malloc(3 * W->N * sizeof *pos);
   if (!pos)
