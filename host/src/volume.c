@@ -726,13 +726,103 @@ static sls_status_t expect_header(parser_t *p, const char *key, int with_count, 
   return SLS_OK;
 }
 
+/* The quads block: nquads lines of 4 node indices below nnodes; quads
+ * [4 nquads] and the line of each (quad_line) grow with what is read. */
+static sls_status_t read_quads(parser_t *p, size_t qline, size_t nquads, size_t nnodes, size_t **quads,
+                               size_t **quad_line)
+{
+  size_t cap_q = 0, cap_ql = 0, i, k;
+  char *tok[4];
+  int n;
+  for (i = 0; i < nquads; i++) {
+    if (!next_line(p) || is_keyword_line(p->line)) {
+      if (p->line)
+        PERR("the quads block (line %zu) has %zu lines, its header says %zu", qline, i, nquads);
+      else
+        sls_io_logf(p->log, p->user, SLS_LOG_ERROR,
+                    "%s:%zu: end of file: the quads block (line %zu) has %zu lines, its header says %zu", p->file,
+                    p->r.line, qline, i, nquads);
+      return SLS_ERR_PARSE;
+    }
+    p->have = 0;
+    if (sls_grow((void **)quads, &cap_q, 4 * (i + 1), sizeof(size_t)) ||
+        sls_grow((void **)quad_line, &cap_ql, i + 1, sizeof(size_t)))
+      return SLS_ERR_NO_MEMORY;
+    n = split(p->line, tok, 4);
+    if (n != 4) {
+      PERR("quad %zu: expected 4 node indices, got %s%d", i, n > 4 ? "more than " : "", n > 4 ? 4 : n);
+      return SLS_ERR_PARSE;
+    }
+    for (k = 0; k < 4; k++) {
+      size_t idx;
+      if (!sls_parse_size(tok[k], &idx)) {
+        PERR("quad %zu: '%s' is not a node index (0-based, non-negative integer)", i, tok[k]);
+        return SLS_ERR_PARSE;
+      }
+      if (idx >= nnodes) {
+        PERR("quad %zu: node index %zu out of range (there are %zu nodes)", i, idx, nnodes);
+        return SLS_ERR_PARSE;
+      }
+      (*quads)[4 * i + k] = idx;
+    }
+    (*quad_line)[i] = p->r.line;
+  }
+  return SLS_OK;
+}
+
+static int line_is(const char *line, const char *kw)
+{
+  size_t n = strlen(kw);
+  return line && strncmp(line, kw, n) == 0 && (line[n] == 0 || isspace((unsigned char)line[n]));
+}
+
+/* The L - 1 layer blocks of B lines each (B from the analysed cap), then
+ * "end"; v->layers filled. */
+static sls_status_t read_layers(parser_t *p, sls_volume_t *v, size_t lline)
+{
+  size_t nlayers = v->nlayers, k, cap_l = 0, eline;
+  double *lay = NULL;
+  sls_status_t st = SLS_OK;
+  for (k = 1; k < nlayers && st == SLS_OK; k++) {
+    size_t l_line, cap_b = 0;
+    double *blk = NULL; /* a scratch block grown from what is read, then appended */
+    if (next_line(p) && line_is(p->line, "end")) {
+      PERR("'layers %zu' (line %zu) needs %zu layer blocks, found %zu", nlayers, lline, nlayers - 1, k - 1);
+      st = SLS_ERR_PARSE;
+      break;
+    }
+    if ((st = expect_header(p, "layer", 0, NULL, &l_line)) != SLS_OK)
+      break;
+    st = read_points(p, "layer", l_line, v->nboundary, &blk, &cap_b, NULL, NULL);
+    if (st == SLS_OK && sls_grow((void **)&lay, &cap_l, 3 * v->nboundary * k, sizeof(double)))
+      st = SLS_ERR_NO_MEMORY;
+    if (st == SLS_OK)
+      memcpy(lay + 3 * v->nboundary * (k - 1), blk, 3 * v->nboundary * sizeof(double));
+    free(blk);
+  }
+  if (st == SLS_OK && next_line(p) && line_is(p->line, "layer")) {
+    PERR("'layers %zu' (line %zu) allows %zu layer blocks, this is one more", nlayers, lline, nlayers - 1);
+    st = SLS_ERR_PARSE;
+  }
+  if (st == SLS_OK)
+    st = expect_header(p, "end", 0, NULL, &eline);
+  if (st == SLS_OK && nlayers > 1 && !lay)
+    st = SLS_ERR_NO_MEMORY;
+  if (st != SLS_OK) {
+    free(lay);
+    return st;
+  }
+  v->layers = lay;
+  return SLS_OK;
+}
+
 static sls_status_t read_one(parser_t *p, size_t index, sls_volume_t **out)
 {
   sls_status_t st = SLS_OK;
-  double *src = NULL, *tgt = NULL, *lay = NULL;
+  double *src = NULL, *tgt = NULL;
   size_t *quads = NULL, *node_line = NULL, *quad_line = NULL, *target_line = NULL;
-  size_t cap_s = 0, cap_t = 0, cap_l = 0, cap_q = 0, cap_nl = 0, cap_ql = 0, cap_tl = 0;
-  size_t nnodes = 0, nquads = 0, nlayers = 0, hline, nline, qline, tline, lline, i, k;
+  size_t cap_s = 0, cap_t = 0, cap_nl = 0, cap_tl = 0;
+  size_t nnodes = 0, nquads = 0, nlayers = 0, hline, nline, qline, tline, lline;
   sls_volume_t *v = NULL;
   char *tok[4];
   char name[256];
@@ -740,7 +830,6 @@ static sls_status_t read_one(parser_t *p, size_t index, sls_volume_t **out)
   msgctx_t c;
 
   *out = NULL;
-  /* header */
   hline = p->r.line;
   p->have = 0;
   n = split(p->line, tok, 3);
@@ -753,83 +842,32 @@ static sls_status_t read_one(parser_t *p, size_t index, sls_volume_t **out)
     snprintf(name, sizeof name, "%s", tok[2]);
   else
     snprintf(name, sizeof name, "%s#%zu", p->file, index + 1);
-
-  if ((st = expect_header(p, "nodes", 1, &nnodes, &nline)) != SLS_OK)
-    goto cleanup;
-  if ((st = read_points(p, "nodes", nline, nnodes, &src, &cap_s, &node_line, &cap_nl)) != SLS_OK)
-    goto cleanup;
-  if ((st = expect_header(p, "quads", 1, &nquads, &qline)) != SLS_OK)
-    goto cleanup;
-  for (i = 0; i < nquads; i++) {
-    if (!next_line(p) || is_keyword_line(p->line)) {
-      if (p->line)
-        PERR("the quads block (line %zu) has %zu lines, its header says %zu", qline, i, nquads);
-      else
-        sls_io_logf(p->log, p->user, SLS_LOG_ERROR,
-                    "%s:%zu: end of file: the quads block (line %zu) has %zu lines, its header says %zu",
-                    p->file, p->r.line, qline, i, nquads);
-      st = SLS_ERR_PARSE;
-      goto cleanup;
-    }
-    p->have = 0;
-    if (sls_grow((void **)&quads, &cap_q, 4 * (i + 1), sizeof(size_t)) ||
-        sls_grow((void **)&quad_line, &cap_ql, i + 1, sizeof(size_t))) {
-      st = SLS_ERR_NO_MEMORY;
-      goto cleanup;
-    }
-    n = split(p->line, tok, 4);
-    if (n != 4) {
-      PERR("quad %zu: expected 4 node indices, got %s%d", i, n > 4 ? "more than " : "", n > 4 ? 4 : n);
-      st = SLS_ERR_PARSE;
-      goto cleanup;
-    }
-    for (k = 0; k < 4; k++) {
-      size_t idx;
-      if (!sls_parse_size(tok[k], &idx)) {
-        PERR("quad %zu: '%s' is not a node index (0-based, non-negative integer)", i, tok[k]);
-        st = SLS_ERR_PARSE;
-        goto cleanup;
-      }
-      if (idx >= nnodes) {
-        PERR("quad %zu: node index %zu out of range (there are %zu nodes)", i, idx, nnodes);
-        st = SLS_ERR_PARSE;
-        goto cleanup;
-      }
-      quads[4 * i + k] = idx;
-    }
-    quad_line[i] = p->r.line;
-  }
-  if ((st = expect_header(p, "target", 0, NULL, &tline)) != SLS_OK)
-    goto cleanup;
-  if ((st = read_points(p, "target", tline, nnodes, &tgt, &cap_t, &target_line, &cap_tl)) != SLS_OK)
-    goto cleanup;
-  if ((st = expect_header(p, "layers", 1, &nlayers, &lline)) != SLS_OK)
+  if ((st = expect_header(p, "nodes", 1, &nnodes, &nline)) != SLS_OK ||
+      (st = read_points(p, "nodes", nline, nnodes, &src, &cap_s, &node_line, &cap_nl)) != SLS_OK ||
+      (st = expect_header(p, "quads", 1, &nquads, &qline)) != SLS_OK ||
+      (st = read_quads(p, qline, nquads, nnodes, &quads, &quad_line)) != SLS_OK ||
+      (st = expect_header(p, "target", 0, NULL, &tline)) != SLS_OK ||
+      (st = read_points(p, "target", tline, nnodes, &tgt, &cap_t, &target_line, &cap_tl)) != SLS_OK ||
+      (st = expect_header(p, "layers", 1, &nlayers, &lline)) != SLS_OK)
     goto cleanup;
   if (nlayers < 1) {
     sls_io_logf(p->log, p->user, SLS_LOG_ERROR, "%s:%zu: layers must be >= 1", p->file, lline);
     st = SLS_ERR_PARSE;
     goto cleanup;
   }
-  /* build the volume and its topology before the layer blocks: B sizes them */
-  st = sls_volume_new(name, 0, 0, nlayers, &v);
-  if (st != SLS_OK)
+  /* the volume and its topology before the layer blocks: B sizes them */
+  if ((st = sls_volume_new(name, 0, 0, nlayers, &v)) != SLS_OK)
     goto cleanup;
   free(v->source);
   free(v->target);
   free(v->quads);
   v->nnodes = nnodes;
   v->nquads = nquads;
-  v->source = src;
-  v->target = tgt;
-  v->quads = quads;
+  v->source = src ? src : malloc(3 * sizeof(double)); /* non-NULL also when empty */
+  v->target = tgt ? tgt : malloc(3 * sizeof(double));
+  v->quads = quads ? quads : malloc(4 * sizeof(size_t));
   src = tgt = NULL;
   quads = NULL;
-  if (nnodes == 0) { /* keep the arrays non-NULL */
-    v->source = malloc(3 * sizeof(double));
-    v->target = malloc(3 * sizeof(double));
-  }
-  if (nquads == 0 && !v->quads)
-    v->quads = malloc(4 * sizeof(size_t));
   if (!v->source || !v->target || !v->quads) {
     st = SLS_ERR_NO_MEMORY;
     goto cleanup;
@@ -843,64 +881,22 @@ static sls_status_t read_one(parser_t *p, size_t index, sls_volume_t **out)
   c.header_line = hline;
   c.log = p->log;
   c.user = p->user;
-  {
-    /* topology wants layers allocated only from what is read: keep L = 1 for now */
-    size_t L = v->nlayers;
-    v->nlayers = 1;
-    st = analyse(v, &c);
-    v->nlayers = L;
-  }
+  v->nlayers = 1; /* analyse allocates no layers: they come from what is read */
+  st = analyse(v, &c);
+  v->nlayers = nlayers;
   if (st != SLS_OK) {
     if (st == SLS_ERR_INVALID_ARGUMENT)
       st = SLS_ERR_PARSE;
     goto cleanup;
   }
-  for (k = 1; k < nlayers; k++) {
-    size_t l_line;
-    if (next_line(p) && strncmp(p->line, "end", 3) == 0 && (p->line[3] == 0 || isspace((unsigned char)p->line[3]))) {
-      PERR("'layers %zu' (line %zu) needs %zu layer blocks, found %zu", nlayers, lline, nlayers - 1, k - 1);
-      st = SLS_ERR_PARSE;
-      goto cleanup;
-    }
-    if ((st = expect_header(p, "layer", 0, NULL, &l_line)) != SLS_OK)
-      goto cleanup;
-    {
-      /* read into a scratch block grown from what is read, then append */
-      double *blk = NULL;
-      size_t cap_b = 0;
-      st = read_points(p, "layer", l_line, v->nboundary, &blk, &cap_b, NULL, NULL);
-      if (st == SLS_OK && sls_grow((void **)&lay, &cap_l, 3 * v->nboundary * k, sizeof(double)))
-        st = SLS_ERR_NO_MEMORY;
-      if (st == SLS_OK)
-        memcpy(lay + 3 * v->nboundary * (k - 1), blk, 3 * v->nboundary * sizeof(double));
-      free(blk);
-      if (st != SLS_OK)
-        goto cleanup;
-    }
-  }
-  if (next_line(p) && strncmp(p->line, "layer", 5) == 0 && (p->line[5] == 0 || isspace((unsigned char)p->line[5]))) {
-    PERR("'layers %zu' (line %zu) allows %zu layer blocks, this is one more", nlayers, lline, nlayers - 1);
-    st = SLS_ERR_PARSE;
+  if ((st = read_layers(p, v, lline)) != SLS_OK)
     goto cleanup;
-  }
-  {
-    size_t eline;
-    if ((st = expect_header(p, "end", 0, NULL, &eline)) != SLS_OK)
-      goto cleanup;
-  }
-  v->layers = lay;
-  lay = NULL;
-  if (nlayers > 1 && !v->layers) {
-    st = SLS_ERR_NO_MEMORY;
-    goto cleanup;
-  }
   *out = v;
   v = NULL;
 cleanup:
   sls_volume_destroy(v);
   free(src);
   free(tgt);
-  free(lay);
   free(quads);
   free(node_line);
   free(quad_line);
