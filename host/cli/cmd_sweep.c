@@ -121,117 +121,128 @@ static void print_summary(const sls_cli_inputs_t *in, size_t nfailed, size_t npr
          so->mode == SLS_SWEEP_ADVANCING ? "advancing" : "caps", so->correction ? "on" : "off");
 }
 
+/* What `sweep` was asked for. */
+typedef struct sweep_args {
+  sls_cli_proj_t p;
+  sls_sweep_options_t so;
+  const char *out, *qjson, *gen;
+  char **files;
+  size_t nfiles;
+} sweep_args_t;
+
+/* An option with a value into *dst (sls_cli_opt's return). */
+static int string_opt(int argc, char **argv, int *i, const char *name, const char *short_name, const char **dst)
+{
+  const char *val;
+  int m = sls_cli_opt(argc, argv, i, name, short_name, &val);
+  if (m > 0)
+    *dst = val;
+  return m;
+}
+
+/* Returns -1 (usage error, printed), 0 to go on, 1 for --help (printed). */
+static int parse_args(int argc, char **argv, sweep_args_t *a)
+{
+  int i, m;
+  for (i = 1; i < argc; i++) {
+    if (sls_cli_is_help(argv[i])) {
+      usage(stdout);
+      return 1;
+    }
+    if ((m = sls_cli_proj_option(argc, argv, &i, ~0u, &a->p)) != 0 ||
+        (m = sls_cli_sweep_option(argc, argv, &i, &a->so)) != 0) {
+      if (m < 0)
+        return -1;
+      continue;
+    }
+    if ((m = string_opt(argc, argv, &i, "--output", "-o", &a->out)) != 0 ||
+        (m = string_opt(argc, argv, &i, "--quality-json", NULL, &a->qjson)) != 0 ||
+        (m = string_opt(argc, argv, &i, "--gen", NULL, &a->gen)) != 0) {
+      if (m < 0)
+        return -1;
+      continue;
+    }
+    if (argv[i][0] == '-' && argv[i][1] != '\0') {
+      sls_cli_error("sweep: unknown option '%s' (see 'sweepls sweep --help')", argv[i]);
+      return -1;
+    }
+    a->files[a->nfiles++] = argv[i];
+  }
+  if (a->p.opt.functional == SLS_FUNCTIONAL_H_USER) {
+    sls_cli_error("sweep: --functional H-user needs per-layer uX, uY; use H, F or G");
+    return -1;
+  }
+  if (a->out) {
+    char ext[16];
+    sls_path_ext(a->out, ext, sizeof ext);
+    if (strcmp(ext, ".vtk") && strcmp(ext, ".vtu") && strcmp(ext, ".msh")) {
+      sls_cli_error("-o %s: the extension must be .vtk, .vtu or .msh", a->out);
+      return -1;
+    }
+  }
+  return 0;
+}
+
+/* The hexes of the run (and, with models, the one conforming model mesh);
+ * the sweep result is freed once the model mesh holds what is needed. */
+static sls_status_t build_mesh(const sls_cli_inputs_t *in, sls_sweep_result_t **r, sls_hexmesh_t **mesh,
+                               sls_msh_t **model_mesh)
+{
+  sls_status_t st;
+  if (!in->nmodels)
+    return (*mesh = sls_cli_ok_mesh(*r, 1)) ? SLS_OK : SLS_ERR_NO_MEMORY;
+  if ((st = sls_cli_inputs_mesh(in, *r, model_mesh)) != SLS_OK || (st = sls_msh_hexmesh(*model_mesh, mesh)) != SLS_OK)
+    return st;
+  sls_sweep_result_destroy(*r);
+  *r = NULL;
+  return SLS_OK;
+}
+
 int sls_cli_sweep(int argc, char **argv)
 {
-  sls_cli_proj_t p;
+  sweep_args_t a;
   sls_cli_engine_t eng;
-  sls_sweep_options_t so;
   sls_sweep_result_t *r = NULL;
   sls_hexmesh_t *mesh = NULL;
   sls_msh_t *model_mesh = NULL;
   sls_quality_summary_t qs;
   sls_cli_inputs_t in;
   progress_state_t ps = {0, 0};
-  const char *out = NULL, *qjson = NULL, *gen = NULL, *val;
-  char **files = NULL;
-  size_t nfiles = 0, nfailed = 0, nproblems = 0;
-  int i, m, rc = SLS_CLI_EXIT_USAGE, have_eng = 0;
+  size_t nfailed = 0, nproblems = 0;
+  int rc = SLS_CLI_EXIT_USAGE, have_eng = 0, m;
   sls_status_t st;
 
+  memset(&a, 0, sizeof a);
   memset(&eng, 0, sizeof eng);
   memset(&in, 0, sizeof in);
-  sls_cli_proj_init(&p);
-  sls_sweep_options_init(&so);
-  files = calloc((size_t)argc + 1, sizeof *files);
-  if (!files)
+  sls_cli_proj_init(&a.p);
+  sls_sweep_options_init(&a.so);
+  if (!(a.files = calloc((size_t)argc + 1, sizeof *a.files)))
     goto cleanup;
-  for (i = 1; i < argc; i++) {
-    if (sls_cli_is_help(argv[i])) {
-      usage(stdout);
-      rc = SLS_CLI_EXIT_OK;
-      goto cleanup;
-    }
-    if ((m = sls_cli_proj_option(argc, argv, &i, ~0u, &p)) != 0) {
-      if (m < 0)
-        goto cleanup;
-      continue;
-    }
-    if ((m = sls_cli_sweep_option(argc, argv, &i, &so)) != 0) {
-      if (m < 0)
-        goto cleanup;
-      continue;
-    }
-    if ((m = sls_cli_opt(argc, argv, &i, "--output", "-o", &val)) != 0) {
-      if (m < 0)
-        goto cleanup;
-      out = val;
-      continue;
-    }
-    if ((m = sls_cli_opt(argc, argv, &i, "--quality-json", NULL, &val)) != 0) {
-      if (m < 0)
-        goto cleanup;
-      qjson = val;
-      continue;
-    }
-    if ((m = sls_cli_opt(argc, argv, &i, "--gen", NULL, &val)) != 0) {
-      if (m < 0)
-        goto cleanup;
-      gen = val;
-      continue;
-    }
-    if (argv[i][0] == '-' && argv[i][1] != '\0') {
-      sls_cli_error("sweep: unknown option '%s' (see 'sweepls sweep --help')", argv[i]);
-      goto cleanup;
-    }
-    files[nfiles++] = argv[i];
-  }
-  if (p.opt.functional == SLS_FUNCTIONAL_H_USER) {
-    sls_cli_error("sweep: --functional H-user needs per-layer uX, uY; use H, F or G");
+  if ((m = parse_args(argc, argv, &a)) != 0) {
+    rc = m > 0 ? SLS_CLI_EXIT_OK : SLS_CLI_EXIT_USAGE;
     goto cleanup;
   }
-  if (out) {
-    char ext[16];
-    sls_path_ext(out, ext, sizeof ext);
-    if (strcmp(ext, ".vtk") && strcmp(ext, ".vtu") && strcmp(ext, ".msh")) {
-      sls_cli_error("-o %s: the extension must be .vtk, .vtu or .msh", out);
-      goto cleanup;
-    }
-  }
-  if (sls_cli_inputs_read(&in, files, nfiles, gen))
-    goto cleanup;
-  if (sls_cli_engine_open(&eng, &p))
+  if (sls_cli_inputs_read(&in, a.files, a.nfiles, a.gen) || sls_cli_engine_open(&eng, &a.p))
     goto cleanup;
   have_eng = 1;
-  if (sls_cli_inputs_prepare(&in, &eng, &p))
+  if (sls_cli_inputs_prepare(&in, &eng, &a.p))
     goto cleanup;
   ps.tty = isatty(STDERR_FILENO);
-  so.proj = p.opt;
-  so.progress = on_progress;
-  so.progress_user = &ps;
-  st = run_sweep(&eng, &p, &in, &so, &r);
-  if (st != SLS_OK) {
+  a.so.proj = a.p.opt;
+  a.so.progress = on_progress;
+  a.so.progress_user = &ps;
+  if ((st = run_sweep(&eng, &a.p, &in, &a.so, &r)) != SLS_OK) {
     sls_cli_error("sweep (%s backend): %s", sls_cli_engine_name(&eng), sls_status_string(st));
     goto cleanup;
   }
   nfailed = report_failures(&in, r) + in.nfailed;
-  if (in.nmodels) {
-    st = sls_cli_inputs_mesh(&in, r, &model_mesh);
-    if (st == SLS_OK)
-      st = sls_msh_hexmesh(model_mesh, &mesh);
-  } else
-    st = (mesh = sls_cli_ok_mesh(r, 1)) ? SLS_OK : SLS_ERR_NO_MEMORY;
-  if (st != SLS_OK) {
+  nproblems = r->nproblems;
+  if (build_mesh(&in, &r, &mesh, &model_mesh) != SLS_OK) {
     sls_cli_error("out of memory for the mesh");
     goto cleanup;
   }
-  if (model_mesh) { /* the model mesh holds what is needed of the sweep now */
-    nproblems = r->nproblems;
-    sls_sweep_result_destroy(r);
-    r = NULL;
-  } else
-    nproblems = r->nproblems;
-  st = sls_cli_mesh_quality(&eng, &p, mesh);
-  if (st != SLS_OK) {
+  if ((st = sls_cli_mesh_quality(&eng, &a.p, mesh)) != SLS_OK) {
     sls_cli_error("quality: %s", sls_status_string(st));
     goto cleanup;
   }
@@ -239,12 +250,12 @@ int sls_cli_sweep(int argc, char **argv)
     sls_cli_error("quality summary failed");
     goto cleanup;
   }
-  print_summary(&in, nfailed, nproblems, mesh, &eng, &p, &so);
+  print_summary(&in, nfailed, nproblems, mesh, &eng, &a.p, &a.so);
   sls_quality_print(stdout, &qs);
   fflush(stdout);
-  if (qjson && sls_quality_write_json_file(qjson, &qs, sls_cli_log, NULL) != SLS_OK)
+  if (a.qjson && sls_quality_write_json_file(a.qjson, &qs, sls_cli_log, NULL) != SLS_OK)
     goto cleanup;
-  if (out && write_mesh(out, mesh, model_mesh) != SLS_OK)
+  if (a.out && write_mesh(a.out, mesh, model_mesh) != SLS_OK)
     goto cleanup;
   rc = nfailed ? SLS_CLI_EXIT_FAILED : SLS_CLI_EXIT_OK;
 cleanup:
@@ -254,6 +265,6 @@ cleanup:
   sls_hexmesh_destroy(mesh);
   sls_msh_destroy(model_mesh);
   sls_cli_inputs_free(&in);
-  free(files);
+  free(a.files);
   return rc;
 }
