@@ -99,6 +99,71 @@ static const char *functional_name(sls_functional_t f)
   }
 }
 
+/* Every field of problem k (ok and of the same case in both backends),
+ * each against its scale S (README.md). */
+static void compare_problem(const sls_batch_view_t *v, size_t k, const sls_result_t *a, const sls_result_t *r,
+                            const double *mc, const double *mr, double tol, field_stat_t *fs, int *fail)
+{
+  double len = problem_size(v, k), amax = 0;
+  size_t q = v->inner_ptr[k + 1] - v->inner_ptr[k];
+  int i;
+  for (i = 0; i < 9; i++)
+    amax = fmax(amax, fabs(r->A[i]));
+  compare(&fs[F_A], k, a->A, r->A, 9, amax, tol, &fail[F_A]);
+  compare(&fs[F_T], k, a->t, r->t, 3, len * fmax(1.0, amax), tol, &fail[F_T]);
+  compare(&fs[F_CX], k, a->cX, r->cX, 3, len, tol, &fail[F_CX]);
+  compare(&fs[F_CY], k, a->cY, r->cY, 3, len, tol, &fail[F_CY]);
+  if (r->kase != SLS_CASE_F && r->kase != SLS_CASE_G) {
+    compare(&fs[F_UX], k, a->uX, r->uX, 3, 1.0, tol, &fail[F_UX]);
+    compare(&fs[F_UY], k, a->uY, r->uY, 3, 1.0, tol, &fail[F_UY]);
+  }
+  compare(&fs[F_SIGMA], k, a->sigma, r->sigma, 3, r->sigma[0], tol, &fail[F_SIGMA]);
+  compare(&fs[F_RMS], k, &a->rms, &r->rms, 1, len, tol, &fail[F_RMS]);
+  if (q)
+    compare(&fs[F_INNER], k, mc + 3 * v->inner_ptr[k], mr + 3 * v->inner_ptr[k], 3 * q, len * fmax(1.0, amax), tol,
+            &fail[F_INNER]);
+}
+
+/* BATCH, --tol and the shared options; returns -1 (printed), 0, or 1 for --help. */
+static int parse_check_args(int argc, char **argv, sls_cli_proj_t *p, const char **path, double *tol)
+{
+  const char *val;
+  int i, m;
+  for (i = 1; i < argc; i++) {
+    if (sls_cli_is_help(argv[i])) {
+      usage(stdout);
+      return 1;
+    }
+    m = sls_cli_proj_option(argc, argv, &i,
+                            SLS_CLI_OPT_FUNCTIONAL | SLS_CLI_OPT_TAU | SLS_CLI_OPT_PRECISION | SLS_CLI_OPT_DEVICE, p);
+    if (m < 0)
+      return -1;
+    if (m > 0)
+      continue;
+    if ((m = sls_cli_opt(argc, argv, &i, "--tol", NULL, &val)) != 0) {
+      char *end;
+      if (m < 0)
+        return -1;
+      *tol = strtod(val, &end);
+      if (end == val || *end || !(*tol > 0) || !isfinite(*tol)) {
+        sls_cli_error("--tol: expected a positive number, got '%s'", val);
+        return -1;
+      }
+      continue;
+    }
+    if (argv[i][0] == '-' && argv[i][1] != '\0') {
+      sls_cli_error("check: unknown option '%s' (see 'sweepls check --help')", argv[i]);
+      return -1;
+    }
+    if (*path) {
+      sls_cli_error("check: one BATCH only, got '%s' and '%s'", *path, argv[i]);
+      return -1;
+    }
+    *path = argv[i];
+  }
+  return 0;
+}
+
 int sls_cli_check(int argc, char **argv)
 {
   sls_cli_proj_t p;
@@ -106,12 +171,12 @@ int sls_cli_check(int argc, char **argv)
   sls_batch_t *b = NULL;
   sls_batch_view_t v;
   sls_result_t *rc_res = NULL, *rr_res = NULL;
-  double *mc = NULL, *mr = NULL, tol = -1, amax, len;
-  const char *path = NULL, *val;
+  double *mc = NULL, *mr = NULL, tol = -1;
+  const char *path = NULL;
   field_stat_t fs[F_COUNT];
   int fail[F_COUNT];
-  int i, m, rc = SLS_CLI_EXIT_USAGE, have_eng = 0, have_path = 0, any_fail = 0, is_float;
-  size_t ninner, q, k, status_mis = 0, case_mis = 0, compared = 0, first_mis = 0;
+  int i, m, rc = SLS_CLI_EXIT_USAGE, have_eng = 0, any_fail = 0, is_float;
+  size_t ninner, k, status_mis = 0, case_mis = 0, compared = 0, first_mis = 0;
   sls_status_t st;
 
   memset(&eng, 0, sizeof eng);
@@ -119,43 +184,10 @@ int sls_cli_check(int argc, char **argv)
   memset(fail, 0, sizeof fail);
   sls_cli_proj_init(&p);
   p.backend = SLS_CLI_BACKEND_OPENCL;
-  for (i = 1; i < argc; i++) {
-    if (sls_cli_is_help(argv[i])) {
-      usage(stdout);
-      rc = SLS_CLI_EXIT_OK;
-      goto cleanup;
-    }
-    m = sls_cli_proj_option(argc, argv, &i,
-                            SLS_CLI_OPT_FUNCTIONAL | SLS_CLI_OPT_TAU | SLS_CLI_OPT_PRECISION |
-                              SLS_CLI_OPT_DEVICE,
-                            &p);
-    if (m < 0)
-      goto cleanup;
-    if (m > 0)
-      continue;
-    if ((m = sls_cli_opt(argc, argv, &i, "--tol", NULL, &val)) != 0) {
-      char *end;
-      if (m < 0)
-        goto cleanup;
-      tol = strtod(val, &end);
-      if (end == val || *end || !(tol > 0) || !isfinite(tol)) {
-        sls_cli_error("--tol: expected a positive number, got '%s'", val);
-        goto cleanup;
-      }
-      continue;
-    }
-    if (argv[i][0] == '-' && argv[i][1] != '\0') {
-      sls_cli_error("check: unknown option '%s' (see 'sweepls check --help')", argv[i]);
-      goto cleanup;
-    }
-    if (have_path) {
-      sls_cli_error("check: one BATCH only, got '%s' and '%s'", path, argv[i]);
-      goto cleanup;
-    }
-    path = argv[i];
-    have_path = 1;
+  if ((m = parse_check_args(argc, argv, &p, &path, &tol)) != 0) {
+    rc = m > 0 ? SLS_CLI_EXIT_OK : SLS_CLI_EXIT_USAGE;
+    goto cleanup;
   }
-
   if (sls_cli_file_is_volume(path)) {
     if (tol > 0)
       sls_cli_warning("--tol applies to batches; a volume check uses its own tolerances");
@@ -193,37 +225,17 @@ int sls_cli_check(int argc, char **argv)
 
   for (k = 0; k < v.nproblems; k++) {
     const sls_result_t *a = &rc_res[k], *r = &rr_res[k];
-    if (a->status != r->status) {
-      if (!status_mis++ && !case_mis)
+    if (a->status != r->status || (a->status == SLS_OK && a->kase != r->kase)) {
+      size_t *cnt = a->status != r->status ? &status_mis : &case_mis;
+      if (!status_mis && !case_mis)
         first_mis = k;
+      (*cnt)++;
       continue;
     }
     if (a->status != SLS_OK)
       continue;
-    if (a->kase != r->kase) {
-      if (!case_mis++ && !status_mis)
-        first_mis = k;
-      continue;
-    }
     compared++;
-    len = problem_size(&v, k);
-    amax = 0;
-    for (i = 0; i < 9; i++)
-      amax = fmax(amax, fabs(r->A[i]));
-    compare(&fs[F_A], k, a->A, r->A, 9, amax, tol, &fail[F_A]);
-    compare(&fs[F_T], k, a->t, r->t, 3, len * fmax(1.0, amax), tol, &fail[F_T]);
-    compare(&fs[F_CX], k, a->cX, r->cX, 3, len, tol, &fail[F_CX]);
-    compare(&fs[F_CY], k, a->cY, r->cY, 3, len, tol, &fail[F_CY]);
-    if (r->kase != SLS_CASE_F && r->kase != SLS_CASE_G) {
-      compare(&fs[F_UX], k, a->uX, r->uX, 3, 1.0, tol, &fail[F_UX]);
-      compare(&fs[F_UY], k, a->uY, r->uY, 3, 1.0, tol, &fail[F_UY]);
-    }
-    compare(&fs[F_SIGMA], k, a->sigma, r->sigma, 3, r->sigma[0], tol, &fail[F_SIGMA]);
-    compare(&fs[F_RMS], k, &a->rms, &r->rms, 1, len, tol, &fail[F_RMS]);
-    q = v.inner_ptr[k + 1] - v.inner_ptr[k];
-    if (q)
-      compare(&fs[F_INNER], k, mc + 3 * v.inner_ptr[k], mr + 3 * v.inner_ptr[k], 3 * q,
-              len * fmax(1.0, amax), tol, &fail[F_INNER]);
+    compare_problem(&v, k, a, r, mc, mr, tol, fs, fail);
   }
 
   printf("sweepls check: %zu problems, functional %s, tau %g; opencl on '%s' (%s) against the "
@@ -281,6 +293,78 @@ cleanup:
 #define VCHECK_QUALITY_DOUBLE 1e-7
 #define VCHECK_QUALITY_FLOAT 1e-3
 
+/* The largest node difference of the volumes both backends swept,
+ * relative to each volume's size (bounding-box diagonal) into *dn (its
+ * volume in *worst); returns the count of status mismatches (printed). */
+static int node_diff(const sls_cli_inputs_t *set, const sls_sweep_result_t *rc_, const sls_sweep_result_t *rr,
+                     double *dn, size_t *worst)
+{
+  size_t v, i;
+  int k, mism = 0;
+  for (v = 0; v < set->n; v++) {
+    double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY}, size = 0;
+    if (rc_->status[v] != rr->status[v]) {
+      mism++;
+      printf("volume %zu '%s': status opencl %s, reference %s\n", v, set->v[v]->name,
+             sls_status_string(rc_->status[v]), sls_status_string(rr->status[v]));
+      continue;
+    }
+    if (rr->status[v] != SLS_OK)
+      continue;
+    for (i = rr->node_off[v]; i < rr->node_off[v + 1]; i++)
+      for (k = 0; k < 3; k++) {
+        lo[k] = fmin(lo[k], rr->nodes[3 * i + k]);
+        hi[k] = fmax(hi[k], rr->nodes[3 * i + k]);
+      }
+    for (k = 0; k < 3; k++)
+      size += (hi[k] - lo[k]) * (hi[k] - lo[k]);
+    size = sqrt(size);
+    for (i = 3 * rr->node_off[v]; i < 3 * rr->node_off[v + 1]; i++) {
+      double d = fabs(rc_->nodes[i] - rr->nodes[i]) / (size > 0 ? size : 1);
+      if (!(d <= *dn)) {
+        *dn = isnan(d) ? INFINITY : d;
+        *worst = v;
+      }
+    }
+  }
+  return mism;
+}
+
+/* The options of a volume check; -1 on a bad one (printed). */
+static int parse_volume_args(int argc, char **argv, sls_cli_proj_t *p, sls_sweep_options_t *so, char **files,
+                             size_t *nfiles, const char **gen)
+{
+  const char *val;
+  int k, m;
+  for (k = 1; k < argc; k++) {
+    if ((m = sls_cli_proj_option(argc, argv, &k,
+                                 SLS_CLI_OPT_FUNCTIONAL | SLS_CLI_OPT_TAU | SLS_CLI_OPT_PRECISION | SLS_CLI_OPT_DEVICE,
+                                 p)) != 0 ||
+        (m = sls_cli_sweep_option(argc, argv, &k, so)) != 0) {
+      if (m < 0)
+        return -1;
+      continue;
+    }
+    if ((m = sls_cli_opt(argc, argv, &k, "--gen", NULL, &val)) != 0) {
+      if (m < 0)
+        return -1;
+      *gen = val;
+      continue;
+    }
+    if ((m = sls_cli_opt(argc, argv, &k, "--tol", NULL, &val)) != 0) {
+      if (m < 0)
+        return -1;
+      continue; /* batches only; sls_cli_check has warned */
+    }
+    if (argv[k][0] == '-' && argv[k][1] != '\0') {
+      sls_cli_error("check: unknown option '%s' for a volume (see 'sweepls check --help')", argv[k]);
+      return -1;
+    }
+    files[(*nfiles)++] = argv[k];
+  }
+  return 0;
+}
+
 int sls_cli_check_volume(int argc, char **argv)
 {
   sls_cli_proj_t p, pref;
@@ -290,9 +374,9 @@ int sls_cli_check_volume(int argc, char **argv)
   sls_hexmesh_t *mc = NULL, *mr = NULL;
   sls_cli_inputs_t set;
   char **files = NULL;
-  const char *gen = NULL, *val;
-  size_t nfiles = 0, v, i, worst_v = 0;
-  int k, m, rc = SLS_CLI_EXIT_USAGE, have_eng = 0, is_float, mism = 0;
+  const char *gen = NULL;
+  size_t nfiles = 0, i, worst_v = 0;
+  int rc = SLS_CLI_EXIT_USAGE, have_eng = 0, is_float, mism = 0;
   double dn = 0, df = 0, ds = 0, ntol, qtol;
 
   memset(&eng, 0, sizeof eng);
@@ -303,36 +387,8 @@ int sls_cli_check_volume(int argc, char **argv)
   files = calloc((size_t)argc + 1, sizeof *files);
   if (!files)
     goto cleanup;
-  for (k = 1; k < argc; k++) {
-    if ((m = sls_cli_proj_option(argc, argv, &k,
-                                 SLS_CLI_OPT_FUNCTIONAL | SLS_CLI_OPT_TAU | SLS_CLI_OPT_PRECISION | SLS_CLI_OPT_DEVICE,
-                                 &p)) != 0) {
-      if (m < 0)
-        goto cleanup;
-      continue;
-    }
-    if ((m = sls_cli_sweep_option(argc, argv, &k, &so)) != 0) {
-      if (m < 0)
-        goto cleanup;
-      continue;
-    }
-    if ((m = sls_cli_opt(argc, argv, &k, "--gen", NULL, &val)) != 0) {
-      if (m < 0)
-        goto cleanup;
-      gen = val;
-      continue;
-    }
-    if ((m = sls_cli_opt(argc, argv, &k, "--tol", NULL, &val)) != 0) {
-      if (m < 0)
-        goto cleanup;
-      continue; /* batches only; check (cmd_check.c) has warned */
-    }
-    if (argv[k][0] == '-' && argv[k][1] != '\0') {
-      sls_cli_error("check: unknown option '%s' for a volume (see 'sweepls check --help')", argv[k]);
-      goto cleanup;
-    }
-    files[nfiles++] = argv[k];
-  }
+  if (parse_volume_args(argc, argv, &p, &so, files, &nfiles, &gen))
+    goto cleanup;
   if (sls_cli_inputs_read(&set, files, nfiles, gen))
     goto cleanup;
   p.backend = SLS_CLI_BACKEND_OPENCL;
@@ -352,33 +408,7 @@ int sls_cli_check_volume(int argc, char **argv)
     sls_cli_error("check: a sweep failed as a whole");
     goto cleanup;
   }
-  for (v = 0; v < set.n; v++) {
-    const sls_volume_t *vol = set.v[v];
-    double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY}, size = 0;
-    if (rc_->status[v] != rr->status[v]) {
-      mism++;
-      printf("volume %zu '%s': status opencl %s, reference %s\n", v, vol->name, sls_status_string(rc_->status[v]),
-             sls_status_string(rr->status[v]));
-      continue;
-    }
-    if (rr->status[v] != SLS_OK)
-      continue;
-    for (i = rr->node_off[v]; i < rr->node_off[v + 1]; i++)
-      for (k = 0; k < 3; k++) {
-        lo[k] = fmin(lo[k], rr->nodes[3 * i + k]);
-        hi[k] = fmax(hi[k], rr->nodes[3 * i + k]);
-      }
-    for (k = 0; k < 3; k++)
-      size += (hi[k] - lo[k]) * (hi[k] - lo[k]);
-    size = sqrt(size);
-    for (i = 3 * rr->node_off[v]; i < 3 * rr->node_off[v + 1]; i++) {
-      double d = fabs(rc_->nodes[i] - rr->nodes[i]) / (size > 0 ? size : 1);
-      if (!(d <= dn)) {
-        dn = isnan(d) ? INFINITY : d;
-        worst_v = v;
-      }
-    }
-  }
+  mism = node_diff(&set, rc_, rr, &dn, &worst_v);
   mc = sls_cli_ok_mesh(rc_, 0);
   mr = sls_cli_ok_mesh(rr, 0);
   if (!mc || !mr || mc->nhex != mr->nhex) {
