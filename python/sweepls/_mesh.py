@@ -536,9 +536,9 @@ def _blocks(msh) -> List:
 
 def _model_mesh(rp, cv: _CVolumes, notes: List[str]) -> _ModelMesh:
     """The conforming mesh of a run with models, as ``sweepls sweep`` builds
-    it (sls_cli_inputs_mesh): each model's sls_model_output appended into
-    one mesh (the first keeps its tags, later ones are shifted: a note
-    says so), then every volume not from a model as an entity of its own;
+    it (sls_cli_inputs_mesh): the first model's sls_model_output, the later
+    ones' appended (their tags shifted: a note says so), then the volumes
+    not from a model, each an entity of its own (sls_msh_add_swept_volumes);
     its hexes by sls_msh_hexmesh.  notes gets the warnings to give."""
     L = _lib.lib
     r = rp.contents
@@ -548,35 +548,44 @@ def _model_mesh(rp, cv: _CVolumes, notes: List[str]) -> _ModelMesh:
     block_row: List[int] = []  # per block of the mesh: the row of the volume whose sweep made it, else -1
     entity: Dict[int, Optional[int]] = {}  # row -> entity tag in the mesh
     with _lib.Messages() as msg:
-        msg.check(L.sls_msh_new(b"sweep", ctypes.byref(allp)), "mesh")
         try:
             for m in cv.models:
                 M = m.model.contents
                 one = _lib.MshP()
                 msg.check(L.sls_model_output(m.model, rp, m.index.ctypes.data_as(_lib.c_size_p), ctypes.byref(one)),
                           "mesh")
-                try:
-                    row_of_tag = {M.vols[v].tag: m.rows[v] for v in range(M.nvolumes)}
-                    block_row += [row_of_tag.get(b.tag, -1) if b.dim == 3 and b.type == _lib.MSH_HEX and b.layer_quads
-                                  else -1 for b in _blocks(one)]
-                    n3, o3 = allp.contents.nent[3], one.contents.nent[3]
-                    first3 = one.contents.ent[3][0].tag if o3 else 0
-                    shifted = ctypes.c_int()
-                    msg.check(L.sls_msh_append(allp, one, ctypes.byref(shifted)), "mesh")
-                    shift = allp.contents.ent[3][n3].tag - first3 if o3 else 0
-                finally:
-                    L.sls_msh_destroy(one)
+                shifted, shift = ctypes.c_int(), 0
+                row_of_tag = {M.vols[v].tag: m.rows[v] for v in range(M.nvolumes)}
+                block_row += [row_of_tag.get(b.tag, -1) if b.dim == 3 and b.type == _lib.MSH_HEX and b.layer_quads
+                              else -1 for b in _blocks(one)]
+                if not allp:  # the first model's mesh is the start, tags kept
+                    allp = one
+                else:
+                    try:
+                        n3, o3 = allp.contents.nent[3], one.contents.nent[3]
+                        first3 = one.contents.ent[3][0].tag if o3 else 0
+                        msg.check(L.sls_msh_append(allp, one, ctypes.byref(shifted)), "mesh")
+                        shift = allp.contents.ent[3][n3].tag - first3 if o3 else 0
+                    finally:
+                        L.sls_msh_destroy(one)
                 for v in range(M.nvolumes):
                     entity[m.rows[v]] = M.vols[v].tag + shift
                 if shifted.value:
                     notes.append(f"{m.path}: its node, element, entity and physical tags are shifted above the "
                                  f"earlier model's")
-            for row, (w, k, _) in enumerate(cv.rows):
-                if k < 0 and status[w] == _lib.SLS_OK:
-                    msg.check(L.sls_msh_add_swept_volume(allp, cv.ptrs[w], rp, w), "mesh")
-                    c = allp.contents
-                    block_row.append(row)
-                    entity[row] = c.blocks[c.nblocks - 1].tag
+            # the volumes not from a model, in the sweep's order: one entity and one block each that swept
+            plain = [(w, row) for row, (w, k, _) in enumerate(cv.rows) if k < 0]
+            which = np.array([w for w, _ in plain], dtype=_lib.SIZE_T)
+            vols = (ctypes.POINTER(_lib.Volume) * max(len(cv.ptrs), 1))(*cv.ptrs)
+            b0 = allp.contents.nblocks
+            msg.check(L.sls_msh_add_swept_volumes(allp, vols, rp, which.ctypes.data_as(_lib.c_size_p), len(which)),
+                      "mesh")
+            c = allp.contents
+            swept = [row for w, row in plain if status[w] == _lib.SLS_OK]
+            assert c.nblocks - b0 == len(swept)  # one hex block per volume swept (model.h)
+            for i, row in enumerate(swept):
+                block_row.append(row)
+                entity[row] = c.blocks[b0 + i].tag
             msg.check(L.sls_msh_hexmesh(allp, ctypes.byref(hm)), "mesh")
             h = hm.contents
             c = allp.contents
@@ -598,7 +607,8 @@ def _model_mesh(rp, cv: _CVolumes, notes: List[str]) -> _ModelMesh:
         finally:
             if hm:
                 L.sls_hexmesh_destroy(hm)
-            L.sls_msh_destroy(allp)
+            if allp:
+                L.sls_msh_destroy(allp)
     for row, (w, k, v) in enumerate(cv.rows):
         if w is not None:
             out.table.append(_entry(r, cv, w, entity.get(row)))
