@@ -31,7 +31,10 @@ if(CMAKE_C_COMPILER_ID MATCHES "GNU|Clang")
 endif()
 
 # --- kernels embedded at build time ------------------------------------
-file(GLOB SWEEPLS_KERNEL_FILES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/kernels/*.cl)
+# kernels/*.h: layouts the host and the kernels share (concatenated before
+# the .cl files that use them; the host includes them from kernels/)
+file(GLOB SWEEPLS_KERNEL_FILES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/kernels/*.cl
+     ${PROJECT_SOURCE_DIR}/kernels/*.h)
 list(SORT SWEEPLS_KERNEL_FILES)
 set(SWEEPLS_KERNELS_C ${PROJECT_BINARY_DIR}/generated/sls_kernels_embedded.c)
 add_custom_command(
@@ -50,7 +53,7 @@ add_library(sweepls_obj OBJECT ${SWEEPLS_LIB_SOURCES} ${SWEEPLS_KERNELS_C})
 set_target_properties(sweepls_obj PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_include_directories(sweepls_obj PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/host/include>
-  PRIVATE ${PROJECT_SOURCE_DIR}/host/src)
+  PRIVATE ${PROJECT_SOURCE_DIR}/host/src ${PROJECT_SOURCE_DIR}/kernels)
 target_compile_definitions(sweepls_obj PUBLIC CL_TARGET_OPENCL_VERSION=120)
 target_link_libraries(sweepls_obj PUBLIC OpenCL::OpenCL)
 

@@ -1,6 +1,8 @@
 /* Inner nodes of swept volumes: map application, boundary error correction
  * (inverse squared distance) and the blend of the two fronts, for every
- * layer of every volume in one launch.
+ * layer of every volume in one launch.  The descriptor of each volume, the
+ * map slots and the buffers are named in sweep_layout.h, which the host
+ * includes too.
  *
  * One work-item owns one inner cap node of one volume and walks all the
  * layers of that volume.  That is what makes the advancing mode a single
@@ -24,35 +26,21 @@
  * Both routes add the same terms in the same order, so they give the same
  * bits (the host keeps the weights only where the scratch fits).
  *
- * Per volume v, desc[SLS_DESC * v + ..]: 0 out_off (first output point: the
- * inner node jj of layer k, 1 <= k <= L-1, goes to out_off + (k-1)*Q + jj),
- * 1 N (cap nodes), 2 Q (inner cap nodes), 3 L (element layers), 4 B
- * (boundary nodes), 5 qoff (into qidx), 6 boff (layer k's boundary block
- * is bpos[3 * (boff + k*B) ..]: B x, B y, B z; k = 0..L), 7 moff (map
- * slots: dir*(L-1) + (k-1) after moff),
- * 8 cap_off (source cap nodes at caps[cap_off ..], target cap right after),
- * 9 woff (layer weights wk[woff + k]), 10 roff (residuals of slot s' in the
- * block res[3 * (roff + s'*B) ..], laid out as the boundary blocks),
- * 11 soff (caps mode with keep_weights: the scratch row of inner node jj
- * is scratch[soff + jj*B ..]).
- * maps[15*s ..] = A (row-major 9), c (3), e (3) with phi(z) = A (z - c) + e:
- * anchored so that large coordinates cancel before the product.
- * Caps mode: dir 0 maps the source cap (layer 0) to layer k, dir 1 the
- * target cap (layer L) to layer k.  Advancing: dir 0 maps layer k-1 to k,
- * dir 1 layer k+1 to k.
+ * The second direction adds into the output the first one wrote, so the
+ * output buffer is read and written (the host creates it read-write).
  */
 
 #ifdef SLS_DOUBLE
 typedef double8 sls_real8;
+typedef double3 sls_real3;
 /* Gap below which a point counts as sitting on a boundary node: the weight
  * 1/d^2 is then so large that the correction is that node's residual. */
 #define SLS_TINY2 1e-280
 #else
 typedef float8 sls_real8;
+typedef float3 sls_real3;
 #define SLS_TINY2 1e-30f
 #endif
-
-#define SLS_DESC 12
 
 __attribute__((always_inline)) inline real_t sls_hsum8(sls_real8 a)
 {
@@ -61,25 +49,33 @@ __attribute__((always_inline)) inline real_t sls_hsum8(sls_real8 a)
   return a.s0 + a.s1;
 }
 
+/* phi(z) = A (z - c) + e of the map slot mp, the difference first. */
+__attribute__((always_inline)) inline sls_real3 sls_map_apply(__global const real_t *mp, sls_real3 z)
+{
+  const real_t dx = z.x - mp[SLS_SM_C], dy = z.y - mp[SLS_SM_C + 1], dz = z.z - mp[SLS_SM_C + 2];
+  return (sls_real3)(mp[SLS_SM_A] * dx + mp[SLS_SM_A + 1] * dy + mp[SLS_SM_A + 2] * dz + mp[SLS_SM_E],
+                     mp[SLS_SM_A + 3] * dx + mp[SLS_SM_A + 4] * dy + mp[SLS_SM_A + 5] * dz + mp[SLS_SM_E + 1],
+                     mp[SLS_SM_A + 6] * dx + mp[SLS_SM_A + 7] * dy + mp[SLS_SM_A + 8] * dz + mp[SLS_SM_E + 2]);
+}
+
 /* Weights 1/max(|z - b_i|^2, tiny) of one boundary block bl (B of them),
  * stored in wrow; returns their sum. */
-__attribute__((always_inline)) inline real_t sls_weights(real_t zx, real_t zy, real_t zz,
-                                                         __global const real_t *bl, uint B,
+__attribute__((always_inline)) inline real_t sls_weights(sls_real3 z, __global const real_t *bl, uint B,
                                                          __global real_t *wrow)
 {
   sls_real8 sw = (sls_real8)0;
   uint c, i;
   for (c = 0; c < B / 8; c++) {
-    sls_real8 dx = (sls_real8)zx - vload8(c, bl);
-    sls_real8 dy = (sls_real8)zy - vload8(c, bl + B);
-    sls_real8 dz = (sls_real8)zz - vload8(c, bl + 2 * B);
+    sls_real8 dx = (sls_real8)z.x - vload8(c, bl);
+    sls_real8 dy = (sls_real8)z.y - vload8(c, bl + B);
+    sls_real8 dz = (sls_real8)z.z - vload8(c, bl + 2 * B);
     sls_real8 w = (sls_real8)1 / fmax(dx * dx + dy * dy + dz * dz, (sls_real8)SLS_TINY2);
     vstore8(w, c, wrow);
     sw += w;
   }
   real_t s = sls_hsum8(sw);
   for (i = B & ~7u; i < B; i++) {
-    real_t dx = zx - bl[i], dy = zy - bl[B + i], dz = zz - bl[2 * B + i];
+    real_t dx = z.x - bl[i], dy = z.y - bl[B + i], dz = z.z - bl[2 * B + i];
     real_t w = (real_t)1 / fmax(dx * dx + dy * dy + dz * dz, (real_t)SLS_TINY2);
     wrow[i] = w;
     s += w;
@@ -88,147 +84,144 @@ __attribute__((always_inline)) inline real_t sls_weights(real_t zx, real_t zy, r
 }
 
 /* Weighted mean of the residual block rs seen from z (boundary block bl),
- * weights computed on the way: the same terms in the same order as
- * sls_weights + SLS_CORRECTION_KEPT. */
-#define SLS_CORRECTION_FRESH(zx, zy, zz, bl, rs, B, ox, oy, oz)                       \
-  {                                                                                   \
-    sls_real8 sw_ = (sls_real8)0, ax_ = (sls_real8)0, ay_ = (sls_real8)0, az_ = (sls_real8)0; \
-    uint c_, i_;                                                                      \
-    for (c_ = 0; c_ < (B) / 8; c_++) {                                                \
-      sls_real8 dx_ = (sls_real8)(zx) - vload8(c_, (bl));                             \
-      sls_real8 dy_ = (sls_real8)(zy) - vload8(c_, (bl) + (B));                       \
-      sls_real8 dz_ = (sls_real8)(zz) - vload8(c_, (bl) + 2 * (B));                   \
-      sls_real8 w_ = (sls_real8)1 / fmax(dx_ * dx_ + dy_ * dy_ + dz_ * dz_, (sls_real8)SLS_TINY2); \
-      sw_ += w_;                                                                      \
-      ax_ += w_ * vload8(c_, (rs));                                                   \
-      ay_ += w_ * vload8(c_, (rs) + (B));                                             \
-      az_ += w_ * vload8(c_, (rs) + 2 * (B));                                         \
-    }                                                                                 \
-    real_t s_ = sls_hsum8(sw_), x_ = sls_hsum8(ax_), y_ = sls_hsum8(ay_), z_ = sls_hsum8(az_); \
-    for (i_ = (B) & ~7u; i_ < (B); i_++) {                                            \
-      real_t dx_ = (zx) - (bl)[i_], dy_ = (zy) - (bl)[(B) + i_], dz_ = (zz) - (bl)[2 * (B) + i_]; \
-      real_t w_ = (real_t)1 / fmax(dx_ * dx_ + dy_ * dy_ + dz_ * dz_, (real_t)SLS_TINY2); \
-      s_ += w_;                                                                       \
-      x_ += w_ * (rs)[i_];                                                            \
-      y_ += w_ * (rs)[(B) + i_];                                                      \
-      z_ += w_ * (rs)[2 * (B) + i_];                                                  \
-    }                                                                                 \
-    ox = x_ / s_;                                                                     \
-    oy = y_ / s_;                                                                     \
-    oz = z_ / s_;                                                                     \
+ * the weights computed on the way: the same terms in the same order as
+ * sls_weights followed by sls_correction_kept. */
+__attribute__((always_inline)) inline sls_real3 sls_correction_fresh(sls_real3 z, __global const real_t *bl,
+                                                                     __global const real_t *rs, uint B)
+{
+  sls_real8 sw = (sls_real8)0, ax = (sls_real8)0, ay = (sls_real8)0, az = (sls_real8)0;
+  uint c, i;
+  for (c = 0; c < B / 8; c++) {
+    sls_real8 dx = (sls_real8)z.x - vload8(c, bl);
+    sls_real8 dy = (sls_real8)z.y - vload8(c, bl + B);
+    sls_real8 dz = (sls_real8)z.z - vload8(c, bl + 2 * B);
+    sls_real8 w = (sls_real8)1 / fmax(dx * dx + dy * dy + dz * dz, (sls_real8)SLS_TINY2);
+    sw += w;
+    ax += w * vload8(c, rs);
+    ay += w * vload8(c, rs + B);
+    az += w * vload8(c, rs + 2 * B);
   }
+  real_t s = sls_hsum8(sw), x = sls_hsum8(ax), y = sls_hsum8(ay), zz = sls_hsum8(az);
+  for (i = B & ~7u; i < B; i++) {
+    real_t dx = z.x - bl[i], dy = z.y - bl[B + i], dz = z.z - bl[2 * B + i];
+    real_t w = (real_t)1 / fmax(dx * dx + dy * dy + dz * dz, (real_t)SLS_TINY2);
+    s += w;
+    x += w * rs[i];
+    y += w * rs[B + i];
+    zz += w * rs[2 * B + i];
+  }
+  return (sls_real3)(x / s, y / s, zz / s);
+}
 
-/* The same with the weights of wrow (sum sw) kept from the cap. */
-#define SLS_CORRECTION_KEPT(wrow, sw, rs, B, ox, oy, oz)                              \
-  {                                                                                   \
-    sls_real8 ax_ = (sls_real8)0, ay_ = (sls_real8)0, az_ = (sls_real8)0;             \
-    uint c_, i_;                                                                      \
-    for (c_ = 0; c_ < (B) / 8; c_++) {                                                \
-      sls_real8 w_ = vload8(c_, (wrow));                                              \
-      ax_ += w_ * vload8(c_, (rs));                                                   \
-      ay_ += w_ * vload8(c_, (rs) + (B));                                             \
-      az_ += w_ * vload8(c_, (rs) + 2 * (B));                                         \
-    }                                                                                 \
-    real_t x_ = sls_hsum8(ax_), y_ = sls_hsum8(ay_), z_ = sls_hsum8(az_);             \
-    for (i_ = (B) & ~7u; i_ < (B); i_++) {                                            \
-      real_t w_ = (wrow)[i_];                                                         \
-      x_ += w_ * (rs)[i_];                                                            \
-      y_ += w_ * (rs)[(B) + i_];                                                      \
-      z_ += w_ * (rs)[2 * (B) + i_];                                                  \
-    }                                                                                 \
-    ox = x_ / (sw);                                                                   \
-    oy = y_ / (sw);                                                                   \
-    oz = z_ / (sw);                                                                   \
+/* The same with the weights of wrow (their sum sw) kept from the cap. */
+__attribute__((always_inline)) inline sls_real3 sls_correction_kept(__global const real_t *wrow, real_t sw,
+                                                                    __global const real_t *rs, uint B)
+{
+  sls_real8 ax = (sls_real8)0, ay = (sls_real8)0, az = (sls_real8)0;
+  uint c, i;
+  for (c = 0; c < B / 8; c++) {
+    sls_real8 w = vload8(c, wrow);
+    ax += w * vload8(c, rs);
+    ay += w * vload8(c, rs + B);
+    az += w * vload8(c, rs + 2 * B);
   }
-
-#define SLS_APPLY(mp, zx, zy, zz, ox, oy, oz)                              \
-  {                                                                        \
-    real_t dx_ = (zx) - (mp)[9], dy_ = (zy) - (mp)[10], dz_ = (zz) - (mp)[11]; \
-    ox = (mp)[0] * dx_ + (mp)[1] * dy_ + (mp)[2] * dz_ + (mp)[12];         \
-    oy = (mp)[3] * dx_ + (mp)[4] * dy_ + (mp)[5] * dz_ + (mp)[13];         \
-    oz = (mp)[6] * dx_ + (mp)[7] * dy_ + (mp)[8] * dz_ + (mp)[14];         \
+  real_t x = sls_hsum8(ax), y = sls_hsum8(ay), z = sls_hsum8(az);
+  for (i = B & ~7u; i < B; i++) {
+    real_t w = wrow[i];
+    x += w * rs[i];
+    y += w * rs[B + i];
+    z += w * rs[2 * B + i];
   }
+  return (sls_real3)(x / sw, y / sw, z / sw);
+}
 
 __kernel void sls_sweep_inner(const uint nitems, __global const uint *item_vol,
                               __global const uint *item_first, __global const uint *desc,
                               __global const uint *qidx, __global const real_t *caps,
                               __global const real_t *bpos, __global const real_t *maps,
                               __global const real_t *res, __global const real_t *wk,
-                              __global real_t *nodes, const int advancing, const int correct,
-                              __global real_t *scratch, const int keep_weights)
+                              __global real_t *nodes, __global real_t *scratch, const int advancing,
+                              const int correct, const int keep_weights)
 {
   uint gid = get_global_id(0);
   if (gid >= nitems)
     return;
   uint v = item_vol[gid];
-  __global const uint *d = desc + SLS_DESC * v;
-  uint N = d[1], Q = d[2], L = d[3], B = d[4];
+  __global const uint *d = desc + SLS_SD_COUNT * v;
+  uint N = d[SLS_SD_N], Q = d[SLS_SD_Q], L = d[SLS_SD_L], B = d[SLS_SD_B];
   uint jj = gid - item_first[v];
-  uint j = qidx[d[5] + jj];
-  __global const real_t *src = caps + (size_t)3 * d[8];
-  __global const real_t *tgt = src + (size_t)3 * N;
-  __global const real_t *bvol = bpos + (size_t)3 * d[6];
-  __global const real_t *rvol = res + (size_t)3 * d[10];
-  __global const real_t *mvol = maps + (size_t)15 * d[7];
-  __global const real_t *w = wk + d[9];
-  __global real_t *out = nodes + (size_t)3 * d[0];
+  uint j = qidx[d[SLS_SD_QIDX] + jj];
+  __global const real_t *src = caps + (size_t)3 * d[SLS_SD_CAPS];
+  __global const real_t *bvol = bpos + (size_t)3 * d[SLS_SD_BPOS];
+  __global const real_t *rvol = res + (size_t)3 * d[SLS_SD_RES];
+  __global const real_t *mvol = maps + (size_t)SLS_SM_COUNT * d[SLS_SD_MAPS];
+  __global const real_t *w = wk + d[SLS_SD_WEIGHTS];
+  __global real_t *out = nodes + (size_t)3 * d[SLS_SD_OUT];
   /* caps mode only: the advancing fronts move, so their weights change */
-  int kept = correct && keep_weights && !advancing;
-  __global real_t *wrow = scratch + (kept ? d[11] + (size_t)jj * B : 0);
-  real_t sx = src[3 * j], sy = src[3 * j + 1], sz = src[3 * j + 2];
-  real_t fx = sx, fy = sy, fz = sz, sw = 1;
+  const int kept = correct && keep_weights && !advancing;
+  __global real_t *wrow = scratch + (kept ? d[SLS_SD_SCRATCH] + (size_t)jj * B : 0);
 
-  if (kept)
-    sw = sls_weights(sx, sy, sz, bvol, B, wrow);
-  for (uint k = 1; k < L; k++) {
-    uint sl = k - 1;
-    __global const real_t *mp = mvol + (size_t)15 * sl;
-    /* caps mode starts every layer from the source cap; advancing from the
-     * previous layer's front */
-    real_t zx = advancing ? fx : sx, zy = advancing ? fy : sy, zz = advancing ? fz : sz;
-    __global const real_t *bl = bvol + (size_t)3 * (advancing ? k - 1 : 0) * B;
-    __global const real_t *rs = rvol + (size_t)3 * sl * B;
-    real_t px, py, pz, cx = 0, cy = 0, cz = 0;
-    SLS_APPLY(mp, zx, zy, zz, px, py, pz);
+  /* dir 0 walks k = 1 .. L-1 from the source cap and stores (1 - w_k) p;
+   * dir 1 walks k = L-1 .. 1 from the target cap and adds w_k p */
+  for (uint dir = 0; dir < 2; dir++) {
+    const sls_real3 s = vload3(j, src + (size_t)3 * N * dir);
+    sls_real3 f = s;
+    real_t sw = 1;
     if (kept)
-      SLS_CORRECTION_KEPT(wrow, sw, rs, B, cx, cy, cz)
-    else if (correct)
-      SLS_CORRECTION_FRESH(zx, zy, zz, bl, rs, B, cx, cy, cz)
-    fx = px + cx;
-    fy = py + cy;
-    fz = pz + cz;
-    size_t o = (size_t)3 * ((size_t)(k - 1) * Q + jj);
-    out[o] = (1 - w[k]) * fx;
-    out[o + 1] = (1 - w[k]) * fy;
-    out[o + 2] = (1 - w[k]) * fz;
+      sw = sls_weights(s, bvol + (size_t)3 * (dir ? L : 0) * B, B, wrow);
+    for (uint i = 1; i < L; i++) {
+      const uint k = dir ? L - i : i, sl = dir * (L - 1) + (k - 1);
+      /* caps mode starts every layer from its cap; advancing from the
+       * previous layer's front */
+      const sls_real3 z = advancing ? f : s;
+      __global const real_t *bl = bvol + (size_t)3 * (advancing ? (dir ? k + 1 : k - 1) : (dir ? L : 0)) * B;
+      __global const real_t *rs = rvol + (size_t)3 * sl * B;
+      sls_real3 c = (sls_real3)0;
+      if (kept)
+        c = sls_correction_kept(wrow, sw, rs, B);
+      else if (correct)
+        c = sls_correction_fresh(z, bl, rs, B);
+      f = sls_map_apply(mvol + (size_t)SLS_SM_COUNT * sl, z) + c;
+      __global real_t *o = out + (size_t)3 * ((size_t)(k - 1) * Q + jj);
+      if (dir)
+        vstore3(vload3(0, o) + w[k] * f, 0, o);
+      else
+        vstore3((1 - w[k]) * f, 0, o);
+    }
   }
-  sx = tgt[3 * j];
-  sy = tgt[3 * j + 1];
-  sz = tgt[3 * j + 2];
-  fx = sx;
-  fy = sy;
-  fz = sz;
-  if (kept)
-    sw = sls_weights(sx, sy, sz, bvol + (size_t)3 * L * B, B, wrow);
-  for (uint k = L - 1; k >= 1; k--) {
-    uint sl = (L - 1) + (k - 1);
-    __global const real_t *mp = mvol + (size_t)15 * sl;
-    real_t zx = advancing ? fx : sx, zy = advancing ? fy : sy, zz = advancing ? fz : sz;
-    __global const real_t *bl = bvol + (size_t)3 * (advancing ? k + 1 : L) * B;
-    __global const real_t *rs = rvol + (size_t)3 * sl * B;
-    real_t px, py, pz, cx = 0, cy = 0, cz = 0;
-    SLS_APPLY(mp, zx, zy, zz, px, py, pz);
-    if (kept)
-      SLS_CORRECTION_KEPT(wrow, sw, rs, B, cx, cy, cz)
-    else if (correct)
-      SLS_CORRECTION_FRESH(zx, zy, zz, bl, rs, B, cx, cy, cz)
-    fx = px + cx;
-    fy = py + cy;
-    fz = pz + cz;
-    size_t o = (size_t)3 * ((size_t)(k - 1) * Q + jj);
-    out[o] += w[k] * fx;
-    out[o + 1] += w[k] * fy;
-    out[o + 2] += w[k] * fz;
+}
+
+/* The kept-weights correction of 4 inner nodes for one layer: the
+ * residual block (3 B reals) comes from the cache once for the 4 nodes. */
+__attribute__((always_inline)) inline void sls_correction_kept4(__global real_t *const *wrow, const real_t *sw,
+                                                                __global const real_t *rs, uint B,
+                                                                sls_real3 *corr)
+{
+  sls_real8 ax[4], ay[4], az[4];
+  uint c, n, t;
+#pragma unroll
+  for (n = 0; n < 4; n++)
+    ax[n] = ay[n] = az[n] = (sls_real8)0;
+  for (c = 0; c < B / 8; c++) {
+    const sls_real8 rx = vload8(c, rs), ry = vload8(c, rs + B), rz = vload8(c, rs + 2 * B);
+#pragma unroll
+    for (n = 0; n < 4; n++) {
+      const sls_real8 w = vload8(c, wrow[n]);
+      ax[n] += w * rx;
+      ay[n] += w * ry;
+      az[n] += w * rz;
+    }
+  }
+#pragma unroll
+  for (n = 0; n < 4; n++) {
+    real_t x = sls_hsum8(ax[n]), y = sls_hsum8(ay[n]), z = sls_hsum8(az[n]);
+    for (t = B & ~7u; t < B; t++) {
+      const real_t w = wrow[n][t];
+      x += w * rs[t];
+      y += w * rs[B + t];
+      z += w * rs[2 * B + t];
+    }
+    corr[n] = (sls_real3)(x / sw[n], y / sw[n], z / sw[n]);
   }
 }
 
@@ -240,8 +233,6 @@ __kernel void sls_sweep_inner(const uint nitems, __global const uint *item_vol,
  * order, so the results are the same bits.  Work-item g of volume v takes
  * the inner nodes 4 (g - item_first[v]) .. + 3; past the volume's last
  * inner node it repeats that node and writes nothing for it. */
-#define SLS_N4(X) X(0) X(1) X(2) X(3)
-
 __kernel void sls_sweep_caps4(const uint nitems, __global const uint *item_vol,
                               __global const uint *item_first, __global const uint *desc,
                               __global const uint *qidx, __global const real_t *caps,
@@ -253,84 +244,51 @@ __kernel void sls_sweep_caps4(const uint nitems, __global const uint *item_vol,
   if (gid >= nitems)
     return;
   uint v = item_vol[gid];
-  __global const uint *d = desc + SLS_DESC * v;
-  uint N = d[1], Q = d[2], L = d[3], B = d[4];
-  uint jb = 4 * (gid - item_first[v]);
-  __global const real_t *src = caps + (size_t)3 * d[8];
-  __global const real_t *bvol = bpos + (size_t)3 * d[6];
-  __global const real_t *rvol = res + (size_t)3 * d[10];
-  __global const real_t *mvol = maps + (size_t)15 * d[7];
-  __global const real_t *w = wk + d[9];
-  __global real_t *out = nodes + (size_t)3 * d[0];
-#define SLS_SETUP(n)                                                                      \
-  uint jj##n = min(jb + n, Q - 1);                                                        \
-  uint j##n = qidx[d[5] + jj##n];                                                         \
-  int live##n = jb + n < Q;                                                               \
-  __global real_t *wrow##n = scratch + d[11] + (size_t)jj##n * B;                         \
-  real_t sx##n, sy##n, sz##n, sw##n;
-  SLS_N4(SLS_SETUP)
-#undef SLS_SETUP
+  __global const uint *d = desc + SLS_SD_COUNT * v;
+  uint N = d[SLS_SD_N], Q = d[SLS_SD_Q], L = d[SLS_SD_L], B = d[SLS_SD_B];
+  uint jb = 4 * (gid - item_first[v]), n;
+  __global const real_t *src = caps + (size_t)3 * d[SLS_SD_CAPS];
+  __global const real_t *bvol = bpos + (size_t)3 * d[SLS_SD_BPOS];
+  __global const real_t *rvol = res + (size_t)3 * d[SLS_SD_RES];
+  __global const real_t *mvol = maps + (size_t)SLS_SM_COUNT * d[SLS_SD_MAPS];
+  __global const real_t *w = wk + d[SLS_SD_WEIGHTS];
+  __global real_t *out = nodes + (size_t)3 * d[SLS_SD_OUT];
+  uint jj[4], j[4];
+  __global real_t *wrow[4];
+  sls_real3 s[4], corr[4];
+  real_t sw[4];
+#pragma unroll
+  for (n = 0; n < 4; n++) {
+    jj[n] = min(jb + n, Q - 1);
+    j[n] = qidx[d[SLS_SD_QIDX] + jj[n]];
+    wrow[n] = scratch + d[SLS_SD_SCRATCH] + (size_t)jj[n] * B;
+  }
 
   for (uint dir = 0; dir < 2; dir++) {
     __global const real_t *cap = src + (size_t)3 * N * dir;
     __global const real_t *bl = bvol + (size_t)3 * (dir ? L : 0) * B;
-#define SLS_CAP(n)                                                                        \
-    sx##n = cap[3 * j##n];                                                                \
-    sy##n = cap[3 * j##n + 1];                                                            \
-    sz##n = cap[3 * j##n + 2];                                                            \
-    sw##n = sls_weights(sx##n, sy##n, sz##n, bl, B, wrow##n);
-    SLS_N4(SLS_CAP)
-#undef SLS_CAP
+#pragma unroll
+    for (n = 0; n < 4; n++) {
+      s[n] = vload3(j[n], cap);
+      sw[n] = sls_weights(s[n], bl, B, wrow[n]);
+    }
     for (uint i = 1; i < L; i++) {
       /* dir 0 walks k = 1 .. L-1 and stores; dir 1 walks k = L-1 .. 1 and adds */
-      uint k = dir ? L - i : i;
-      uint sl = dir * (L - 1) + (k - 1);
-      __global const real_t *mp = mvol + (size_t)15 * sl;
-      __global const real_t *rs = rvol + (size_t)3 * sl * B;
-      real_t wkk = dir ? w[k] : 1 - w[k];
-#define SLS_ZERO(n) sls_real8 ax##n = (sls_real8)0, ay##n = (sls_real8)0, az##n = (sls_real8)0;
-      SLS_N4(SLS_ZERO)
-#undef SLS_ZERO
-      uint c, t;
-      for (c = 0; c < B / 8; c++) {
-        sls_real8 rx = vload8(c, rs), ry = vload8(c, rs + B), rz = vload8(c, rs + 2 * B);
-#define SLS_ACC(n)                                                                        \
-        {                                                                                 \
-          sls_real8 w_ = vload8(c, wrow##n);                                              \
-          ax##n += w_ * rx;                                                               \
-          ay##n += w_ * ry;                                                               \
-          az##n += w_ * rz;                                                               \
-        }
-        SLS_N4(SLS_ACC)
-#undef SLS_ACC
+      const uint k = dir ? L - i : i, sl = dir * (L - 1) + (k - 1);
+      __global const real_t *mp = mvol + (size_t)SLS_SM_COUNT * sl;
+      const real_t wkk = dir ? w[k] : 1 - w[k];
+      sls_correction_kept4(wrow, sw, rvol + (size_t)3 * sl * B, B, corr);
+#pragma unroll
+      for (n = 0; n < 4; n++) {
+        const sls_real3 f = sls_map_apply(mp, s[n]) + corr[n];
+        __global real_t *o = out + (size_t)3 * ((size_t)(k - 1) * Q + jj[n]);
+        if (jb + n >= Q)
+          continue;
+        if (dir)
+          vstore3(vload3(0, o) + wkk * f, 0, o);
+        else
+          vstore3(wkk * f, 0, o);
       }
-#define SLS_FIN(n)                                                                        \
-      {                                                                                   \
-        real_t x_ = sls_hsum8(ax##n), y_ = sls_hsum8(ay##n), z_ = sls_hsum8(az##n);       \
-        for (t = B & ~7u; t < B; t++) {                                                   \
-          real_t w_ = wrow##n[t];                                                         \
-          x_ += w_ * rs[t];                                                               \
-          y_ += w_ * rs[B + t];                                                           \
-          z_ += w_ * rs[2 * B + t];                                                       \
-        }                                                                                 \
-        real_t px, py, pz;                                                                \
-        SLS_APPLY(mp, sx##n, sy##n, sz##n, px, py, pz);                                   \
-        real_t fx = px + x_ / sw##n, fy = py + y_ / sw##n, fz = pz + z_ / sw##n;          \
-        if (live##n) {                                                                    \
-          size_t o = (size_t)3 * ((size_t)(k - 1) * Q + jj##n);                           \
-          if (dir) {                                                                      \
-            out[o] += wkk * fx;                                                           \
-            out[o + 1] += wkk * fy;                                                       \
-            out[o + 2] += wkk * fz;                                                       \
-          } else {                                                                        \
-            out[o] = wkk * fx;                                                            \
-            out[o + 1] = wkk * fy;                                                        \
-            out[o + 2] = wkk * fz;                                                        \
-          }                                                                               \
-        }                                                                                 \
-      }
-      SLS_N4(SLS_FIN)
-#undef SLS_FIN
     }
   }
 }

@@ -1,88 +1,51 @@
-/* OpenCL backend: context handling, kernel build cache, chunked projection.
- *
- * One program per precision (common, linalg3, moments, solve, apply).  A
- * batch is cut into chunks of whole problems whose device buffers fit the
- * memory budget; each chunk runs in four launches (moments, solve,
- * residual, apply) whatever the number of problems.  Device indices inside a
- * chunk are 32-bit offsets relative to the chunk's first problem, loop,
- * pair and inner point.
- *
- * Double: the caller's x, y, z arrays are written to the device as they are.
- * Float: the host subtracts a per-problem shift in double before rounding
- * (x and z by the problem's first x point, y by its first y point; G uses the
- * x shift for both because it is not invariant under separate translations)
- * and adds it back in double afterwards, so large offsets with small
- * features survive single precision. */
+/* The OpenCL layer (opencl_layer.h): the backend object, the program cache,
+ * errors and logging, the memory budget, buffer and launch helpers.  The
+ * launchers are opencl_project.c, sweep_cl.c and quality_cl.c; device
+ * listing and the CLI's own device pick are in opencl_devices.c. */
 #include <sweepls/opencl.h>
 #include <sweepls/sweepls.h>
 
-#include "opencl_internal.h"
+#include "opencl_layer.h"
 #include "sls_kernels.h"
 
 #include <ctype.h>
-#include <float.h>
-#include <math.h>
 #include <stdarg.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <time.h>
 
-/* Mirrors of the record layouts in kernels/moments.cl: per-problem fields
- * are stored plane by plane, field k of problem p at [k * stride + p] with
- * stride = the chunk's padded problem count. */
-#define SLS_MOM_FIELDS 30
-#define SLS_MAP_FIELDS 25
+/* ------------------------------------------------------------------ */
+/* What each program is made of                                         */
 
-/* one solve kernel per functional (in the order of sls_functional_t), so
- * that the functional is a compile-time constant inside it */
-enum { K_MOMENTS, K_SOLVE_H, K_SOLVE_F, K_SOLVE_G, K_SOLVE_HU, K_RESIDUAL, K_APPLY, K_COUNT };
-static const char *const kernel_names[K_COUNT] = {"sls_moments", "sls_solve_h", "sls_solve_f",
-                                                  "sls_solve_g", "sls_solve_hu", "sls_residual",
-                                                  "sls_apply"};
+static const char *const prog_files[SLS_CL_PROG_COUNT][6] = {
+  [SLS_CL_PROG_PROJECT] = {"common.cl", "linalg3.cl", "moments.cl", "solve.cl", "apply.cl", NULL},
+  [SLS_CL_PROG_SWEEP] = {"common.cl", "sweep_layout.h", "sweep.cl", NULL},
+  [SLS_CL_PROG_QUALITY] = {"common.cl", "quality.cl", NULL},
+};
+static const char *const prog_names[SLS_CL_PROG_COUNT] = {"projector", "sweep", "quality"};
 
-enum {
-  B_PROB_LOOP, B_LOOP_PAIR, B_PROB_INNER, B_OWNER, B_X, B_Y, B_Z, B_U,
-  B_MOM, B_MAP, B_STATUS, B_CASE, B_OUT, B_COUNT
+static const struct {
+  sls_cl_prog_id_t prog;
+  const char *name;
+} kernel_table[SLS_CLK_COUNT] = {
+  [SLS_CLK_MOMENTS] = {SLS_CL_PROG_PROJECT, "sls_moments"},
+  [SLS_CLK_SOLVE_H] = {SLS_CL_PROG_PROJECT, "sls_solve_h"},
+  [SLS_CLK_SOLVE_F] = {SLS_CL_PROG_PROJECT, "sls_solve_f"},
+  [SLS_CLK_SOLVE_G] = {SLS_CL_PROG_PROJECT, "sls_solve_g"},
+  [SLS_CLK_SOLVE_HU] = {SLS_CL_PROG_PROJECT, "sls_solve_hu"},
+  [SLS_CLK_RESIDUAL] = {SLS_CL_PROG_PROJECT, "sls_residual"},
+  [SLS_CLK_APPLY] = {SLS_CL_PROG_PROJECT, "sls_apply"},
+  [SLS_CLK_SVD3] = {SLS_CL_PROG_PROJECT, "sls_svd3"},
+  [SLS_CLK_SWEEP_INNER] = {SLS_CL_PROG_SWEEP, "sls_sweep_inner"},
+  [SLS_CLK_SWEEP_CAPS4] = {SLS_CL_PROG_SWEEP, "sls_sweep_caps4"},
+  [SLS_CLK_HEX_QUALITY] = {SLS_CL_PROG_QUALITY, "sls_hex_quality"},
 };
 
-typedef struct sls_cl_program {
-  int built;       /* 1 once built */
-  int is_double;   /* the precision actually built */
-  cl_program prog;
-  cl_kernel k[K_COUNT];
-} sls_cl_program_t;
+/* ------------------------------------------------------------------ */
+/* Logging and errors                                                   */
 
-struct sls_opencl {
-  cl_context ctx;
-  cl_device_id dev;
-  cl_command_queue queue;
-  sls_log_fn log;
-  void *log_user;
-  int has_fp64;
-  int warned_fp64;
-  char name[256];
-  unsigned long long global_mem, max_alloc;
-  int host_unified; /* device memory is host memory (CPU devices) */
-  sls_cl_program_t prog[2]; /* [0] float, [1] double (or float when no fp64) */
-  /* device buffers, reused across chunks and calls; capacities in bytes */
-  cl_mem buf[B_COUNT];
-  size_t cap[B_COUNT];
-  /* stage-by-stage state of the bench hooks (opencl_internal.h) */
-  sls_cl_program_t *st_prog;
-  size_t st_np, st_ninner;
-  int st_fn;
-  double st_tau;
-  double *st_shift;  /* float: 6 per problem, as h_shift below */
-  cl_uint *st_owner; /* problem of each inner point */
-  cl_kernel svd_k[2]; /* sls_svd3 per program slot */
-  cl_mem svd_buf[4];  /* a, s, u, v */
-  size_t svd_n;
-  int svd_isd;
-};
-
-static void cl_logf(const sls_opencl_t *cl, sls_log_level_t level, const char *fmt, ...)
+void sls_cl_logf(const sls_opencl_t *cl, sls_log_level_t level, const char *fmt, ...)
 {
   char msg[1024];
   va_list ap;
@@ -94,57 +57,110 @@ static void cl_logf(const sls_opencl_t *cl, sls_log_level_t level, const char *f
   cl->log(cl->log_user, level, msg);
 }
 
-static sls_status_t map_mem_error(cl_int err)
+void sls_cl_log_enter(sls_opencl_t *cl, sls_log_fn log, void *user, sls_cl_log_scope_t *saved)
 {
-  if (err == CL_MEM_OBJECT_ALLOCATION_FAILURE || err == CL_OUT_OF_RESOURCES ||
-      err == CL_INVALID_BUFFER_SIZE)
-    return SLS_ERR_DEVICE_MEMORY;
-  if (err == CL_OUT_OF_HOST_MEMORY)
-    return SLS_ERR_NO_MEMORY;
-  return SLS_ERR_OPENCL;
+  saved->log = cl->log;
+  saved->user = cl->log_user;
+  if (log) {
+    cl->log = log;
+    cl->log_user = user;
+  }
 }
+
+void sls_cl_log_leave(sls_opencl_t *cl, const sls_cl_log_scope_t *saved)
+{
+  cl->log = saved->log;
+  cl->log_user = saved->user;
+}
+
+sls_status_t sls_cl_status(cl_int err)
+{
+  switch (err) {
+  case CL_SUCCESS:
+    return SLS_OK;
+  case CL_MEM_OBJECT_ALLOCATION_FAILURE:
+  case CL_OUT_OF_RESOURCES:
+  case CL_INVALID_BUFFER_SIZE:
+    return SLS_ERR_DEVICE_MEMORY;
+  case CL_OUT_OF_HOST_MEMORY:
+    return SLS_ERR_NO_MEMORY;
+  case CL_BUILD_PROGRAM_FAILURE:
+  case CL_INVALID_PROGRAM_EXECUTABLE:
+  case CL_INVALID_KERNEL_NAME:
+    return SLS_ERR_BUILD;
+  default:
+    return SLS_ERR_OPENCL;
+  }
+}
+
+const char *sls_cl_error_name(cl_int err)
+{
+  switch (err) {
+  case CL_SUCCESS: return "CL_SUCCESS";
+  case CL_DEVICE_NOT_FOUND: return "CL_DEVICE_NOT_FOUND";
+  case CL_DEVICE_NOT_AVAILABLE: return "CL_DEVICE_NOT_AVAILABLE";
+  case CL_MEM_OBJECT_ALLOCATION_FAILURE: return "CL_MEM_OBJECT_ALLOCATION_FAILURE";
+  case CL_OUT_OF_RESOURCES: return "CL_OUT_OF_RESOURCES";
+  case CL_OUT_OF_HOST_MEMORY: return "CL_OUT_OF_HOST_MEMORY";
+  case CL_MAP_FAILURE: return "CL_MAP_FAILURE";
+  case CL_BUILD_PROGRAM_FAILURE: return "CL_BUILD_PROGRAM_FAILURE";
+  case CL_INVALID_VALUE: return "CL_INVALID_VALUE";
+  case CL_INVALID_CONTEXT: return "CL_INVALID_CONTEXT";
+  case CL_INVALID_COMMAND_QUEUE: return "CL_INVALID_COMMAND_QUEUE";
+  case CL_INVALID_MEM_OBJECT: return "CL_INVALID_MEM_OBJECT";
+  case CL_INVALID_PROGRAM_EXECUTABLE: return "CL_INVALID_PROGRAM_EXECUTABLE";
+  case CL_INVALID_KERNEL_NAME: return "CL_INVALID_KERNEL_NAME";
+  case CL_INVALID_KERNEL_ARGS: return "CL_INVALID_KERNEL_ARGS";
+  case CL_INVALID_ARG_INDEX: return "CL_INVALID_ARG_INDEX";
+  case CL_INVALID_ARG_SIZE: return "CL_INVALID_ARG_SIZE";
+  case CL_INVALID_WORK_GROUP_SIZE: return "CL_INVALID_WORK_GROUP_SIZE";
+  case CL_INVALID_GLOBAL_WORK_SIZE: return "CL_INVALID_GLOBAL_WORK_SIZE";
+  case CL_INVALID_EVENT_WAIT_LIST: return "CL_INVALID_EVENT_WAIT_LIST";
+  case CL_INVALID_OPERATION: return "CL_INVALID_OPERATION";
+  case CL_INVALID_BUFFER_SIZE: return "CL_INVALID_BUFFER_SIZE";
+  case CL_MISALIGNED_SUB_BUFFER_OFFSET: return "CL_MISALIGNED_SUB_BUFFER_OFFSET";
+  default: return "CL_ERROR";
+  }
+}
+
+sls_status_t sls_cl_check(const sls_opencl_t *cl, cl_int err, const char *what)
+{
+  if (err == CL_SUCCESS)
+    return SLS_OK;
+  sls_cl_logf(cl, SLS_LOG_ERROR, "%s failed (%s, %d)", what, sls_cl_error_name(err), (int)err);
+  return sls_cl_status(err);
+}
+
+/* ------------------------------------------------------------------ */
+/* The backend object                                                   */
 
 static void query_device(sls_opencl_t *cl)
 {
   char ext[8192];
   cl_ulong v;
+  cl_bool hu = CL_FALSE;
+  cl_command_queue_properties qp = 0;
   size_t n = 0;
-  cl->name[0] = '\0';
+  const char *no64 = getenv("SWEEPLS_NO_FP64");
   if (clGetDeviceInfo(cl->dev, CL_DEVICE_NAME, sizeof cl->name - 1, cl->name, NULL) != CL_SUCCESS)
     strcpy(cl->name, "unknown");
   cl->name[sizeof cl->name - 1] = '\0';
-  cl->has_fp64 = 0;
   if (clGetDeviceInfo(cl->dev, CL_DEVICE_EXTENSIONS, sizeof ext - 1, ext, &n) == CL_SUCCESS) {
     ext[n < sizeof ext ? n : sizeof ext - 1] = '\0';
     cl->has_fp64 = strstr(ext, "cl_khr_fp64") != NULL;
   }
-  {
-    /* SWEEPLS_NO_FP64=1 makes a device count as one without cl_khr_fp64, so
-     * the float fallback can be tested on devices that have fp64 */
-    const char *e = getenv("SWEEPLS_NO_FP64");
-    if (e && *e && strcmp(e, "0") != 0)
-      cl->has_fp64 = 0;
-  }
-  cl->global_mem = 0;
-  cl->max_alloc = 0;
+  /* SWEEPLS_NO_FP64=1 makes a device count as one without cl_khr_fp64, so
+   * the float fallback can be tested on devices that have fp64 */
+  if (no64 && *no64 && strcmp(no64, "0") != 0)
+    cl->has_fp64 = 0;
   if (clGetDeviceInfo(cl->dev, CL_DEVICE_GLOBAL_MEM_SIZE, sizeof v, &v, NULL) == CL_SUCCESS)
     cl->global_mem = v;
   if (clGetDeviceInfo(cl->dev, CL_DEVICE_MAX_MEM_ALLOC_SIZE, sizeof v, &v, NULL) == CL_SUCCESS)
     cl->max_alloc = v;
-  {
-    cl_bool hu = CL_FALSE;
-    cl->host_unified = clGetDeviceInfo(cl->dev, CL_DEVICE_HOST_UNIFIED_MEMORY, sizeof hu, &hu, NULL) ==
-                           CL_SUCCESS && hu == CL_TRUE;
-  }
-}
-
-/* A buffer over caller memory (CL_MEM_USE_HOST_PTR): on a device whose
- * memory is host memory the kernels then read the caller's arrays and
- * write the caller's output in place, instead of through copies that cost
- * as much as the kernels themselves. */
-static cl_mem wrap_host(sls_opencl_t *cl, cl_mem_flags flags, const void *ptr, size_t bytes, cl_int *err)
-{
-  return clCreateBuffer(cl->ctx, flags | CL_MEM_USE_HOST_PTR, bytes ? bytes : 8, (void *)ptr, err);
+  cl->host_unified = clGetDeviceInfo(cl->dev, CL_DEVICE_HOST_UNIFIED_MEMORY, sizeof hu, &hu, NULL) ==
+                         CL_SUCCESS && hu == CL_TRUE;
+  if (clGetCommandQueueInfo(cl->queue, CL_QUEUE_PROPERTIES, sizeof qp, &qp, NULL) == CL_SUCCESS)
+    cl->profiling = (qp & CL_QUEUE_PROFILING_ENABLE) != 0;
 }
 
 sls_status_t sls_opencl_new(cl_context ctx, cl_device_id dev, cl_command_queue queue,
@@ -159,16 +175,11 @@ sls_status_t sls_opencl_new(cl_context ctx, cl_device_id dev, cl_command_queue q
   cl = calloc(1, sizeof *cl);
   if (!cl)
     return SLS_ERR_NO_MEMORY;
-  if (clRetainContext(ctx) != CL_SUCCESS) {
-    free(cl);
-    return SLS_ERR_OPENCL;
-  }
+  if (clRetainContext(ctx) != CL_SUCCESS)
+    goto free_backend;
+  if (clRetainCommandQueue(queue) != CL_SUCCESS)
+    goto release_context;
   cl->ctx = ctx;
-  if (clRetainCommandQueue(queue) != CL_SUCCESS) {
-    clReleaseContext(ctx);
-    free(cl);
-    return SLS_ERR_OPENCL;
-  }
   cl->queue = queue;
   cl->dev = dev;
   cl->log = log;
@@ -176,195 +187,17 @@ sls_status_t sls_opencl_new(cl_context ctx, cl_device_id dev, cl_command_queue q
   query_device(cl);
   *out = cl;
   return SLS_OK;
-}
-
-/* Enumerate every device of every platform, in a fixed order; fn is called
- * for each with its global index.  Returns the number of devices (0 when
- * there is no platform). */
-typedef int (*dev_visit_fn)(void *user, int index, int pidx, cl_platform_id plat,
-                            cl_device_id dev);
-
-static size_t for_each_device(dev_visit_fn fn, void *user)
-{
-  cl_uint np = 0, p, nd, d;
-  cl_platform_id *plats = NULL;
-  cl_device_id *devs = NULL;
-  size_t count = 0;
-  if (clGetPlatformIDs(0, NULL, &np) != CL_SUCCESS || np == 0)
-    return 0;
-  plats = malloc(np * sizeof *plats);
-  if (!plats || clGetPlatformIDs(np, plats, NULL) != CL_SUCCESS)
-    goto cleanup;
-  for (p = 0; p < np; p++) {
-    nd = 0;
-    if (clGetDeviceIDs(plats[p], CL_DEVICE_TYPE_ALL, 0, NULL, &nd) != CL_SUCCESS || nd == 0)
-      continue;
-    free(devs);
-    devs = malloc(nd * sizeof *devs);
-    if (!devs || clGetDeviceIDs(plats[p], CL_DEVICE_TYPE_ALL, nd, devs, NULL) != CL_SUCCESS)
-      continue;
-    for (d = 0; d < nd; d++) {
-      if (fn && fn(user, (int)count, (int)p, plats[p], devs[d]))
-        goto cleanup_count;
-      count++;
-    }
-  }
-  goto cleanup;
-cleanup_count:
-  count++;
-cleanup:
-  free(plats);
-  free(devs);
-  return count;
-}
-
-typedef struct list_ctx {
-  sls_device_info_t *out;
-  size_t cap;
-} list_ctx_t;
-
-static int list_visit(void *user, int index, int pidx, cl_platform_id plat, cl_device_id dev)
-{
-  list_ctx_t *lc = user;
-  sls_device_info_t *di;
-  cl_device_type type = 0;
-  cl_ulong v = 0;
-  char ext[8192];
-  size_t n = 0;
-  if ((size_t)index >= lc->cap)
-    return 0;
-  di = &lc->out[index];
-  memset(di, 0, sizeof *di);
-  di->index = index;
-  di->platform_index = pidx;
-  clGetPlatformInfo(plat, CL_PLATFORM_NAME, sizeof di->platform_name - 1, di->platform_name, NULL);
-  clGetDeviceInfo(dev, CL_DEVICE_NAME, sizeof di->device_name - 1, di->device_name, NULL);
-  if (clGetDeviceInfo(dev, CL_DEVICE_TYPE, sizeof type, &type, NULL) == CL_SUCCESS)
-    di->is_gpu = (type & CL_DEVICE_TYPE_GPU) != 0;
-  if (clGetDeviceInfo(dev, CL_DEVICE_EXTENSIONS, sizeof ext - 1, ext, &n) == CL_SUCCESS) {
-    ext[n < sizeof ext ? n : sizeof ext - 1] = '\0';
-    di->has_fp64 = strstr(ext, "cl_khr_fp64") != NULL;
-  }
-  if (clGetDeviceInfo(dev, CL_DEVICE_GLOBAL_MEM_SIZE, sizeof v, &v, NULL) == CL_SUCCESS)
-    di->global_mem_bytes = v;
-  if (clGetDeviceInfo(dev, CL_DEVICE_MAX_MEM_ALLOC_SIZE, sizeof v, &v, NULL) == CL_SUCCESS)
-    di->max_alloc_bytes = v;
-  return 0;
-}
-
-sls_status_t sls_opencl_list_devices(sls_device_info_t *out, size_t cap, size_t *count)
-{
-  list_ctx_t lc;
-  size_t n;
-  if (!count || (cap && !out))
-    return SLS_ERR_INVALID_ARGUMENT;
-  lc.out = out;
-  lc.cap = cap;
-  n = for_each_device(list_visit, &lc);
-  *count = n;
-  return n ? SLS_OK : SLS_ERR_NO_PLATFORM;
-}
-
-typedef struct pick_ctx {
-  int want;      /* index wanted, or -1 for first GPU */
-  int found;
-  cl_platform_id plat;
-  cl_device_id dev;
-  cl_platform_id first_plat;
-  cl_device_id first_dev;
-} pick_ctx_t;
-
-static int pick_visit(void *user, int index, int pidx, cl_platform_id plat, cl_device_id dev)
-{
-  pick_ctx_t *pc = user;
-  cl_device_type type = 0;
-  (void)pidx;
-  if (index == 0) {
-    pc->first_plat = plat;
-    pc->first_dev = dev;
-  }
-  if (pc->want >= 0) {
-    if (index == pc->want) {
-      pc->found = 1;
-      pc->plat = plat;
-      pc->dev = dev;
-      return 1;
-    }
-    return 0;
-  }
-  if (clGetDeviceInfo(dev, CL_DEVICE_TYPE, sizeof type, &type, NULL) == CL_SUCCESS &&
-      (type & CL_DEVICE_TYPE_GPU)) {
-    pc->found = 1;
-    pc->plat = plat;
-    pc->dev = dev;
-    return 1;
-  }
-  return 0;
-}
-
-sls_status_t sls_opencl_new_auto(int device_index, sls_log_fn log, void *log_user,
-                                 sls_opencl_t **out)
-{
-  pick_ctx_t pc;
-  size_t n;
-  cl_context ctx = NULL;
-  cl_command_queue q = NULL;
-  cl_int err = CL_SUCCESS;
-  cl_context_properties props[3];
-  sls_status_t st = SLS_OK;
-  sls_opencl_t tmp;
-
-  if (!out)
-    return SLS_ERR_INVALID_ARGUMENT;
-  *out = NULL;
-  memset(&tmp, 0, sizeof tmp);
-  tmp.log = log;
-  tmp.log_user = log_user;
-  memset(&pc, 0, sizeof pc);
-  pc.want = device_index < 0 ? -1 : device_index;
-  n = for_each_device(pick_visit, &pc);
-  if (n == 0) {
-    cl_logf(&tmp, SLS_LOG_ERROR, "no OpenCL platform or device found");
-    return SLS_ERR_NO_PLATFORM;
-  }
-  if (!pc.found) {
-    if (device_index >= 0) {
-      cl_logf(&tmp, SLS_LOG_ERROR, "OpenCL device index %d does not exist (%zu device(s))",
-              device_index, n);
-      return SLS_ERR_INVALID_ARGUMENT;
-    }
-    pc.plat = pc.first_plat;
-    pc.dev = pc.first_dev;
-  }
-  props[0] = CL_CONTEXT_PLATFORM;
-  props[1] = (cl_context_properties)pc.plat;
-  props[2] = 0;
-  ctx = clCreateContext(props, 1, &pc.dev, NULL, NULL, &err);
-  if (!ctx || err != CL_SUCCESS) {
-    cl_logf(&tmp, SLS_LOG_ERROR, "clCreateContext failed (%d)", (int)err);
-    st = SLS_ERR_OPENCL;
-    goto cleanup;
-  }
-  q = clCreateCommandQueue(ctx, pc.dev, 0, &err);
-  if (!q || err != CL_SUCCESS) {
-    cl_logf(&tmp, SLS_LOG_ERROR, "clCreateCommandQueue failed (%d)", (int)err);
-    st = SLS_ERR_OPENCL;
-    goto cleanup;
-  }
-  st = sls_opencl_new(ctx, pc.dev, q, log, log_user, out);
-cleanup:
-  /* sls_opencl_new retained what it keeps */
-  if (q)
-    clReleaseCommandQueue(q);
-  if (ctx)
-    clReleaseContext(ctx);
-  return st;
+release_context:
+  clReleaseContext(ctx);
+free_backend:
+  free(cl);
+  return SLS_ERR_OPENCL;
 }
 
 static void release_program(sls_cl_program_t *p)
 {
   int k;
-  for (k = 0; k < K_COUNT; k++)
+  for (k = 0; k < SLS_CLK_COUNT; k++)
     if (p->k[k])
       clReleaseKernel(p->k[k]);
   if (p->prog)
@@ -374,26 +207,16 @@ static void release_program(sls_cl_program_t *p)
 
 void sls_opencl_destroy(sls_opencl_t *cl)
 {
-  int i;
+  int i, v;
   if (!cl)
     return;
-  for (i = 0; i < 2; i++)
-    release_program(&cl->prog[i]);
-  for (i = 0; i < B_COUNT; i++)
-    if (cl->buf[i])
-      clReleaseMemObject(cl->buf[i]);
-  for (i = 0; i < 2; i++)
-    if (cl->svd_k[i])
-      clReleaseKernel(cl->svd_k[i]);
-  for (i = 0; i < 4; i++)
-    if (cl->svd_buf[i])
-      clReleaseMemObject(cl->svd_buf[i]);
-  free(cl->st_shift);
-  free(cl->st_owner);
-  if (cl->queue)
-    clReleaseCommandQueue(cl->queue);
-  if (cl->ctx)
-    clReleaseContext(cl->ctx);
+  sls_cl_staged_free(cl->staged);
+  sls_cl_project_free(cl->project);
+  for (i = 0; i < SLS_CL_PROG_COUNT; i++)
+    for (v = 0; v < SLS_CL_VARIANT_COUNT; v++)
+      release_program(&cl->prog[i][v]);
+  clReleaseCommandQueue(cl->queue);
+  clReleaseContext(cl->ctx);
   free(cl);
 }
 
@@ -403,116 +226,125 @@ cl_context sls_opencl_context(const sls_opencl_t *cl) { return cl ? cl->ctx : NU
 cl_command_queue sls_opencl_queue(const sls_opencl_t *cl) { return cl ? cl->queue : NULL; }
 cl_device_id sls_opencl_device(const sls_opencl_t *cl) { return cl ? cl->dev : NULL; }
 
-/* Build (or fetch from the cache) the program for a precision; *is_double
- * tells which one it really is. */
-static sls_status_t get_program(sls_opencl_t *cl, sls_precision_t precision,
-                                sls_cl_program_t **outp)
+/* ------------------------------------------------------------------ */
+/* The program cache                                                    */
+
+int sls_cl_runs_double(sls_opencl_t *cl, sls_precision_t p)
 {
-  static const char *const files[] = {"common.cl", "linalg3.cl", "moments.cl", "solve.cl",
-                                      "apply.cl", NULL};
-  int want_double = precision == SLS_PRECISION_DOUBLE;
-  int slot;
-  sls_cl_program_t *p;
-  char *src = NULL, *blog = NULL;
-  const char *missing = NULL;
-  char opts[1024];
-  cl_int err;
-  sls_status_t st = SLS_OK;
-  int k;
-
-  if (want_double && !cl->has_fp64) {
-    if (!cl->warned_fp64) {
-      cl_logf(cl, SLS_LOG_WARNING,
-              "device '%s' has no cl_khr_fp64: running in single precision instead of double",
-              cl->name);
-      cl->warned_fp64 = 1;
-    }
-    want_double = 0;
+  if (p != SLS_PRECISION_DOUBLE)
+    return 0;
+  if (cl->has_fp64)
+    return 1;
+  if (!cl->warned_fp64) {
+    sls_cl_logf(cl, SLS_LOG_WARNING,
+                "device '%s' has no cl_khr_fp64: running in single precision instead of double", cl->name);
+    cl->warned_fp64 = 1;
   }
-  slot = want_double;
-  p = &cl->prog[slot];
-  *outp = p;
-  if (p->built)
-    return SLS_OK;
+  return 0;
+}
 
-  src = sls_kernels_concat(files, &missing);
-  if (!src) {
-    cl_logf(cl, SLS_LOG_ERROR, "kernel source %s not found", missing ? missing : "(memory)");
-    return missing ? SLS_ERR_BUILD : SLS_ERR_NO_MEMORY;
-  }
-  snprintf(opts, sizeof opts,
-           "%s -DSLS_ST_OK=%d -DSLS_ST_TOO_FEW_POINTS=%d -DSLS_ST_BAD_VALUE=%d "
+/* The enum values go to the kernels with -D, so that kernels and
+ * sweepls.h cannot drift apart. */
+static void build_options(sls_cl_variant_t v, char *opts, size_t n)
+{
+  snprintf(opts, n,
+           "%s%s -DSLS_ST_OK=%d -DSLS_ST_TOO_FEW_POINTS=%d -DSLS_ST_BAD_VALUE=%d "
            "-DSLS_ST_DEGENERATE=%d -DSLS_ST_NO_PSEUDO_NORMAL=%d -DSLS_ST_NO_ORIENTATION=%d "
            "-DSLS_ST_SINGULAR=%d -DSLS_CASE_NONE=%d -DSLS_CASE_3A=%d -DSLS_CASE_3B=%d "
            "-DSLS_CASE_3C=%d -DSLS_CASE_F=%d -DSLS_CASE_G=%d -DSLS_CASE_H_USER=%d "
            "-DSLS_FN_H=%d -DSLS_FN_F=%d -DSLS_FN_G=%d -DSLS_FN_H_USER=%d -DSLS_ORIENT_MIN=%.17g",
-           want_double ? "-DSLS_DOUBLE=1" : "", SLS_OK, SLS_TOO_FEW_POINTS, SLS_BAD_VALUE,
-           SLS_DEGENERATE, SLS_NO_PSEUDO_NORMAL, SLS_NO_ORIENTATION, SLS_SINGULAR, SLS_CASE_NONE,
-           SLS_CASE_3A, SLS_CASE_3B, SLS_CASE_3C, SLS_CASE_F, SLS_CASE_G, SLS_CASE_H_USER,
-           SLS_FUNCTIONAL_H, SLS_FUNCTIONAL_F, SLS_FUNCTIONAL_G, SLS_FUNCTIONAL_H_USER,
-           SLS_ORIENTATION_MIN);
-  {
-    const char *s = src;
-    p->prog = clCreateProgramWithSource(cl->ctx, 1, &s, NULL, &err);
-  }
-  if (!p->prog || err != CL_SUCCESS) {
-    cl_logf(cl, SLS_LOG_ERROR, "clCreateProgramWithSource failed (%d)", (int)err);
-    st = SLS_ERR_BUILD;
-    goto cleanup;
-  }
-  err = clBuildProgram(p->prog, 1, &cl->dev, opts, NULL, NULL);
-  if (err != CL_SUCCESS) {
-    size_t n = 0;
-    if (clGetProgramBuildInfo(p->prog, cl->dev, CL_PROGRAM_BUILD_LOG, 0, NULL, &n) == CL_SUCCESS &&
-        n > 0 && (blog = malloc(n + 1)) != NULL &&
-        clGetProgramBuildInfo(p->prog, cl->dev, CL_PROGRAM_BUILD_LOG, n, blog, NULL) == CL_SUCCESS) {
-      blog[n] = '\0';
-      cl_logf(cl, SLS_LOG_ERROR, "kernel build failed (%d) for %s:", (int)err,
-              want_double ? "double" : "float");
-      if (cl->log)
-        cl->log(cl->log_user, SLS_LOG_ERROR, blog);
-    } else {
-      cl_logf(cl, SLS_LOG_ERROR, "kernel build failed (%d), no build log", (int)err);
-    }
-    st = SLS_ERR_BUILD;
-    goto cleanup;
-  }
-  for (k = 0; k < K_COUNT; k++) {
-    p->k[k] = clCreateKernel(p->prog, kernel_names[k], &err);
-    if (!p->k[k] || err != CL_SUCCESS) {
-      cl_logf(cl, SLS_LOG_ERROR, "clCreateKernel(%s) failed (%d)", kernel_names[k], (int)err);
-      st = SLS_ERR_BUILD;
-      goto cleanup;
-    }
-  }
-  p->is_double = want_double;
-  p->built = 1;
-cleanup:
-  if (st != SLS_OK)
-    release_program(p);
-  free(src);
-  free(blog);
-  return st;
+           v == SLS_CL_DOUBLE ? "-DSLS_DOUBLE=1" : "", v == SLS_CL_FLOAT_IO_DOUBLE ? " -DSLS_IO_DOUBLE=1" : "",
+           SLS_OK, SLS_TOO_FEW_POINTS, SLS_BAD_VALUE, SLS_DEGENERATE, SLS_NO_PSEUDO_NORMAL,
+           SLS_NO_ORIENTATION, SLS_SINGULAR, SLS_CASE_NONE, SLS_CASE_3A, SLS_CASE_3B, SLS_CASE_3C,
+           SLS_CASE_F, SLS_CASE_G, SLS_CASE_H_USER, SLS_FUNCTIONAL_H, SLS_FUNCTIONAL_F, SLS_FUNCTIONAL_G,
+           SLS_FUNCTIONAL_H_USER, SLS_ORIENTATION_MIN);
 }
 
-sls_status_t sls_opencl_build(sls_opencl_t *cl, sls_precision_t precision)
+/* The build log of a program that did not build, through the log. */
+static void log_build_failure(sls_opencl_t *cl, cl_program prog, const char *what, cl_int err)
+{
+  size_t n = 0;
+  char *blog = NULL;
+  sls_cl_logf(cl, SLS_LOG_ERROR, "%s kernels did not build (%s, %d):", what, sls_cl_error_name(err), (int)err);
+  if (clGetProgramBuildInfo(prog, cl->dev, CL_PROGRAM_BUILD_LOG, 0, NULL, &n) != CL_SUCCESS || n == 0 ||
+      !(blog = malloc(n + 1)))
+    return;
+  if (clGetProgramBuildInfo(prog, cl->dev, CL_PROGRAM_BUILD_LOG, n, blog, NULL) == CL_SUCCESS) {
+    blog[n] = '\0';
+    if (cl->log)
+      cl->log(cl->log_user, SLS_LOG_ERROR, blog);
+  }
+  free(blog);
+}
+
+static sls_status_t build_program(sls_opencl_t *cl, sls_cl_prog_id_t id, sls_cl_variant_t v,
+                                  sls_cl_program_t *p)
+{
+  const char *missing = NULL, *srcp;
+  char what[64], opts[1024];
+  char *src = sls_kernels_concat(prog_files[id], &missing);
+  sls_status_t st = SLS_OK;
+  cl_int err = CL_SUCCESS;
+  int k;
+  snprintf(what, sizeof what, "%s (%s)", prog_names[id],
+           v == SLS_CL_DOUBLE ? "double" : v == SLS_CL_FLOAT ? "float" : "float, double arrays");
+  if (!src) {
+    sls_cl_logf(cl, SLS_LOG_ERROR, "kernel source %s not found", missing ? missing : "(out of memory)");
+    return missing ? SLS_ERR_BUILD : SLS_ERR_NO_MEMORY;
+  }
+  srcp = src;
+  p->prog = clCreateProgramWithSource(cl->ctx, 1, &srcp, NULL, &err);
+  free(src);
+  if ((st = sls_cl_check(cl, err, "clCreateProgramWithSource")) != SLS_OK)
+    goto release;
+  build_options(v, opts, sizeof opts);
+  err = clBuildProgram(p->prog, 1, &cl->dev, opts, NULL, NULL);
+  if (err != CL_SUCCESS) {
+    log_build_failure(cl, p->prog, what, err);
+    st = SLS_ERR_BUILD;
+    goto release;
+  }
+  for (k = 0; k < SLS_CLK_COUNT; k++) {
+    if (kernel_table[k].prog != id)
+      continue;
+    p->k[k] = clCreateKernel(p->prog, kernel_table[k].name, &err);
+    if ((st = sls_cl_check(cl, err, kernel_table[k].name)) != SLS_OK)
+      goto release;
+  }
+  p->is_double = v == SLS_CL_DOUBLE;
+  p->io_double = v != SLS_CL_FLOAT;
+  sls_cl_logf(cl, SLS_LOG_DEBUG, "built the %s kernels for %s", what, cl->name);
+  return SLS_OK;
+release:
+  release_program(p);
+  return st == SLS_OK ? SLS_ERR_BUILD : st;
+}
+
+sls_status_t sls_cl_program(sls_opencl_t *cl, sls_cl_prog_id_t id, sls_cl_variant_t v,
+                            const sls_cl_program_t **out)
 {
   sls_cl_program_t *p;
-  if (!cl)
+  sls_status_t st;
+  *out = NULL;
+  if ((int)id < 0 || id >= SLS_CL_PROG_COUNT || (int)v < 0 || v >= SLS_CL_VARIANT_COUNT)
     return SLS_ERR_INVALID_ARGUMENT;
-  return get_program(cl, precision, &p);
+  if (v != SLS_CL_FLOAT && !cl->has_fp64)
+    return SLS_ERR_UNSUPPORTED;
+  p = &cl->prog[id][v];
+  if (!p->prog && (st = build_program(cl, id, v, p)) != SLS_OK)
+    return st;
+  *out = p;
+  return SLS_OK;
 }
 
 /* ------------------------------------------------------------------ */
-/* Memory budget and chunking                                          */
+/* Device memory                                                        */
 
 static unsigned long long parse_bytes(const char *s, int *ok)
 {
   char *end = NULL;
   double v;
   *ok = 0;
-  if (!s)
-    return 0;
   v = strtod(s, &end);
   if (end == s || !(v >= 0))
     return 0;
@@ -543,7 +375,7 @@ size_t sls_cl_memory_budget(sls_opencl_t *cl, const sls_options_t *opt, size_t *
     int ok;
     unsigned long long v = parse_bytes(env, &ok);
     if (!ok)
-      cl_logf(cl, SLS_LOG_WARNING, "SWEEPLS_DEVICE_MEM_CAP='%s' is not a byte count; ignored", env);
+      sls_cl_logf(cl, SLS_LOG_WARNING, "SWEEPLS_DEVICE_MEM_CAP='%s' is not a byte count; ignored", env);
     else if (v < bud)
       bud = v;
   }
@@ -555,952 +387,91 @@ size_t sls_cl_memory_budget(sls_opencl_t *cl, const sls_options_t *opt, size_t *
   return budget;
 }
 
-typedef struct chunk_sizes {
-  size_t np, nl, npairs, ninner;
-} chunk_sizes_t;
-
-static size_t chunk_bytes(const chunk_sizes_t *c, size_t rs)
-{
-  const size_t npad = (c->np + 15) / 16 * 16;
-  return (c->np + 1) * 4 * 2 + (c->nl + 1) * 4 + c->ninner * 4 /* offsets, owner */
-         + c->npairs * 6 * rs + c->ninner * 6 * rs        /* x, y; z, out */
-         + npad * (6 + SLS_MOM_FIELDS + SLS_MAP_FIELDS) * rs + npad * 8;
-}
-
-/* Largest element counts a chunk may have so that every 32-bit index the
- * kernels form (3 * pair, 3 * inner, ...) stays below 2^32. */
-#define SLS_MAX_IDX ((size_t)0xFFFFFFFFu / 64u)
-
-static sls_status_t ensure_buffer(sls_opencl_t *cl, int which, size_t bytes)
+sls_status_t sls_cl_buffer(sls_opencl_t *cl, cl_mem_flags flags, size_t bytes, const void *host,
+                           cl_mem *out, const char *what)
 {
   cl_int err = CL_SUCCESS;
-  if (bytes == 0)
-    bytes = 64;
-  if (cl->buf[which] && cl->cap[which] >= bytes)
+  char msg[128];
+  if (host && !(flags & CL_MEM_USE_HOST_PTR))
+    flags |= CL_MEM_COPY_HOST_PTR;
+  *out = clCreateBuffer(cl->ctx, flags, bytes < 8 ? 8 : bytes, host ? (void *)host : NULL, &err);
+  if (err == CL_SUCCESS && *out)
     return SLS_OK;
-  if (cl->buf[which])
-    clReleaseMemObject(cl->buf[which]);
-  cl->buf[which] = NULL;
-  cl->cap[which] = 0;
-  cl->buf[which] = clCreateBuffer(cl->ctx, CL_MEM_READ_WRITE, bytes, NULL, &err);
-  if (!cl->buf[which] || err != CL_SUCCESS) {
-    cl->buf[which] = NULL;
-    cl_logf(cl, SLS_LOG_ERROR, "clCreateBuffer(%zu bytes) failed (%d)", bytes, (int)err);
-    return map_mem_error(err);
-  }
-  cl->cap[which] = bytes;
+  *out = NULL;
+  snprintf(msg, sizeof msg, "clCreateBuffer(%s, %zu bytes)", what, bytes);
+  return sls_cl_check(cl, err != CL_SUCCESS ? err : CL_OUT_OF_RESOURCES, msg);
+}
+
+void sls_cl_release(cl_mem *m)
+{
+  if (*m)
+    clReleaseMemObject(*m);
+  *m = NULL;
+}
+
+sls_status_t sls_cl_buf_reserve(sls_opencl_t *cl, sls_cl_buf_t *b, cl_mem_flags flags, size_t bytes,
+                                const char *what)
+{
+  sls_status_t st;
+  if (bytes < 64)
+    bytes = 64;
+  if (b->mem && b->cap >= bytes)
+    return SLS_OK;
+  sls_cl_buf_release(b);
+  if ((st = sls_cl_buffer(cl, flags, bytes, NULL, &b->mem, what)) != SLS_OK)
+    return st;
+  b->cap = bytes;
   return SLS_OK;
 }
 
-static size_t pad16(size_t n) { return (n + 15) / 16 * 16; }
-
-/* The argument lists of the four projector kernels, shared by the batch
- * path and the bench's stage hooks; b is indexed by B_* (the batch path
- * passes its zero-copy wrappers in place of the cached buffers). */
-typedef struct karg {
-  size_t size;
-  const void *val;
-} karg_t;
-#define KA(x) {sizeof(x), &(x)}
-
-static cl_int set_args(cl_kernel k, const karg_t *a, size_t n)
+void sls_cl_buf_release(sls_cl_buf_t *b)
 {
-  size_t i;
-  cl_int err = CL_SUCCESS;
-  for (i = 0; i < n && err == CL_SUCCESS; i++)
-    err = clSetKernelArg(k, (cl_uint)i, a[i].size, a[i].val);
-  return err;
-}
-
-static cl_int args_moments(cl_kernel k, const cl_uint *np, const cl_uint *stride, const cl_mem *b)
-{
-  const karg_t a[] = {KA(*np), KA(*stride), KA(b[B_PROB_LOOP]), KA(b[B_LOOP_PAIR]), KA(b[B_PROB_INNER]),
-                      KA(b[B_X]), KA(b[B_Y]), KA(b[B_Z]), KA(b[B_MOM]), KA(b[B_STATUS])};
-  return set_args(k, a, sizeof a / sizeof a[0]);
-}
-
-static cl_int args_solve(cl_kernel k, const cl_uint *stride, int is_double, const double *tau_d, const float *tau_f,
-                         const cl_mem *b)
-{
-  const karg_t a[] = {KA(*stride), is_double ? (karg_t)KA(*tau_d) : (karg_t)KA(*tau_f), KA(b[B_MOM]), KA(b[B_U]),
-                      KA(b[B_STATUS]), KA(b[B_CASE]), KA(b[B_MAP])};
-  return set_args(k, a, sizeof a / sizeof a[0]);
-}
-
-static cl_int args_residual(cl_kernel k, const cl_uint *np, const cl_uint *stride, const cl_mem *b)
-{
-  const karg_t a[] = {KA(*np), KA(*stride), KA(b[B_PROB_LOOP]), KA(b[B_LOOP_PAIR]), KA(b[B_X]), KA(b[B_Y]),
-                      KA(b[B_STATUS]), KA(b[B_MAP])};
-  return set_args(k, a, sizeof a / sizeof a[0]);
-}
-
-static cl_int args_apply(cl_kernel k, const cl_uint *ninner, const cl_uint *stride, const cl_mem *b)
-{
-  const karg_t a[] = {KA(*ninner), KA(*stride), KA(b[B_OWNER]), KA(b[B_Z]), KA(b[B_STATUS]), KA(b[B_MAP]),
-                      KA(b[B_OUT])};
-  return set_args(k, a, sizeof a / sizeof a[0]);
-}
-
-#define CL_TRY(call, what)                                                                         \
-  do {                                                                                             \
-    cl_int err_ = (call);                                                                          \
-    if (err_ != CL_SUCCESS) {                                                                      \
-      cl_logf(cl, SLS_LOG_ERROR, "%s failed (%d)", what, (int)err_);                               \
-      st = map_mem_error(err_);                                                                    \
-      goto cleanup;                                                                                \
-    }                                                                                              \
-  } while (0)
-
-static sls_status_t project_chunks(sls_opencl_t *cl, const sls_batch_view_t *b,
-                                   const sls_options_t *opt, sls_result_t *results,
-                                   double *mapped);
-
-/* The call's own log callback (opt->log), when it has one, takes over from
- * the backend's for the duration of the call. */
-sls_status_t sls_project_opencl(sls_opencl_t *cl, const sls_batch_view_t *b,
-                                const sls_options_t *opt, sls_result_t *results, double *mapped)
-{
-  sls_log_fn saved_log;
-  void *saved_user;
-  sls_status_t st;
-  if (!cl)
-    return SLS_ERR_INVALID_ARGUMENT;
-  saved_log = cl->log;
-  saved_user = cl->log_user;
-  if (opt && opt->log) {
-    cl->log = opt->log;
-    cl->log_user = opt->log_user;
-  }
-  st = project_chunks(cl, b, opt, results, mapped);
-  cl->log = saved_log;
-  cl->log_user = saved_user;
-  return st;
-}
-
-static sls_status_t project_chunks(sls_opencl_t *cl, const sls_batch_view_t *b,
-                                   const sls_options_t *opt, sls_result_t *results,
-                                   double *mapped)
-{
-  sls_options_t defaults;
-  sls_cl_program_t *prog = NULL;
-  sls_status_t st = SLS_OK;
-  size_t rs, budget, P, p0, maxnp = 0, maxnl = 0, maxpairs = 0, maxinner = 0;
-  size_t *chunk_end = NULL, nchunks = 0, capchunks = 0, c;
-  cl_uint *h_pl = NULL, *h_lp = NULL, *h_pi = NULL, *h_own = NULL;
-  float *h_x = NULL, *h_y = NULL, *h_z = NULL;
-  void *h_u = NULL;
-  double *h_shift = NULL;
-  void *h_mom = NULL, *h_map = NULL, *h_out = NULL;
-  cl_mem zc_x = NULL, zc_y = NULL, zc_z = NULL, zc_o = NULL;
-  int *h_status = NULL, *h_case = NULL;
-  double tau;
-  int isd;
-  cl_int fn;
-
-  if (!opt) {
-    sls_options_init(&defaults);
-    opt = &defaults;
-  }
-  if (!cl)
-    return SLS_ERR_INVALID_ARGUMENT;
-  st = sls_batch_view_validate(b);
-  if (st != SLS_OK)
-    return st;
-  P = b->nproblems;
-  if ((!results && P) || (!mapped && sls_batch_view_ninner(b)) || !(opt->tau >= 0) ||
-      (opt->functional == SLS_FUNCTIONAL_H_USER && !b->u && P) || (int)opt->functional < 0 ||
-      opt->functional > SLS_FUNCTIONAL_H_USER)
-    return SLS_ERR_INVALID_ARGUMENT;
-  if (P == 0)
-    return SLS_OK;
-  st = get_program(cl, opt->precision, &prog);
-  if (st != SLS_OK)
-    return st;
-  isd = prog->is_double;
-  rs = isd ? sizeof(double) : sizeof(float);
-  {
-    /* the rank threshold of the precision that really runs */
-    sls_options_t o2 = *opt;
-    o2.precision = isd ? SLS_PRECISION_DOUBLE : SLS_PRECISION_FLOAT;
-    tau = sls_options_effective_tau(&o2);
-  }
-  fn = (cl_int)opt->functional;
-
-  /* budget = min(global/2, max single allocation, option cap, env cap) */
-  {
-    size_t max_alloc;
-    budget = sls_cl_memory_budget(cl, opt, &max_alloc);
-    if (max_alloc < budget)
-      budget = max_alloc;
-  }
-
-  /* Plan the chunks: greedy runs of whole problems.  The buffers are sized
-   * for the largest chunk of each kind, and those maxima may come from
-   * different chunks, so re-plan with a smaller target until the buffers
-   * together fit the budget. */
-  {
-    size_t target = budget;
-    int attempt;
-    for (attempt = 0; attempt < 8; attempt++) {
-      chunk_sizes_t mx;
-      size_t need;
-      nchunks = 0;
-      maxnp = maxnl = maxpairs = maxinner = 0;
-      p0 = 0;
-      while (p0 < P) {
-        chunk_sizes_t cs = {0, 0, 0, 0};
-        size_t p = p0;
-        while (p < P) {
-          chunk_sizes_t t = cs;
-          size_t nl = b->loop_ptr[p + 1] - b->loop_ptr[p];
-          t.np++;
-          t.nl += nl;
-          t.npairs += b->pair_ptr[b->loop_ptr[p + 1]] - b->pair_ptr[b->loop_ptr[p]];
-          t.ninner += b->inner_ptr[p + 1] - b->inner_ptr[p];
-          const size_t tb = chunk_bytes(&t, rs);
-          /* a problem alone is taken whenever it fits the real budget */
-          if ((tb > target && !(cs.np == 0 && tb <= budget)) || t.np > SLS_MAX_IDX ||
-              t.nl > SLS_MAX_IDX || t.npairs > SLS_MAX_IDX || t.ninner > SLS_MAX_IDX)
-            break;
-          cs = t;
-          p++;
-        }
-        if (p == p0) {
-          cl_logf(cl, SLS_LOG_ERROR,
-                  "problem %zu does not fit the device memory budget of %zu bytes on its own", p0,
-                  budget);
-          st = SLS_ERR_DEVICE_MEMORY;
-          goto cleanup;
-        }
-        if (nchunks == capchunks) {
-          size_t nc = capchunks ? 2 * capchunks : 16;
-          size_t *t = realloc(chunk_end, nc * sizeof *t);
-          if (!t) {
-            st = SLS_ERR_NO_MEMORY;
-            goto cleanup;
-          }
-          chunk_end = t;
-          capchunks = nc;
-        }
-        chunk_end[nchunks++] = p;
-        if (cs.np > maxnp) maxnp = cs.np;
-        if (cs.nl > maxnl) maxnl = cs.nl;
-        if (cs.npairs > maxpairs) maxpairs = cs.npairs;
-        if (cs.ninner > maxinner) maxinner = cs.ninner;
-        p0 = p;
-      }
-      mx.np = maxnp;
-      mx.nl = maxnl;
-      mx.npairs = maxpairs;
-      mx.ninner = maxinner;
-      need = chunk_bytes(&mx, rs);
-      if (need <= budget)
-        break;
-      target = (size_t)((double)target * 0.9 * (double)budget / (double)need);
-    }
-  }
-  if (nchunks > 1)
-    cl_logf(cl, SLS_LOG_DEBUG, "batch of %zu problems split into %zu chunks (budget %zu bytes)", P,
-            nchunks, budget);
-
-  /* device buffers at the largest chunk's sizes, host staging likewise */
-  if ((st = ensure_buffer(cl, B_PROB_LOOP, (maxnp + 1) * 4)) != SLS_OK ||
-      (st = ensure_buffer(cl, B_PROB_INNER, (maxnp + 1) * 4)) != SLS_OK ||
-      (st = ensure_buffer(cl, B_LOOP_PAIR, (maxnl + 1) * 4)) != SLS_OK ||
-      (st = ensure_buffer(cl, B_OWNER, maxinner * 4)) != SLS_OK ||
-      (st = ensure_buffer(cl, B_X, maxpairs * 3 * rs)) != SLS_OK ||
-      (st = ensure_buffer(cl, B_Y, maxpairs * 3 * rs)) != SLS_OK ||
-      (st = ensure_buffer(cl, B_Z, maxinner * 3 * rs)) != SLS_OK ||
-      (st = ensure_buffer(cl, B_OUT, maxinner * 3 * rs)) != SLS_OK ||
-      /* the solve kernel runs unguarded over the padded range */
-      (st = ensure_buffer(cl, B_U, pad16(maxnp) * 6 * rs)) != SLS_OK ||
-      (st = ensure_buffer(cl, B_MOM, pad16(maxnp) * SLS_MOM_FIELDS * rs)) != SLS_OK ||
-      (st = ensure_buffer(cl, B_MAP, pad16(maxnp) * SLS_MAP_FIELDS * rs)) != SLS_OK ||
-      (st = ensure_buffer(cl, B_STATUS, pad16(maxnp) * sizeof(cl_int))) != SLS_OK ||
-      (st = ensure_buffer(cl, B_CASE, pad16(maxnp) * sizeof(cl_int))) != SLS_OK)
-    goto cleanup;
-  h_pl = malloc((maxnp + 1) * sizeof *h_pl);
-  h_pi = malloc((maxnp + 1) * sizeof *h_pi);
-  h_lp = malloc((maxnl + 1) * sizeof *h_lp);
-  h_own = malloc((maxinner + 1) * sizeof *h_own);
-  h_mom = malloc(pad16(maxnp) * SLS_MOM_FIELDS * rs + 1);
-  h_map = malloc(pad16(maxnp) * SLS_MAP_FIELDS * rs + 1);
-  h_u = malloc(pad16(maxnp) * 6 * rs + 1);
-  h_status = malloc(maxnp * sizeof *h_status + 1);
-  h_case = malloc(maxnp * sizeof *h_case + 1);
-  if (!h_pl || !h_pi || !h_lp || !h_own || !h_mom || !h_map || !h_u || !h_status || !h_case) {
-    st = SLS_ERR_NO_MEMORY;
-    goto cleanup;
-  }
-  if (!isd) {
-    h_x = malloc(maxpairs * 3 * sizeof(float) + 1);
-    h_y = malloc(maxpairs * 3 * sizeof(float) + 1);
-    h_z = malloc(maxinner * 3 * sizeof(float) + 1);
-    h_shift = malloc(maxnp * 6 * sizeof(double) + 1);
-    if (!h_x || !h_y || !h_z || !h_shift) {
-      st = SLS_ERR_NO_MEMORY;
-      goto cleanup;
-    }
-  }
-  if (!isd || !mapped) {
-    h_out = malloc(maxinner * 3 * rs + 1);
-    if (!h_out) {
-      st = SLS_ERR_NO_MEMORY;
-      goto cleanup;
-    }
-  }
-
-  p0 = 0;
-  for (c = 0; c < nchunks; c++) {
-    const size_t pe = chunk_end[c], np = pe - p0;
-    const size_t lb = b->loop_ptr[p0], le = b->loop_ptr[pe];
-    const size_t ib = b->pair_ptr[lb], ie = b->pair_ptr[le];
-    const size_t zb = b->inner_ptr[p0], ze = b->inner_ptr[pe];
-    const size_t nl = le - lb, npairs = ie - ib, ninner = ze - zb;
-    const size_t npad = pad16(np);
-    cl_uint u_np = (cl_uint)np, u_ninner = (cl_uint)ninner, u_stride = (cl_uint)npad;
-    size_t p, i, l, gsz;
-    /* double on a host-memory device: the kernels work on the caller's
-     * arrays directly (zc_*); otherwise on the cached device buffers */
-    const int zc = cl->host_unified && npairs && (isd ? mapped != NULL : h_out != NULL);
-    cl_mem bx = cl->buf[B_X], by = cl->buf[B_Y], bz = cl->buf[B_Z], bo = cl->buf[B_OUT];
-
-    for (p = 0; p <= np; p++) {
-      h_pl[p] = (cl_uint)(b->loop_ptr[p0 + p] - lb);
-      h_pi[p] = (cl_uint)(b->inner_ptr[p0 + p] - zb);
-    }
-    for (l = 0; l <= nl; l++)
-      h_lp[l] = (cl_uint)(b->pair_ptr[lb + l] - ib);
-    for (p = 0; p < np; p++)
-      for (i = h_pi[p]; i < h_pi[p + 1]; i++)
-        h_own[i] = (cl_uint)p;
-
-    CL_TRY(clEnqueueWriteBuffer(cl->queue, cl->buf[B_PROB_LOOP], CL_FALSE, 0, (np + 1) * 4, h_pl,
-                                0, NULL, NULL), "write problem offsets");
-    CL_TRY(clEnqueueWriteBuffer(cl->queue, cl->buf[B_PROB_INNER], CL_FALSE, 0, (np + 1) * 4, h_pi,
-                                0, NULL, NULL), "write inner offsets");
-    CL_TRY(clEnqueueWriteBuffer(cl->queue, cl->buf[B_LOOP_PAIR], CL_FALSE, 0, (nl + 1) * 4, h_lp,
-                                0, NULL, NULL), "write loop offsets");
-    if (ninner)
-      CL_TRY(clEnqueueWriteBuffer(cl->queue, cl->buf[B_OWNER], CL_FALSE, 0, ninner * 4, h_own, 0,
-                                  NULL, NULL), "write owners");
-
-    if (!isd) {
-      /* float: shift each problem to its first point in double, then round */
-      for (p = 0; p < np; p++) {
-        const size_t q0 = ib + h_lp[h_pl[p]], q1 = ib + h_lp[h_pl[p + 1]];
-        double *sh = h_shift + 6 * p;
-        int a;
-        for (a = 0; a < 6; a++)
-          sh[a] = 0;
-        if (q1 > q0)
-          for (a = 0; a < 3; a++) {
-            sh[a] = b->x[3 * q0 + a];
-            sh[3 + a] = fn == SLS_FUNCTIONAL_G ? b->x[3 * q0 + a] : b->y[3 * q0 + a];
-          }
-        for (i = q0; i < q1; i++)
-          for (a = 0; a < 3; a++) {
-            h_x[3 * (i - ib) + a] = (float)(b->x[3 * i + a] - sh[a]);
-            h_y[3 * (i - ib) + a] = (float)(b->y[3 * i + a] - sh[3 + a]);
-          }
-        for (i = b->inner_ptr[p0 + p]; i < b->inner_ptr[p0 + p + 1]; i++)
-          for (a = 0; a < 3; a++)
-            h_z[3 * (i - zb) + a] = (float)(b->z[3 * i + a] - sh[a]);
-      }
-    }
-    {
-      const void *sx_ = isd ? (const void *)(b->x + 3 * ib) : (const void *)h_x;
-      const void *sy_ = isd ? (const void *)(b->y + 3 * ib) : (const void *)h_y;
-      const void *sz_ = isd ? (const void *)(b->z + 3 * zb) : (const void *)h_z;
-      void *so_ = isd ? (void *)(mapped + 3 * zb) : h_out;
-      if (zc) {
-        cl_int e1 = CL_SUCCESS, e2 = CL_SUCCESS, e3 = CL_SUCCESS, e4 = CL_SUCCESS;
-        zc_x = wrap_host(cl, CL_MEM_READ_ONLY, sx_, npairs * 3 * rs, &e1);
-        zc_y = wrap_host(cl, CL_MEM_READ_ONLY, sy_, npairs * 3 * rs, &e2);
-        if (ninner) {
-          zc_z = wrap_host(cl, CL_MEM_READ_ONLY, sz_, ninner * 3 * rs, &e3);
-          zc_o = wrap_host(cl, CL_MEM_WRITE_ONLY, so_, ninner * 3 * rs, &e4);
-        }
-        if (e1 != CL_SUCCESS || e2 != CL_SUCCESS || e3 != CL_SUCCESS || e4 != CL_SUCCESS) {
-          cl_logf(cl, SLS_LOG_ERROR, "wrapping host arrays failed (%d %d %d %d)", (int)e1, (int)e2, (int)e3,
-                  (int)e4);
-          st = map_mem_error(e1 != CL_SUCCESS ? e1 : e2 != CL_SUCCESS ? e2 : e3 != CL_SUCCESS ? e3 : e4);
-          goto cleanup;
-        }
-        bx = zc_x;
-        by = zc_y;
-        if (ninner) {
-          bz = zc_z;
-          bo = zc_o;
-        }
-      } else {
-        if (npairs) {
-          CL_TRY(clEnqueueWriteBuffer(cl->queue, cl->buf[B_X], CL_FALSE, 0, npairs * 3 * rs, sx_, 0, NULL, NULL),
-                 "write x");
-          CL_TRY(clEnqueueWriteBuffer(cl->queue, cl->buf[B_Y], CL_FALSE, 0, npairs * 3 * rs, sy_, 0, NULL, NULL),
-                 "write y");
-        }
-        if (ninner)
-          CL_TRY(clEnqueueWriteBuffer(cl->queue, cl->buf[B_Z], CL_FALSE, 0, ninner * 3 * rs, sz_, 0, NULL, NULL),
-                 "write z");
-      }
-    }
-    if (fn == SLS_FUNCTIONAL_H_USER) {
-      /* uX, uY plane by plane (6 values a problem: a small copy) */
-      int a;
-      for (p = 0; p < npad; p++)
-        for (a = 0; a < 6; a++) {
-          double v = p < np ? b->u[6 * (p0 + p) + a] : 0.0;
-          if (isd)
-            ((double *)h_u)[a * npad + p] = v;
-          else
-            ((float *)h_u)[a * npad + p] = (float)v;
-        }
-      CL_TRY(clEnqueueWriteBuffer(cl->queue, cl->buf[B_U], CL_FALSE, 0, npad * 6 * rs, h_u, 0,
-                                  NULL, NULL), "write u");
-    }
-
-    /* the four kernels, on the cached buffers or the zero-copy wrappers */
-    {
-      cl_mem use[B_COUNT];
-      double tau_d = tau;
-      float tau_f = (float)tau;
-      memcpy(use, cl->buf, sizeof use);
-      use[B_X] = bx;
-      use[B_Y] = by;
-      use[B_Z] = bz;
-      use[B_OUT] = bo;
-      gsz = pad16(np);
-      CL_TRY(args_moments(prog->k[K_MOMENTS], &u_np, &u_stride, use), "set sls_moments args");
-      CL_TRY(clEnqueueNDRangeKernel(cl->queue, prog->k[K_MOMENTS], 1, NULL, &gsz, NULL, 0, NULL, NULL),
-             "launch sls_moments");
-      CL_TRY(args_solve(prog->k[K_SOLVE_H + fn], &u_stride, isd, &tau_d, &tau_f, use), "set sls_solve args");
-      CL_TRY(clEnqueueNDRangeKernel(cl->queue, prog->k[K_SOLVE_H + fn], 1, NULL, &gsz, NULL, 0, NULL, NULL),
-             "launch sls_solve");
-      CL_TRY(args_residual(prog->k[K_RESIDUAL], &u_np, &u_stride, use), "set sls_residual args");
-      CL_TRY(clEnqueueNDRangeKernel(cl->queue, prog->k[K_RESIDUAL], 1, NULL, &gsz, NULL, 0, NULL, NULL),
-             "launch sls_residual");
-      if (ninner) {
-        gsz = pad16(ninner);
-        CL_TRY(args_apply(prog->k[K_APPLY], &u_ninner, &u_stride, use), "set sls_apply args");
-        CL_TRY(clEnqueueNDRangeKernel(cl->queue, prog->k[K_APPLY], 1, NULL, &gsz, NULL, 0, NULL, NULL),
-               "launch sls_apply");
-      }
-    }
-
-    /* read back; the last read is blocking, and the queue is in order, so
-     * after it every write of this chunk has completed too and the host
-     * staging can be reused */
-    CL_TRY(clEnqueueReadBuffer(cl->queue, cl->buf[B_MOM], CL_FALSE, 0, npad * 6 * rs, h_mom, 0,
-                               NULL, NULL), "read centroids");
-    CL_TRY(clEnqueueReadBuffer(cl->queue, cl->buf[B_MAP], CL_FALSE, 0, npad * SLS_MAP_FIELDS * rs,
-                               h_map, 0, NULL, NULL), "read maps");
-    CL_TRY(clEnqueueReadBuffer(cl->queue, cl->buf[B_CASE], CL_FALSE, 0, np * sizeof(cl_int),
-                               h_case, 0, NULL, NULL), "read cases");
-    if (ninner && !zc) {
-      void *dst = (isd && mapped) ? (void *)(mapped + 3 * zb) : h_out;
-      CL_TRY(clEnqueueReadBuffer(cl->queue, cl->buf[B_OUT], CL_FALSE, 0, ninner * 3 * rs, dst, 0,
-                                 NULL, NULL), "read mapped points");
-    }
-    CL_TRY(clEnqueueReadBuffer(cl->queue, cl->buf[B_STATUS], CL_TRUE, 0, np * sizeof(cl_int),
-                               h_status, 0, NULL, NULL), "read statuses");
-    if (zc_o) {
-      /* mapping a USE_HOST_PTR buffer is what makes the kernel's writes
-       * visible in the caller's array (a no-op copy on host memory) */
-      cl_int e = CL_SUCCESS;
-      void *mp_ = clEnqueueMapBuffer(cl->queue, zc_o, CL_TRUE, CL_MAP_READ, 0, ninner * 3 * rs, 0, NULL,
-                                     NULL, &e);
-      if (e != CL_SUCCESS || !mp_) {
-        cl_logf(cl, SLS_LOG_ERROR, "mapping the mapped points failed (%d)", (int)e);
-        st = map_mem_error(e);
-        goto cleanup;
-      }
-      CL_TRY(clEnqueueUnmapMemObject(cl->queue, zc_o, mp_, 0, NULL, NULL), "unmap mapped points");
-      CL_TRY(clFinish(cl->queue), "finish");
-    }
-    if (zc) {
-      cl_mem *zs[4] = {&zc_x, &zc_y, &zc_z, &zc_o};
-      int zi;
-      for (zi = 0; zi < 4; zi++)
-        if (*zs[zi]) {
-          clReleaseMemObject(*zs[zi]);
-          *zs[zi] = NULL;
-        }
-    }
-
-    for (p = 0; p < np; p++) {
-      sls_result_t *r = &results[p0 + p];
-      double mom[6], mp[SLS_MAP_FIELDS], sx[3] = {0, 0, 0}, sy[3] = {0, 0, 0};
-      int a, k;
-      for (k = 0; k < 6; k++)
-        mom[k] = isd ? ((const double *)h_mom)[k * npad + p] : ((const float *)h_mom)[k * npad + p];
-      for (k = 0; k < SLS_MAP_FIELDS; k++)
-        mp[k] = isd ? ((const double *)h_map)[k * npad + p] : ((const float *)h_map)[k * npad + p];
-      if (!isd) {
-        for (a = 0; a < 3; a++) {
-          sx[a] = h_shift[6 * p + a];
-          sy[a] = h_shift[6 * p + 3 + a];
-        }
-      }
-      memset(r, 0, sizeof *r);
-      r->status = (sls_status_t)h_status[p];
-      r->kase = (sls_case_t)h_case[p];
-      if (r->status != SLS_OK)
-        continue;
-      for (k = 0; k < 9; k++)
-        r->A[k] = mp[k];
-      for (a = 0; a < 3; a++) {
-        /* sy is the frame of q (the y shift, or the x shift for G) */
-        r->cX[a] = mom[a] + sx[a];
-        r->cY[a] = mom[3 + a] + sy[a];
-        /* H-user: the caller's vectors as given, not their device rounding */
-        r->uX[a] = fn == SLS_FUNCTIONAL_H_USER ? b->u[6 * (p0 + p) + a] : mp[15 + a];
-        r->uY[a] = fn == SLS_FUNCTIONAL_H_USER ? b->u[6 * (p0 + p) + 3 + a] : mp[18 + a];
-        r->sigma[a] = mp[21 + a];
-      }
-      {
-        /* t = q - A p, in double on the host from the unshifted p, q */
-        double pp[3], qq[3];
-        for (a = 0; a < 3; a++) {
-          pp[a] = mp[9 + a] + sx[a];
-          qq[a] = mp[12 + a] + sy[a];
-        }
-        for (a = 0; a < 3; a++)
-          r->t[a] = qq[a] - (r->A[3 * a] * pp[0] + r->A[3 * a + 1] * pp[1] + r->A[3 * a + 2] * pp[2]);
-      }
-      r->rms = mp[24];
-    }
-    if (ninner && mapped && !isd) {
-      const float *fo = (const float *)h_out;
-      for (p = 0; p < np; p++) {
-        const double *sh = h_shift + 6 * p;
-        for (i = h_pi[p]; i < h_pi[p + 1]; i++) {
-          int a;
-          for (a = 0; a < 3; a++)
-            mapped[3 * (zb + i) + a] = (double)fo[3 * i + a] + sh[3 + a];
-        }
-      }
-    }
-    p0 = pe;
-  }
-
-cleanup:
-  if (zc_x || zc_y || zc_z || zc_o)
-    clFinish(cl->queue); /* nothing may still use the caller's arrays */
-  if (zc_x)
-    clReleaseMemObject(zc_x);
-  if (zc_y)
-    clReleaseMemObject(zc_y);
-  if (zc_z)
-    clReleaseMemObject(zc_z);
-  if (zc_o)
-    clReleaseMemObject(zc_o);
-  free(chunk_end);
-  free(h_pl);
-  free(h_pi);
-  free(h_lp);
-  free(h_own);
-  free(h_x);
-  free(h_y);
-  free(h_z);
-  free(h_u);
-  free(h_shift);
-  free(h_mom);
-  free(h_map);
-  free(h_out);
-  free(h_status);
-  free(h_case);
-  return st;
+  sls_cl_release(&b->mem);
+  b->cap = 0;
 }
 
 /* ------------------------------------------------------------------ */
-/* Stage-by-stage hooks for sweepls-bench (opencl_internal.h).  They pack
- * a batch exactly as project_chunks packs one chunk and launch the same
- * kernels with the same arguments; only the split into calls differs. */
+/* Arguments and launches                                               */
 
-
-static double wall_now(void)
+sls_status_t sls_cl_set_args(const sls_opencl_t *cl, cl_kernel k, const sls_cl_arg_t *args, size_t n,
+                             const char *what)
 {
-  struct timespec ts;
-  timespec_get(&ts, TIME_UTC);
-  return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
-
-/* Enqueue a 1-D kernel of global size gsz, wait, and time it. */
-static sls_status_t timed_launch(sls_opencl_t *cl, cl_kernel k, size_t gsz, double *seconds)
-{
-  cl_event ev = NULL;
-  cl_ulong t0 = 0, t1 = 0;
-  sls_status_t st = SLS_OK;
-  double w0 = wall_now();
-  CL_TRY(clEnqueueNDRangeKernel(cl->queue, k, 1, NULL, &gsz, NULL, 0, NULL, &ev), "launch stage");
-  CL_TRY(clWaitForEvents(1, &ev), "wait for stage");
-  if (seconds) {
-    if (clGetEventProfilingInfo(ev, CL_PROFILING_COMMAND_START, sizeof t0, &t0, NULL) == CL_SUCCESS &&
-        clGetEventProfilingInfo(ev, CL_PROFILING_COMMAND_END, sizeof t1, &t1, NULL) == CL_SUCCESS &&
-        t1 >= t0)
-      *seconds = 1e-9 * (double)(t1 - t0);
-    else
-      *seconds = wall_now() - w0;
+  size_t i;
+  for (i = 0; i < n; i++) {
+    cl_int err = clSetKernelArg(k, (cl_uint)i, args[i].size, args[i].value);
+    if (err != CL_SUCCESS) {
+      sls_cl_logf(cl, SLS_LOG_ERROR, "setting argument %zu of %s failed (%s, %d)", i, what,
+                  sls_cl_error_name(err), (int)err);
+      return sls_cl_status(err);
+    }
   }
-cleanup:
-  if (ev)
-    clReleaseEvent(ev);
-  return st;
+  return SLS_OK;
 }
 
-sls_status_t sls_opencl_stage_upload(sls_opencl_t *cl, const sls_batch_view_t *b,
-                                     const sls_options_t *opt)
+sls_status_t sls_cl_launch(const sls_opencl_t *cl, cl_kernel k, size_t gsize, size_t lsize, cl_event *ev,
+                           const char *what)
 {
-  sls_options_t defaults, o2;
-  sls_cl_program_t *prog = NULL;
-  sls_status_t st;
-  size_t P, nl, npairs, ninner, npad, rs, p, i, l;
-  chunk_sizes_t cs;
-  cl_uint *h_pl = NULL, *h_pi = NULL, *h_lp = NULL;
-  float *h_x = NULL, *h_y = NULL, *h_z = NULL;
-  void *h_u = NULL;
-  int isd, fn;
+  cl_int err = clEnqueueNDRangeKernel(cl->queue, k, 1, NULL, &gsize, lsize ? &lsize : NULL, 0, NULL, ev);
+  return sls_cl_check(cl, err, what);
+}
 
+size_t sls_cl_local_size(cl_kernel k, cl_device_id dev, size_t want)
+{
+  size_t max = 0;
+  if (clGetKernelWorkGroupInfo(k, dev, CL_KERNEL_WORK_GROUP_SIZE, sizeof max, &max, NULL) != CL_SUCCESS || max == 0)
+    return 1;
+  /* the launchers pad global sizes to a multiple of 64: any power of two
+   * up to 64 divides them */
+  while (want > max)
+    want /= 2;
+  return want ? want : 1;
+}
+
+sls_status_t sls_opencl_build(sls_opencl_t *cl, sls_precision_t precision)
+{
+  const sls_cl_program_t *p;
   if (!cl)
     return SLS_ERR_INVALID_ARGUMENT;
-  if (!opt) {
-    sls_options_init(&defaults);
-    opt = &defaults;
-  }
-  cl->st_prog = NULL;
-  if ((st = sls_batch_view_validate(b)) != SLS_OK)
-    return st;
-  P = b->nproblems;
-  fn = (int)opt->functional;
-  if (P == 0 || fn < 0 || fn > SLS_FUNCTIONAL_H_USER || (fn == SLS_FUNCTIONAL_H_USER && !b->u))
-    return SLS_ERR_INVALID_ARGUMENT;
-  if ((st = get_program(cl, opt->precision, &prog)) != SLS_OK)
-    return st;
-  isd = prog->is_double;
-  rs = isd ? sizeof(double) : sizeof(float);
-  o2 = *opt;
-  o2.precision = isd ? SLS_PRECISION_DOUBLE : SLS_PRECISION_FLOAT;
-  nl = b->loop_ptr[P];
-  npairs = b->pair_ptr[nl];
-  ninner = b->inner_ptr[P];
-  npad = pad16(P);
-  cs.np = P;
-  cs.nl = nl;
-  cs.npairs = npairs;
-  cs.ninner = ninner;
-  {
-    unsigned long long bud = cl->global_mem ? cl->global_mem / 2 : (1ull << 30);
-    if (cl->max_alloc && cl->max_alloc < bud)
-      bud = cl->max_alloc;
-    if (chunk_bytes(&cs, rs) > bud || P > SLS_MAX_IDX || nl > SLS_MAX_IDX ||
-        npairs > SLS_MAX_IDX || ninner > SLS_MAX_IDX) {
-      cl_logf(cl, SLS_LOG_ERROR, "staged batch needs more than one chunk");
-      return SLS_ERR_DEVICE_MEMORY;
-    }
-  }
-  free(cl->st_shift);
-  free(cl->st_owner);
-  cl->st_shift = NULL;
-  cl->st_owner = malloc((ninner + 1) * sizeof *cl->st_owner);
-  h_pl = malloc((P + 1) * sizeof *h_pl);
-  h_pi = malloc((P + 1) * sizeof *h_pi);
-  h_lp = malloc((nl + 1) * sizeof *h_lp);
-  h_u = malloc(npad * 6 * rs + 1);
-  if (!cl->st_owner || !h_pl || !h_pi || !h_lp || !h_u) {
-    st = SLS_ERR_NO_MEMORY;
-    goto cleanup;
-  }
-  if ((st = ensure_buffer(cl, B_PROB_LOOP, (P + 1) * 4)) != SLS_OK ||
-      (st = ensure_buffer(cl, B_PROB_INNER, (P + 1) * 4)) != SLS_OK ||
-      (st = ensure_buffer(cl, B_LOOP_PAIR, (nl + 1) * 4)) != SLS_OK ||
-      (st = ensure_buffer(cl, B_OWNER, ninner * 4)) != SLS_OK ||
-      (st = ensure_buffer(cl, B_X, npairs * 3 * rs)) != SLS_OK ||
-      (st = ensure_buffer(cl, B_Y, npairs * 3 * rs)) != SLS_OK ||
-      (st = ensure_buffer(cl, B_Z, ninner * 3 * rs)) != SLS_OK ||
-      (st = ensure_buffer(cl, B_OUT, ninner * 3 * rs)) != SLS_OK ||
-      (st = ensure_buffer(cl, B_U, npad * 6 * rs)) != SLS_OK ||
-      (st = ensure_buffer(cl, B_MOM, npad * SLS_MOM_FIELDS * rs)) != SLS_OK ||
-      (st = ensure_buffer(cl, B_MAP, npad * SLS_MAP_FIELDS * rs)) != SLS_OK ||
-      (st = ensure_buffer(cl, B_STATUS, npad * sizeof(cl_int))) != SLS_OK ||
-      (st = ensure_buffer(cl, B_CASE, npad * sizeof(cl_int))) != SLS_OK)
-    goto cleanup;
-  for (p = 0; p <= P; p++) {
-    h_pl[p] = (cl_uint)b->loop_ptr[p];
-    h_pi[p] = (cl_uint)b->inner_ptr[p];
-  }
-  for (l = 0; l <= nl; l++)
-    h_lp[l] = (cl_uint)b->pair_ptr[l];
-  for (p = 0; p < P; p++)
-    for (i = h_pi[p]; i < h_pi[p + 1]; i++)
-      cl->st_owner[i] = (cl_uint)p;
-  CL_TRY(clEnqueueWriteBuffer(cl->queue, cl->buf[B_PROB_LOOP], CL_TRUE, 0, (P + 1) * 4, h_pl, 0,
-                              NULL, NULL), "write problem offsets");
-  CL_TRY(clEnqueueWriteBuffer(cl->queue, cl->buf[B_PROB_INNER], CL_TRUE, 0, (P + 1) * 4, h_pi, 0,
-                              NULL, NULL), "write inner offsets");
-  CL_TRY(clEnqueueWriteBuffer(cl->queue, cl->buf[B_LOOP_PAIR], CL_TRUE, 0, (nl + 1) * 4, h_lp, 0,
-                              NULL, NULL), "write loop offsets");
-  if (ninner)
-    CL_TRY(clEnqueueWriteBuffer(cl->queue, cl->buf[B_OWNER], CL_TRUE, 0, ninner * 4, cl->st_owner,
-                                0, NULL, NULL), "write owners");
-  if (isd) {
-    if (npairs) {
-      CL_TRY(clEnqueueWriteBuffer(cl->queue, cl->buf[B_X], CL_TRUE, 0, npairs * 3 * rs, b->x, 0,
-                                  NULL, NULL), "write x");
-      CL_TRY(clEnqueueWriteBuffer(cl->queue, cl->buf[B_Y], CL_TRUE, 0, npairs * 3 * rs, b->y, 0,
-                                  NULL, NULL), "write y");
-    }
-    if (ninner)
-      CL_TRY(clEnqueueWriteBuffer(cl->queue, cl->buf[B_Z], CL_TRUE, 0, ninner * 3 * rs, b->z, 0,
-                                  NULL, NULL), "write z");
-  } else {
-    /* the per-problem shift of project_chunks */
-    cl->st_shift = calloc(6 * P, sizeof(double));
-    h_x = malloc(npairs * 3 * sizeof(float) + 1);
-    h_y = malloc(npairs * 3 * sizeof(float) + 1);
-    h_z = malloc(ninner * 3 * sizeof(float) + 1);
-    if (!cl->st_shift || !h_x || !h_y || !h_z) {
-      st = SLS_ERR_NO_MEMORY;
-      goto cleanup;
-    }
-    for (p = 0; p < P; p++) {
-      const size_t q0 = b->pair_ptr[b->loop_ptr[p]], q1 = b->pair_ptr[b->loop_ptr[p + 1]];
-      double *sh = cl->st_shift + 6 * p;
-      int a;
-      if (q1 > q0)
-        for (a = 0; a < 3; a++) {
-          sh[a] = b->x[3 * q0 + a];
-          sh[3 + a] = fn == SLS_FUNCTIONAL_G ? b->x[3 * q0 + a] : b->y[3 * q0 + a];
-        }
-      for (i = q0; i < q1; i++)
-        for (a = 0; a < 3; a++) {
-          h_x[3 * i + a] = (float)(b->x[3 * i + a] - sh[a]);
-          h_y[3 * i + a] = (float)(b->y[3 * i + a] - sh[3 + a]);
-        }
-      for (i = b->inner_ptr[p]; i < b->inner_ptr[p + 1]; i++)
-        for (a = 0; a < 3; a++)
-          h_z[3 * i + a] = (float)(b->z[3 * i + a] - sh[a]);
-    }
-    if (npairs) {
-      CL_TRY(clEnqueueWriteBuffer(cl->queue, cl->buf[B_X], CL_TRUE, 0, npairs * 3 * rs, h_x, 0,
-                                  NULL, NULL), "write x");
-      CL_TRY(clEnqueueWriteBuffer(cl->queue, cl->buf[B_Y], CL_TRUE, 0, npairs * 3 * rs, h_y, 0,
-                                  NULL, NULL), "write y");
-    }
-    if (ninner)
-      CL_TRY(clEnqueueWriteBuffer(cl->queue, cl->buf[B_Z], CL_TRUE, 0, ninner * 3 * rs, h_z, 0,
-                                  NULL, NULL), "write z");
-  }
-  {
-    int a;
-    for (p = 0; p < npad; p++)
-      for (a = 0; a < 6; a++) {
-        double v = (fn == SLS_FUNCTIONAL_H_USER && p < P) ? b->u[6 * p + a] : 0.0;
-        if (isd)
-          ((double *)h_u)[a * npad + p] = v;
-        else
-          ((float *)h_u)[a * npad + p] = (float)v;
-      }
-    CL_TRY(clEnqueueWriteBuffer(cl->queue, cl->buf[B_U], CL_TRUE, 0, npad * 6 * rs, h_u, 0, NULL,
-                                NULL), "write u");
-  }
-  cl->st_prog = prog;
-  cl->st_np = P;
-  cl->st_ninner = ninner;
-  cl->st_fn = fn;
-  cl->st_tau = sls_options_effective_tau(&o2);
-cleanup:
-  free(h_pl);
-  free(h_pi);
-  free(h_lp);
-  free(h_u);
-  free(h_x);
-  free(h_y);
-  free(h_z);
-  return st;
-}
-
-sls_status_t sls_opencl_stage_run(sls_opencl_t *cl, sls_cl_stage_t stage, double *seconds)
-{
-  sls_status_t st = SLS_OK;
-  cl_uint u_np, u_ninner, u_stride;
-  cl_kernel k;
-  if (!cl || !cl->st_prog)
-    return SLS_ERR_INVALID_ARGUMENT;
-  u_np = (cl_uint)cl->st_np;
-  u_ninner = (cl_uint)cl->st_ninner;
-  u_stride = (cl_uint)pad16(cl->st_np);
-  switch (stage) {
-  case SLS_CL_STAGE_MOMENTS:
-    k = cl->st_prog->k[K_MOMENTS];
-    CL_TRY(args_moments(k, &u_np, &u_stride, cl->buf), "set sls_moments args");
-    return timed_launch(cl, k, pad16(cl->st_np), seconds);
-  case SLS_CL_STAGE_SOLVE: {
-    double tau_d = cl->st_tau;
-    float tau_f = (float)cl->st_tau;
-    k = cl->st_prog->k[K_SOLVE_H + cl->st_fn];
-    CL_TRY(args_solve(k, &u_stride, cl->st_prog->is_double, &tau_d, &tau_f, cl->buf), "set sls_solve args");
-    return timed_launch(cl, k, pad16(cl->st_np), seconds);
-  }
-  case SLS_CL_STAGE_RESIDUAL:
-    k = cl->st_prog->k[K_RESIDUAL];
-    CL_TRY(args_residual(k, &u_np, &u_stride, cl->buf), "set sls_residual args");
-    return timed_launch(cl, k, pad16(cl->st_np), seconds);
-  case SLS_CL_STAGE_APPLY:
-    if (!cl->st_ninner) {
-      if (seconds)
-        *seconds = 0;
-      return SLS_OK;
-    }
-    k = cl->st_prog->k[K_APPLY];
-    CL_TRY(args_apply(k, &u_ninner, &u_stride, cl->buf), "set sls_apply args");
-    return timed_launch(cl, k, pad16(cl->st_ninner), seconds);
-  default:
-    return SLS_ERR_INVALID_ARGUMENT;
-  }
-cleanup:
-  return st;
-}
-
-sls_status_t sls_opencl_stage_read(sls_opencl_t *cl, double *mapped, sls_status_t *status)
-{
-  sls_status_t st = SLS_OK;
-  size_t rs, i;
-  void *h = NULL;
-  cl_int *hs = NULL;
-  if (!cl || !cl->st_prog)
-    return SLS_ERR_INVALID_ARGUMENT;
-  rs = cl->st_prog->is_double ? sizeof(double) : sizeof(float);
-  if (mapped && cl->st_ninner) {
-    h = cl->st_prog->is_double ? (void *)mapped : malloc(cl->st_ninner * 3 * rs);
-    if (!h)
-      return SLS_ERR_NO_MEMORY;
-    CL_TRY(clEnqueueReadBuffer(cl->queue, cl->buf[B_OUT], CL_TRUE, 0, cl->st_ninner * 3 * rs, h, 0,
-                               NULL, NULL), "read mapped points");
-    if (!cl->st_prog->is_double)
-      for (i = 0; i < cl->st_ninner; i++) {
-        const double *sh = cl->st_shift + 6 * cl->st_owner[i];
-        int a;
-        for (a = 0; a < 3; a++)
-          mapped[3 * i + a] = (double)((const float *)h)[3 * i + a] + sh[3 + a];
-      }
-  }
-  if (status) {
-    hs = malloc(cl->st_np * sizeof *hs + 1);
-    if (!hs) {
-      st = SLS_ERR_NO_MEMORY;
-      goto cleanup;
-    }
-    CL_TRY(clEnqueueReadBuffer(cl->queue, cl->buf[B_STATUS], CL_TRUE, 0, cl->st_np * sizeof *hs, hs,
-                               0, NULL, NULL), "read statuses");
-    for (i = 0; i < cl->st_np; i++)
-      status[i] = (sls_status_t)hs[i];
-  }
-cleanup:
-  if (h != (void *)mapped)
-    free(h);
-  free(hs);
-  return st;
-}
-
-sls_status_t sls_opencl_svd3_upload(sls_opencl_t *cl, sls_precision_t precision, size_t n,
-                                    const double *a)
-{
-  sls_cl_program_t *prog = NULL;
-  sls_status_t st;
-  cl_int err = CL_SUCCESS;
-  size_t rs, i, nb[4];
-  void *h = NULL;
-  int slot, j;
-  if (!cl || !a || n == 0 || n > SLS_MAX_IDX)
-    return SLS_ERR_INVALID_ARGUMENT;
-  if ((st = get_program(cl, precision, &prog)) != SLS_OK)
-    return st;
-  slot = prog->is_double;
-  rs = slot ? sizeof(double) : sizeof(float);
-  cl->svd_n = 0;
-  if (!cl->svd_k[slot]) {
-    cl->svd_k[slot] = clCreateKernel(prog->prog, "sls_svd3", &err);
-    if (!cl->svd_k[slot] || err != CL_SUCCESS) {
-      cl->svd_k[slot] = NULL;
-      cl_logf(cl, SLS_LOG_ERROR, "clCreateKernel(sls_svd3) failed (%d)", (int)err);
-      return SLS_ERR_BUILD;
-    }
-  }
-  nb[0] = 9 * n * rs;
-  nb[1] = 3 * n * rs;
-  nb[2] = nb[3] = 9 * n * rs;
-  for (j = 0; j < 4; j++) {
-    if (cl->svd_buf[j])
-      clReleaseMemObject(cl->svd_buf[j]);
-    /* the padded work-items clamp to the last matrix: no padding needed */
-    cl->svd_buf[j] = clCreateBuffer(cl->ctx, CL_MEM_READ_WRITE, nb[j], NULL, &err);
-    if (!cl->svd_buf[j] || err != CL_SUCCESS) {
-      cl->svd_buf[j] = NULL;
-      return map_mem_error(err);
-    }
-  }
-  if (!slot) {
-    h = malloc(nb[0]);
-    if (!h)
-      return SLS_ERR_NO_MEMORY;
-    for (i = 0; i < 9 * n; i++)
-      ((float *)h)[i] = (float)a[i];
-  }
-  CL_TRY(clEnqueueWriteBuffer(cl->queue, cl->svd_buf[0], CL_TRUE, 0, nb[0], slot ? (const void *)a : h,
-                              0, NULL, NULL), "write matrices");
-  cl->svd_n = n;
-  cl->svd_isd = slot;
-cleanup:
-  free(h);
-  return st;
-}
-
-sls_status_t sls_opencl_svd3_run(sls_opencl_t *cl, double *seconds)
-{
-  sls_status_t st = SLS_OK;
-  cl_kernel k;
-  cl_uint un;
-  int j;
-  if (!cl || !cl->svd_n)
-    return SLS_ERR_INVALID_ARGUMENT;
-  k = cl->svd_k[cl->svd_isd];
-  un = (cl_uint)cl->svd_n;
-  CL_TRY(clSetKernelArg(k, 0, sizeof un, &un), "set arg");
-  for (j = 0; j < 4; j++)
-    CL_TRY(clSetKernelArg(k, (cl_uint)(1 + j), sizeof(cl_mem), &cl->svd_buf[j]), "set arg");
-  return timed_launch(cl, k, pad16(cl->svd_n), seconds);
-cleanup:
-  return st;
-}
-
-sls_status_t sls_opencl_svd3_read(sls_opencl_t *cl, double *s, double *u, double *v)
-{
-  sls_status_t st = SLS_OK;
-  double *dst[3];
-  size_t cnt[3], i, rs;
-  void *h = NULL;
-  int j;
-  if (!cl || !cl->svd_n)
-    return SLS_ERR_INVALID_ARGUMENT;
-  dst[0] = s;
-  dst[1] = u;
-  dst[2] = v;
-  cnt[0] = 3 * cl->svd_n;
-  cnt[1] = cnt[2] = 9 * cl->svd_n;
-  rs = cl->svd_isd ? sizeof(double) : sizeof(float);
-  if (!cl->svd_isd && !(h = malloc(9 * cl->svd_n * sizeof(float))))
-    return SLS_ERR_NO_MEMORY;
-  for (j = 0; j < 3; j++) {
-    if (!dst[j])
-      continue;
-    CL_TRY(clEnqueueReadBuffer(cl->queue, cl->svd_buf[1 + j], CL_TRUE, 0, cnt[j] * rs,
-                               cl->svd_isd ? (void *)dst[j] : h, 0, NULL, NULL), "read svd");
-    if (!cl->svd_isd)
-      for (i = 0; i < cnt[j]; i++)
-        dst[j][i] = ((const float *)h)[i];
-  }
-cleanup:
-  free(h);
-  return st;
+  return sls_cl_program(cl, SLS_CL_PROG_PROJECT, sls_cl_runs_double(cl, precision) ? SLS_CL_DOUBLE : SLS_CL_FLOAT,
+                        &p);
 }

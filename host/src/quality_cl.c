@@ -1,18 +1,22 @@
-/* Host launcher of kernels/quality.cl. */
+/* The quality launcher (kernels/quality.cl): f_shape and Verdict's shape
+ * per hex, in one launch when everything fits the device memory budget,
+ * else in chunks of hexes that carry only the nodes they use.  Per chunk:
+ * the connectivity and the nodes are written through mappings of
+ * runtime-allocated buffers (on a CPU device that is the memory the kernel
+ * uses, with no staging copy; for 1 M hexes those copies and their page
+ * faults cost more than the kernel), one launch, the results read through
+ * mappings. */
 #include <sweepls/quality_cl.h>
 
 #include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
 
-#include "sls_io.h"
-#include "sls_kernels.h"
-#include "sweep_internal.h" /* sls_cl_local_size; sls_cl_memory_budget via opencl_internal.h */
+#include "opencl_layer.h"
 
 struct sls_quality_cl {
   sls_opencl_t *cl;
-  cl_program prog;
-  cl_kernel kern;
+  const sls_cl_program_t *prog; /* from the backend's cache */
   sls_precision_t precision;
   size_t real_size;
   size_t max_alloc; /* per buffer */
@@ -24,251 +28,210 @@ struct sls_quality_cl {
 sls_status_t sls_quality_cl_new(sls_opencl_t *cl, sls_precision_t precision, sls_log_fn log,
                                 void *log_user, sls_quality_cl_t **out)
 {
-  static const char *const files[] = {"common.cl", "quality.cl", NULL};
-  sls_quality_cl_t *q = NULL;
-  sls_status_t st = SLS_OK;
-  char *src = NULL;
-  const char *missing = NULL;
-  cl_int err;
-  cl_device_id dev;
-
+  sls_quality_cl_t *q;
+  sls_cl_log_scope_t scope;
+  sls_status_t st;
   if (!cl || !out)
     return SLS_ERR_INVALID_ARGUMENT;
   *out = NULL;
-  q = calloc(1, sizeof *q);
-  if (!q) {
-    st = SLS_ERR_NO_MEMORY;
-    goto cleanup;
-  }
+  if (!(q = calloc(1, sizeof *q)))
+    return SLS_ERR_NO_MEMORY;
   q->cl = cl;
   q->log = log;
   q->log_user = log_user;
-  dev = sls_opencl_device(cl);
-  q->precision = precision;
-  if (precision == SLS_PRECISION_DOUBLE && !sls_opencl_has_fp64(cl)) {
-    /* info only: the projector has said it once as a warning */
-    sls_io_logf(log, log_user, SLS_LOG_INFO, "quality: device has no cl_khr_fp64, computing in float");
-    q->precision = SLS_PRECISION_FLOAT;
-  }
+  sls_cl_log_enter(cl, log, log_user, &scope);
+  q->precision = cl->has_fp64 ? precision : SLS_PRECISION_FLOAT;
+  if (q->precision != precision) /* info only: the projector has said it once as a warning */
+    sls_cl_logf(cl, SLS_LOG_INFO, "quality: device has no cl_khr_fp64, computing in float");
   q->real_size = q->precision == SLS_PRECISION_DOUBLE ? sizeof(cl_double) : sizeof(cl_float);
   q->budget = sls_cl_memory_budget(cl, NULL, &q->max_alloc);
-  if (q->budget == 0 || q->max_alloc == 0) {
+  if (q->budget == 0 || q->max_alloc == 0)
     q->budget = q->max_alloc = 64u << 20;
-  }
-  src = sls_kernels_concat(files, &missing);
-  if (!src) {
-    sls_io_logf(log, log_user, SLS_LOG_ERROR, "quality: kernel source %s missing",
-                missing ? missing : "(out of memory)");
-    st = missing ? SLS_ERR_BUILD : SLS_ERR_NO_MEMORY;
-    goto cleanup;
-  }
-  {
-    const char *s = src;
-    q->prog = clCreateProgramWithSource(sls_opencl_context(cl), 1, &s, NULL, &err);
-  }
-  if (err != CL_SUCCESS) {
-    st = SLS_ERR_OPENCL;
-    goto cleanup;
-  }
-  err = clBuildProgram(q->prog, 1, &dev, q->precision == SLS_PRECISION_DOUBLE ? "-DSLS_DOUBLE=1" : "",
-                       NULL, NULL);
-  if (err != CL_SUCCESS) {
-    size_t n = 0;
-    char *blog = NULL;
-    clGetProgramBuildInfo(q->prog, dev, CL_PROGRAM_BUILD_LOG, 0, NULL, &n);
-    if (n && (blog = malloc(n + 1)) != NULL) {
-      clGetProgramBuildInfo(q->prog, dev, CL_PROGRAM_BUILD_LOG, n, blog, NULL);
-      blog[n] = '\0';
-      sls_io_logf(log, log_user, SLS_LOG_ERROR, "quality.cl did not build: %.900s", blog);
-      free(blog);
-    }
-    st = SLS_ERR_BUILD;
-    goto cleanup;
-  }
-  q->kern = clCreateKernel(q->prog, "sls_hex_quality", &err);
-  if (err != CL_SUCCESS) {
-    st = SLS_ERR_BUILD;
-    goto cleanup;
+  st = sls_cl_program(cl, SLS_CL_PROG_QUALITY, q->precision == SLS_PRECISION_DOUBLE ? SLS_CL_DOUBLE : SLS_CL_FLOAT,
+                      &q->prog);
+  sls_cl_log_leave(cl, &scope);
+  if (st != SLS_OK) {
+    free(q);
+    return st;
   }
   *out = q;
-  q = NULL;
-cleanup:
-  free(src);
-  sls_quality_cl_destroy(q);
-  return st;
+  return SLS_OK;
 }
 
-void sls_quality_cl_destroy(sls_quality_cl_t *q)
-{
-  if (!q)
-    return;
-  if (q->kern)
-    clReleaseKernel(q->kern);
-  if (q->prog)
-    clReleaseProgram(q->prog);
-  free(q);
-}
+void sls_quality_cl_destroy(sls_quality_cl_t *q) { free(q); }
 
 sls_precision_t sls_quality_cl_precision(const sls_quality_cl_t *q) { return q->precision; }
 
-/* One chunk: hexes [h0, h1).  Nodes are renumbered to the ones the chunk
- * uses, so a chunk's node buffer is bounded by 8 nodes per hex.  The kernel
- * takes blocks of 8 hexes: the list is padded with hexes of node 0 (whose
- * results are dropped). */
-static sls_status_t run_chunk(sls_quality_cl_t *q, const double *nodes, size_t nnodes,
-                              const size_t *hex, size_t h0, size_t h1, double *f_shape,
-                              double *shape, size_t *map)
-{
-  /* map == NULL: the whole node array goes as it is (it fits one buffer),
-   * in double straight from the caller's array (CL_MEM_USE_HOST_PTR).  The
-   * other buffers are allocated by the runtime and filled or read through
-   * mappings: on a CPU device that is the memory the kernel uses, with no
-   * staging copy (for 1 M hexes those copies and their page faults cost
-   * more than the kernel). */
-  sls_status_t st = SLS_OK;
-  size_t n = h1 - h0, n8 = (h1 - h0 + 7) / 8 * 8, nused = 0, i, e, gsize;
-  const size_t rs = q->real_size;
-  const int direct = !map && rs == sizeof(cl_double);
-  size_t nx = map ? 0 : nnodes; /* nodes in the chunk's buffer (map: counted below) */
-  size_t *used = NULL;
-  cl_uint *conn = NULL;
-  void *xyz = NULL, *fr = NULL, *sr = NULL;
-  cl_mem bx = NULL, bh = NULL, bf = NULL, bs = NULL;
-  cl_int err = CL_SUCCESS;
-  cl_uint nblk = (cl_uint)(n8 / 8);
-  cl_context ctx = sls_opencl_context(q->cl);
-  cl_command_queue queue = sls_opencl_queue(q->cl);
+/* The buffers of one chunk of hexes [h0, h1). */
+typedef struct qchunk {
+  size_t h0, h1, n8; /* n8: hexes padded to blocks of 8 */
+  size_t nx;         /* nodes in the chunk's node buffer */
+  cl_mem xyz, hex, fshape, shape;
+} qchunk_t;
 
-  if (map && !(used = malloc(8 * n * sizeof *used))) {
-    st = SLS_ERR_NO_MEMORY;
-    goto cleanup;
-  }
-  bh = clCreateBuffer(ctx, CL_MEM_READ_ONLY | CL_MEM_ALLOC_HOST_PTR, 8 * n8 * sizeof *conn, NULL, &err);
-  if (err == CL_SUCCESS)
-    conn = clEnqueueMapBuffer(queue, bh, CL_TRUE, CL_MAP_WRITE_INVALIDATE_REGION, 0, 8 * n8 * sizeof *conn, 0,
-                              NULL, NULL, &err);
-  if (err != CL_SUCCESS)
-    goto cl_fail;
-  if (!map)
-    for (i = 0; i < 8 * n; i++)
-      conn[i] = (cl_uint)hex[8 * h0 + i];
-  for (e = 0; map && e < n; e++)
+/* A buffer the runtime allocates, mapped for writing. */
+static sls_status_t map_new(sls_opencl_t *cl, size_t bytes, cl_mem *buf, void **host, const char *what)
+{
+  cl_int err = CL_SUCCESS;
+  sls_status_t st = sls_cl_buffer(cl, CL_MEM_READ_ONLY | CL_MEM_ALLOC_HOST_PTR, bytes, NULL, buf, what);
+  if (st != SLS_OK)
+    return st;
+  *host = clEnqueueMapBuffer(cl->queue, *buf, CL_TRUE, CL_MAP_WRITE_INVALIDATE_REGION, 0, bytes < 8 ? 8 : bytes,
+                             0, NULL, NULL, &err);
+  return sls_cl_check(cl, *host ? err : CL_MAP_FAILURE, what);
+}
+
+static sls_status_t unmap(sls_opencl_t *cl, cl_mem buf, void *host, const char *what)
+{
+  return sls_cl_check(cl, clEnqueueUnmapMemObject(cl->queue, buf, host, 0, NULL, NULL), what);
+}
+
+/* The connectivity of the chunk, padded with hexes of node 0 (their
+ * results are dropped).  map == NULL: the whole node array goes as it is;
+ * else nodes are renumbered to the ones the chunk uses (used[] lists them,
+ * map[] is their new number, SIZE_MAX elsewhere), so a chunk's node buffer
+ * is bounded by 8 nodes per hex. */
+static sls_status_t upload_hexes(sls_opencl_t *cl, const size_t *hex, size_t *map, size_t *used, qchunk_t *c)
+{
+  const size_t n = c->h1 - c->h0;
+  cl_uint *conn = NULL;
+  size_t e, i;
+  sls_status_t st = map_new(cl, 8 * c->n8 * sizeof *conn, &c->hex, (void **)&conn, "hex connectivity");
+  if (st != SLS_OK)
+    return st;
+  for (e = 0; e < n; e++)
     for (i = 0; i < 8; i++) {
-      size_t g = hex[8 * (h0 + e) + i];
-      if (map[g] == SIZE_MAX) {
-        map[g] = nused;
-        used[nused++] = g;
+      size_t g = hex[8 * (c->h0 + e) + i];
+      if (map && map[g] == SIZE_MAX) {
+        map[g] = c->nx;
+        used[c->nx++] = g;
       }
-      conn[8 * e + i] = (cl_uint)map[g];
+      conn[8 * e + i] = (cl_uint)(map ? map[g] : g);
     }
-  for (i = 8 * n; i < 8 * n8; i++)
+  for (i = 8 * n; i < 8 * c->n8; i++)
     conn[i] = 0;
-  err = clEnqueueUnmapMemObject(queue, bh, conn, 0, NULL, NULL);
-  conn = NULL;
-  if (map)
-    nx = nused;
-  if (err != CL_SUCCESS)
-    goto cl_fail;
-  if (direct) {
-    bx = clCreateBuffer(ctx, CL_MEM_READ_ONLY | CL_MEM_USE_HOST_PTR, 3 * (nx ? nx : 1) * rs, (void *)nodes, &err);
-  } else {
-    bx = clCreateBuffer(ctx, CL_MEM_READ_ONLY | CL_MEM_ALLOC_HOST_PTR, 3 * (nx ? nx : 1) * rs, NULL, &err);
-    if (err == CL_SUCCESS)
-      xyz = clEnqueueMapBuffer(queue, bx, CL_TRUE, CL_MAP_WRITE_INVALIDATE_REGION, 0, 3 * (nx ? nx : 1) * rs, 0,
-                               NULL, NULL, &err);
-    if (err != CL_SUCCESS)
-      goto cl_fail;
-    for (i = 0; i < nx; i++) {
-      const double *p = nodes + 3 * (map ? used[i] : i);
-      int c;
-      for (c = 0; c < 3; c++) {
-        if (rs == sizeof(cl_double))
-          ((cl_double *)xyz)[3 * i + c] = p[c];
-        else
-          ((cl_float *)xyz)[3 * i + c] = (cl_float)p[c];
-      }
+  return unmap(cl, c->hex, conn, "hex connectivity");
+}
+
+/* The nodes: in double and without renumbering straight from the caller's
+ * array (CL_MEM_USE_HOST_PTR), else converted into a mapped buffer. */
+static sls_status_t upload_nodes(sls_quality_cl_t *q, const double *nodes, const size_t *used, qchunk_t *c)
+{
+  sls_opencl_t *cl = q->cl;
+  const size_t rs = q->real_size, bytes = 3 * (c->nx ? c->nx : 1) * rs;
+  void *xyz = NULL;
+  size_t i;
+  int a;
+  sls_status_t st;
+  if (!used && rs == sizeof(cl_double))
+    return sls_cl_buffer(cl, CL_MEM_READ_ONLY | CL_MEM_USE_HOST_PTR, bytes, nodes, &c->xyz, "hex nodes");
+  if ((st = map_new(cl, bytes, &c->xyz, &xyz, "hex nodes")) != SLS_OK)
+    return st;
+  for (i = 0; i < c->nx; i++) {
+    const double *p = nodes + 3 * (used ? used[i] : i);
+    for (a = 0; a < 3; a++) {
+      if (rs == sizeof(cl_double))
+        ((cl_double *)xyz)[3 * i + a] = p[a];
+      else
+        ((cl_float *)xyz)[3 * i + a] = (cl_float)p[a];
     }
-    err = clEnqueueUnmapMemObject(queue, bx, xyz, 0, NULL, NULL);
-    xyz = NULL;
   }
-  if (err == CL_SUCCESS)
-    bf = clCreateBuffer(ctx, CL_MEM_WRITE_ONLY | CL_MEM_ALLOC_HOST_PTR, n8 * rs, NULL, &err);
-  if (err == CL_SUCCESS)
-    bs = clCreateBuffer(ctx, CL_MEM_WRITE_ONLY | CL_MEM_ALLOC_HOST_PTR, n8 * rs, NULL, &err);
-  if (err != CL_SUCCESS)
-    goto cl_fail;
-  err = clSetKernelArg(q->kern, 0, sizeof nblk, &nblk);
-  err |= clSetKernelArg(q->kern, 1, sizeof bx, &bx);
-  err |= clSetKernelArg(q->kern, 2, sizeof bh, &bh);
-  err |= clSetKernelArg(q->kern, 3, sizeof bf, &bf);
-  err |= clSetKernelArg(q->kern, 4, sizeof bs, &bs);
-  if (err != CL_SUCCESS) {
-    st = SLS_ERR_OPENCL;
-    goto cleanup;
-  }
-  gsize = ((size_t)nblk + 63) / 64 * 64; /* a multiple of 16 (and of common work-group sizes) */
+  return unmap(cl, c->xyz, xyz, "hex nodes");
+}
+
+static sls_status_t launch(sls_quality_cl_t *q, qchunk_t *c)
+{
+  sls_opencl_t *cl = q->cl;
+  cl_kernel k = q->prog->k[SLS_CLK_HEX_QUALITY];
+  const cl_uint nblk = (cl_uint)(c->n8 / 8);
+  sls_status_t st;
+  if ((st = sls_cl_buffer(cl, CL_MEM_WRITE_ONLY | CL_MEM_ALLOC_HOST_PTR, c->n8 * q->real_size, NULL, &c->fshape,
+                          "f_shape")) != SLS_OK ||
+      (st = sls_cl_buffer(cl, CL_MEM_WRITE_ONLY | CL_MEM_ALLOC_HOST_PTR, c->n8 * q->real_size, NULL, &c->shape,
+                          "shape")) != SLS_OK)
+    return st;
   {
-    /* explicit: PoCL would otherwise run up to 4096 work-items (32768
-     * hexes) as one work-group on one core */
-    size_t lsize = sls_cl_local_size(q->kern, sls_opencl_device(q->cl), 64);
-    err = clEnqueueNDRangeKernel(queue, q->kern, 1, NULL, &gsize, &lsize, 0, NULL, NULL);
+    const sls_cl_arg_t args[] = {SLS_CL_ARG(nblk), SLS_CL_ARG(c->xyz), SLS_CL_ARG(c->hex), SLS_CL_ARG(c->fshape),
+                                 SLS_CL_ARG(c->shape)};
+    if ((st = sls_cl_set_args(cl, k, args, sizeof args / sizeof args[0], "sls_hex_quality")) != SLS_OK)
+      return st;
   }
-  if (err == CL_SUCCESS)
-    fr = clEnqueueMapBuffer(queue, bf, CL_TRUE, CL_MAP_READ, 0, n * rs, 0, NULL, NULL, &err);
-  if (err == CL_SUCCESS)
-    sr = clEnqueueMapBuffer(queue, bs, CL_TRUE, CL_MAP_READ, 0, n * rs, 0, NULL, NULL, &err);
-  if (err != CL_SUCCESS) {
-    sls_io_logf(q->log, q->log_user, SLS_LOG_ERROR, "quality kernel failed (OpenCL error %d)", (int)err);
-    st = SLS_ERR_OPENCL;
-    goto cleanup;
-  }
-  for (e = 0; e < n; e++) {
-    double fv, sv;
-    if (rs == sizeof(cl_double)) {
-      fv = ((cl_double *)fr)[e];
-      sv = ((cl_double *)sr)[e];
-    } else {
-      fv = ((cl_float *)fr)[e];
-      sv = ((cl_float *)sr)[e];
-    }
-    if (f_shape)
-      f_shape[h0 + e] = fv;
-    if (shape)
-      shape[h0 + e] = sv;
-  }
-  goto cleanup;
-cl_fail:
-  st = (err == CL_MEM_OBJECT_ALLOCATION_FAILURE || err == CL_OUT_OF_RESOURCES ||
-        err == CL_OUT_OF_HOST_MEMORY) ? SLS_ERR_DEVICE_MEMORY : SLS_ERR_OPENCL;
-cleanup:
-  if (used && map)
-    for (i = 0; i < nused; i++)
+  /* an explicit work-group size: PoCL would otherwise run up to 4096
+   * work-items (32768 hexes) as one work-group on one core; the global
+   * size is a multiple of 64 */
+  return sls_cl_launch(cl, k, sls_cl_round_up(nblk, 64), sls_cl_local_size(k, cl->dev, 64), NULL,
+                       "sls_hex_quality");
+}
+
+/* One result array of the chunk through a mapping into out (when not
+ * NULL). */
+static sls_status_t download(sls_quality_cl_t *q, cl_mem buf, const qchunk_t *c, double *out)
+{
+  sls_opencl_t *cl = q->cl;
+  const size_t n = c->h1 - c->h0;
+  cl_int err = CL_SUCCESS;
+  sls_status_t st;
+  void *h;
+  size_t e;
+  if (!out)
+    return SLS_OK;
+  h = clEnqueueMapBuffer(cl->queue, buf, CL_TRUE, CL_MAP_READ, 0, n * q->real_size, 0, NULL, NULL, &err);
+  if ((st = sls_cl_check(cl, h ? err : CL_MAP_FAILURE, "reading the qualities")) != SLS_OK)
+    return st;
+  for (e = 0; e < n; e++)
+    out[c->h0 + e] = q->real_size == sizeof(cl_double) ? ((const cl_double *)h)[e] : ((const cl_float *)h)[e];
+  return unmap(q->cl, buf, h, "reading the qualities");
+}
+
+static sls_status_t run_chunk(sls_quality_cl_t *q, const double *nodes, size_t nnodes, const size_t *hex, size_t h0,
+                              size_t h1, double *f_shape, double *shape, size_t *map)
+{
+  qchunk_t c;
+  size_t *used = NULL, i;
+  sls_status_t st;
+  memset(&c, 0, sizeof c);
+  c.h0 = h0;
+  c.h1 = h1;
+  c.n8 = sls_cl_round_up(h1 - h0, 8);
+  c.nx = map ? 0 : nnodes;
+  if (map && !(used = malloc(8 * (h1 - h0) * sizeof *used)))
+    return SLS_ERR_NO_MEMORY;
+  if ((st = upload_hexes(q->cl, hex, map, used, &c)) != SLS_OK || (st = upload_nodes(q, nodes, used, &c)) != SLS_OK ||
+      (st = launch(q, &c)) != SLS_OK || (st = download(q, c.fshape, &c, f_shape)) != SLS_OK ||
+      (st = download(q, c.shape, &c, shape)) != SLS_OK)
+    goto release_buffers;
+  st = sls_cl_check(q->cl, clFinish(q->cl->queue), "clFinish");
+release_buffers:
+  if (st != SLS_OK)
+    clFinish(q->cl->queue); /* nothing may still use the caller's nodes */
+  if (map) /* the renumbering is local to the chunk */
+    for (i = 0; i < c.nx; i++)
       map[used[i]] = SIZE_MAX;
-  if (conn)
-    clEnqueueUnmapMemObject(queue, bh, conn, 0, NULL, NULL);
-  if (xyz)
-    clEnqueueUnmapMemObject(queue, bx, xyz, 0, NULL, NULL);
-  if (fr)
-    clEnqueueUnmapMemObject(queue, bf, fr, 0, NULL, NULL);
-  if (sr)
-    clEnqueueUnmapMemObject(queue, bs, sr, 0, NULL, NULL);
-  if (conn || xyz || fr || sr)
-    clFinish(queue);
-  if (bx)
-    clReleaseMemObject(bx);
-  if (bh)
-    clReleaseMemObject(bh);
-  if (bf)
-    clReleaseMemObject(bf);
-  if (bs)
-    clReleaseMemObject(bs);
+  sls_cl_release(&c.xyz);
+  sls_cl_release(&c.hex);
+  sls_cl_release(&c.fshape);
+  sls_cl_release(&c.shape);
   free(used);
   return st;
+}
+
+/* Hexes per chunk when the whole mesh does not fit one launch: per hex at
+ * most 8 nodes x 3 reals, 8 indices and 2 results; the largest single
+ * buffer is the node array. */
+static size_t chunk_hexes(const sls_quality_cl_t *q)
+{
+  size_t chunk = q->budget / (26 * q->real_size + 8 * sizeof(cl_uint));
+  if (chunk > q->max_alloc / (24 * q->real_size))
+    chunk = q->max_alloc / (24 * q->real_size);
+  if (chunk > (size_t)1 << 22)
+    chunk = (size_t)1 << 22;
+  return chunk < 1 ? 1 : chunk;
 }
 
 sls_status_t sls_quality_cl_run(sls_quality_cl_t *q, const double *nodes, size_t nnodes,
                                 const size_t *hex, size_t nhex, double *f_shape, double *shape)
 {
+  sls_cl_log_scope_t scope;
   sls_status_t st = SLS_OK;
   size_t *map = NULL, i, chunk, h0;
   if (!q || (nhex && (!nodes || !hex)))
@@ -278,30 +241,26 @@ sls_status_t sls_quality_cl_run(sls_quality_cl_t *q, const double *nodes, size_t
   for (i = 0; i < 8 * nhex; i++)
     if (hex[i] >= nnodes)
       return SLS_ERR_INVALID_ARGUMENT;
+  sls_cl_log_enter(q->cl, q->log, q->log_user, &scope);
   /* everything in one launch when the node array, the connectivity and the
    * outputs each fit one device allocation */
   if (nnodes <= UINT32_MAX && nhex <= UINT32_MAX && 3 * nnodes * q->real_size <= q->max_alloc &&
       8 * nhex * sizeof(cl_uint) <= q->max_alloc &&
-      3 * nnodes * q->real_size + nhex * (8 * sizeof(cl_uint) + 2 * q->real_size) <= q->budget)
-    return run_chunk(q, nodes, nnodes, hex, 0, nhex, f_shape, shape, NULL);
-  map = malloc(nnodes * sizeof *map);
-  if (!map)
-    return SLS_ERR_NO_MEMORY;
+      3 * nnodes * q->real_size + nhex * (8 * sizeof(cl_uint) + 2 * q->real_size) <= q->budget) {
+    st = run_chunk(q, nodes, nnodes, hex, 0, nhex, f_shape, shape, NULL);
+    goto leave;
+  }
+  if (!(map = malloc(nnodes * sizeof *map))) {
+    st = SLS_ERR_NO_MEMORY;
+    goto leave;
+  }
   for (i = 0; i < nnodes; i++)
     map[i] = SIZE_MAX;
-  /* per hex at most 8 nodes x 3 reals, 8 indices and 2 results; the
-   * largest single buffer is the node array */
-  chunk = q->budget / (26 * q->real_size + 8 * sizeof(cl_uint));
-  if (chunk > q->max_alloc / (24 * q->real_size))
-    chunk = q->max_alloc / (24 * q->real_size);
-  if (chunk > (size_t)1 << 22)
-    chunk = (size_t)1 << 22;
-  if (chunk < 1)
-    chunk = 1;
-  for (h0 = 0; h0 < nhex && st == SLS_OK; h0 += chunk) {
-    size_t h1 = nhex - h0 < chunk ? nhex : h0 + chunk;
-    st = run_chunk(q, nodes, nnodes, hex, h0, h1, f_shape, shape, map);
-  }
+  chunk = chunk_hexes(q);
+  for (h0 = 0; h0 < nhex && st == SLS_OK; h0 += chunk)
+    st = run_chunk(q, nodes, nnodes, hex, h0, nhex - h0 < chunk ? nhex : h0 + chunk, f_shape, shape, map);
   free(map);
+leave:
+  sls_cl_log_leave(q->cl, &scope);
   return st;
 }

@@ -1,27 +1,36 @@
-/* Host launcher of kernels/sweep.cl: packs the plan per chunk of volumes
- * (each chunk fits the device memory budget), runs sls_sweep_inner once per
- * chunk, and unpacks the inner nodes. */
+/* The sweep's launcher (kernels/sweep.cl): the inner-node pass of a plan,
+ * chunk by chunk of volumes (each chunk fits the device memory budget):
+ * plan a chunk, pack it, upload it, launch one kernel, read the inner
+ * nodes back.  The descriptor, map slots and buffers are named in
+ * kernels/sweep_layout.h, which the kernels share. */
 #include <limits.h>
-#include <math.h>
-#include <stdint.h>
-#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
-#include "sls_kernels.h"
+#include "opencl_layer.h"
 #include "sweep_internal.h"
+#include "sweep_layout.h"
 
-#define DESC 12 /* uints per volume, as SLS_DESC in sweep.cl */
-
-static void say(const sls_options_t *o, sls_log_level_t lv, const char *msg)
-{
-  if (o && o->log)
-    o->log(o->log_user, lv, msg);
-}
-
-typedef struct {
+/* Element counts of a chunk of volumes, per packed array. */
+typedef struct chunk_size {
   size_t items, caps, bpos, slots, res, w, out, scratch;
 } chunk_size_t;
+
+/* A chunk: volumes [v0, v1) of the plan. */
+typedef struct sweep_chunk {
+  size_t v0, v1;
+  chunk_size_t cs;
+  int keep; /* caps mode with correction keeps each inner node's weights */
+  int dbl;
+  size_t real; /* bytes of a real */
+} sweep_chunk_t;
+
+/* Host arrays of one chunk, in the order of enum sls_sweep_buf. */
+typedef struct sweep_pack {
+  void *arr[SLS_SB_COUNT];
+  size_t bytes[SLS_SB_COUNT];
+  size_t nitems;
+} sweep_pack_t;
 
 /* scratch: the reals of the kept caps-mode weights (a row of B per inner
  * node). */
@@ -40,18 +49,82 @@ static void volume_size(const sls_volume_t *v, chunk_size_t *c)
 
 static size_t chunk_bytes(const chunk_size_t *c, size_t nvol, size_t real, int keep)
 {
-  return real * (3 * c->caps + 3 * c->bpos + 15 * c->slots + 3 * c->res + c->w + 3 * c->out +
+  return real * (3 * c->caps + 3 * c->bpos + SLS_SM_COUNT * c->slots + 3 * c->res + c->w + 3 * c->out +
                  (keep ? c->scratch : 0)) +
-         sizeof(cl_uint) * (DESC * nvol + 2 * c->items + nvol + c->items);
+         sizeof(cl_uint) * (SLS_SD_COUNT * nvol + 2 * c->items + nvol + c->items);
 }
 
+/* Every index the kernel forms stays a 32-bit value. */
 static int fits_uint(const chunk_size_t *c, int keep)
 {
-  return c->items < UINT_MAX && c->caps < UINT_MAX / 3 && c->bpos < UINT_MAX / 3 && c->slots < UINT_MAX / 15 &&
-         c->res < UINT_MAX / 3 && c->out < UINT_MAX / 3 && (!keep || c->scratch < UINT_MAX);
+  return c->items < UINT_MAX && c->caps < UINT_MAX / 3 && c->bpos < UINT_MAX / 3 &&
+         c->slots < UINT_MAX / SLS_SM_COUNT && c->res < UINT_MAX / 3 && c->out < UINT_MAX / 3 &&
+         (!keep || c->scratch < UINT_MAX);
 }
 
-/* Packs volumes [v0, v1) into host arrays of real_t (float or double). */
+/* Grow the chunk from ch->v0 while it fits; without the kept weights when
+ * not even one volume fits with them.  SLS_ERR_DEVICE_MEMORY when one
+ * volume alone does not fit. */
+static sls_status_t plan_chunk(sls_opencl_t *cl, const sls_sweep_plan_t *pl, size_t budget, size_t max_alloc,
+                               sweep_chunk_t *ch)
+{
+  const int want_keep = pl->mode == SLS_SWEEP_CAPS && pl->correction;
+  for (ch->keep = want_keep;; ch->keep = 0) {
+    memset(&ch->cs, 0, sizeof ch->cs);
+    for (ch->v1 = ch->v0; ch->v1 < pl->count; ch->v1++) {
+      chunk_size_t t = ch->cs;
+      volume_size(pl->vols[ch->v1], &t);
+      if (!fits_uint(&t, ch->keep) || chunk_bytes(&t, ch->v1 - ch->v0 + 1, ch->real, ch->keep) > budget ||
+          3 * ch->real * (t.res > t.out ? t.res : t.out) > max_alloc ||
+          (ch->keep && ch->real * t.scratch > max_alloc))
+        break;
+      ch->cs = t;
+    }
+    if (ch->v1 > ch->v0 || !ch->keep)
+      break;
+  }
+  if (ch->v1 > ch->v0)
+    return SLS_OK;
+  sls_cl_logf(cl, SLS_LOG_ERROR, "volume %zu does not fit the device memory budget of %zu bytes", ch->v0,
+              budget);
+  return SLS_ERR_DEVICE_MEMORY;
+}
+
+static void pack_free(sweep_pack_t *pk)
+{
+  int b;
+  for (b = 0; b < SLS_SB_COUNT; b++)
+    free(pk->arr[b]);
+  memset(pk, 0, sizeof *pk);
+}
+
+static sls_status_t pack_alloc(sweep_pack_t *pk, const sweep_chunk_t *ch)
+{
+  const chunk_size_t *c = &ch->cs;
+  const size_t nv = ch->v1 - ch->v0, u = sizeof(cl_uint), r = ch->real;
+  int b;
+  memset(pk, 0, sizeof *pk);
+  pk->bytes[SLS_SB_ITEM_VOL] = c->items * u;
+  pk->bytes[SLS_SB_ITEM_FIRST] = nv * u;
+  pk->bytes[SLS_SB_DESC] = SLS_SD_COUNT * nv * u;
+  pk->bytes[SLS_SB_QIDX] = c->items * u;
+  pk->bytes[SLS_SB_CAPS] = 3 * c->caps * r;
+  pk->bytes[SLS_SB_BPOS] = 3 * c->bpos * r;
+  pk->bytes[SLS_SB_MAPS] = SLS_SM_COUNT * c->slots * r;
+  pk->bytes[SLS_SB_RES] = 3 * c->res * r;
+  pk->bytes[SLS_SB_WEIGHTS] = c->w * r;
+  /* 8 spare bytes: a buffer is never smaller than 8 bytes (sls_cl_buffer) */
+  for (b = 0; b < SLS_SB_NODES; b++)
+    if (!(pk->arr[b] = calloc(1, pk->bytes[b] + 8))) {
+      pack_free(pk);
+      return SLS_ERR_NO_MEMORY;
+    }
+  /* the output and the scratch live on the device only */
+  pk->bytes[SLS_SB_NODES] = 3 * c->out * r;
+  pk->bytes[SLS_SB_SCRATCH] = (ch->keep ? c->scratch : 1) * r;
+  return SLS_OK;
+}
+
 static void put(void *arr, size_t i, double x, int dbl)
 {
   if (dbl)
@@ -60,285 +133,209 @@ static void put(void *arr, size_t i, double x, int dbl)
     ((float *)arr)[i] = (float)x;
 }
 
+/* Running offsets into the packed arrays while volumes are added. */
+typedef struct pack_at {
+  size_t item, cap, bpos, slot, res, w, out, qidx, scratch;
+} pack_at_t;
+
+/* Volume v's descriptor, work-items, caps, boundary blocks, maps,
+ * residuals and weights.  Coordinates are relative to the volume's first
+ * source node: float keeps its digits for the volume's own extent, not for
+ * its distance from 0. */
+static void pack_volume(sweep_pack_t *pk, const sweep_chunk_t *ch, const sls_sweep_plan_t *pl, size_t v,
+                        pack_at_t *at)
+{
+  const sls_volume_t *vol = pl->vols[v];
+  const size_t L = vol->nlayers, N = vol->nnodes, B = vol->nboundary, Q = vol->ninner;
+  const double *o = vol->source;
+  const int dbl = ch->dbl;
+  cl_uint *d = (cl_uint *)pk->arr[SLS_SB_DESC] + SLS_SD_COUNT * (v - ch->v0);
+  size_t i, k, s, a;
+  d[SLS_SD_OUT] = (cl_uint)at->out;
+  d[SLS_SD_N] = (cl_uint)N;
+  d[SLS_SD_Q] = (cl_uint)Q;
+  d[SLS_SD_L] = (cl_uint)L;
+  d[SLS_SD_B] = (cl_uint)B;
+  d[SLS_SD_QIDX] = (cl_uint)at->qidx;
+  d[SLS_SD_BPOS] = (cl_uint)at->bpos;
+  d[SLS_SD_MAPS] = (cl_uint)at->slot;
+  d[SLS_SD_CAPS] = (cl_uint)at->cap;
+  d[SLS_SD_WEIGHTS] = (cl_uint)at->w;
+  d[SLS_SD_RES] = (cl_uint)at->res;
+  d[SLS_SD_SCRATCH] = (cl_uint)at->scratch;
+  at->scratch += Q * B;
+  /* sls_sweep_caps4 (keep) takes the inner nodes 4 at a time */
+  ((cl_uint *)pk->arr[SLS_SB_ITEM_FIRST])[v - ch->v0] = (cl_uint)at->item;
+  for (i = 0; i < Q; i++) {
+    if (!ch->keep || i % 4 == 0)
+      ((cl_uint *)pk->arr[SLS_SB_ITEM_VOL])[at->item++] = (cl_uint)(v - ch->v0);
+    ((cl_uint *)pk->arr[SLS_SB_QIDX])[at->qidx++] = (cl_uint)vol->inner[i];
+  }
+  for (i = 0; i < N; i++)
+    for (a = 0; a < 3; a++) {
+      put(pk->arr[SLS_SB_CAPS], 3 * (at->cap + i) + a, vol->source[3 * i + a] - o[a], dbl);
+      put(pk->arr[SLS_SB_CAPS], 3 * (at->cap + N + i) + a, vol->target[3 * i + a] - o[a], dbl);
+    }
+  at->cap += 2 * N;
+  for (k = 0; k <= L; k++, at->bpos += B)
+    for (i = 0; i < B; i++) {
+      const double *p = sls_volume_boundary_position(vol, k, i);
+      for (a = 0; a < 3; a++)
+        put(pk->arr[SLS_SB_BPOS], 3 * at->bpos + a * B + i, p[a] - o[a], dbl);
+    }
+  for (s = 0; s < 2 * (L - 1); s++, at->slot++) {
+    const double *m = pl->maps + SLS_SM_COUNT * (pl->slot_off[v] + s);
+    for (a = 0; a < 9; a++)
+      put(pk->arr[SLS_SB_MAPS], SLS_SM_COUNT * at->slot + SLS_SM_A + a, m[SLS_SM_A + a], dbl);
+    for (a = 0; a < 3; a++) {
+      put(pk->arr[SLS_SB_MAPS], SLS_SM_COUNT * at->slot + SLS_SM_C + a, m[SLS_SM_C + a] - o[a], dbl);
+      put(pk->arr[SLS_SB_MAPS], SLS_SM_COUNT * at->slot + SLS_SM_E + a, m[SLS_SM_E + a] - o[a], dbl);
+    }
+  }
+  for (s = 0; s < 2 * (L - 1); s++, at->res += B) {
+    const double *e = pl->res + 3 * (pl->res_off[v] + s * B);
+    for (i = 0; i < B; i++)
+      for (a = 0; a < 3; a++)
+        put(pk->arr[SLS_SB_RES], 3 * at->res + a * B + i, e[3 * i + a], dbl);
+  }
+  for (k = 0; k <= L; k++)
+    put(pk->arr[SLS_SB_WEIGHTS], at->w++, pl->weights[pl->w_off[v] + k], dbl);
+  at->out += (L - 1) * Q;
+}
+
+static void pack_chunk(sweep_pack_t *pk, const sweep_chunk_t *ch, const sls_sweep_plan_t *pl)
+{
+  pack_at_t at;
+  size_t v;
+  memset(&at, 0, sizeof at);
+  for (v = ch->v0; v < ch->v1; v++)
+    pack_volume(pk, ch, pl, v, &at);
+  pk->nitems = at.item;
+}
+
+/* The device buffers of a chunk: inputs copied from the pack, the output
+ * read-write (the second direction adds into it) and read through a
+ * mapping, so that the largest array needs no staging copy. */
+static sls_status_t upload(sls_opencl_t *cl, const sweep_pack_t *pk, cl_mem *bufs)
+{
+  static const char *const names[SLS_SB_COUNT] = {"item volumes", "item firsts", "descriptors", "inner nodes",
+                                                  "caps", "boundary blocks", "maps", "residuals",
+                                                  "layer weights", "sweep output", "kept weights"};
+  sls_status_t st = SLS_OK;
+  int b;
+  for (b = 0; b < SLS_SB_COUNT && st == SLS_OK; b++) {
+    const int in = b < SLS_SB_NODES;
+    const cl_mem_flags fl = in ? CL_MEM_READ_ONLY
+                               : b == SLS_SB_NODES ? CL_MEM_READ_WRITE | CL_MEM_ALLOC_HOST_PTR : CL_MEM_READ_WRITE;
+    st = sls_cl_buffer(cl, fl, pk->bytes[b], in ? pk->arr[b] : NULL, &bufs[b], names[b]);
+  }
+  return st;
+}
+
+static sls_status_t launch(sls_opencl_t *cl, const sls_cl_program_t *prog, const sls_sweep_plan_t *pl,
+                           const sweep_chunk_t *ch, const sweep_pack_t *pk, const cl_mem *bufs)
+{
+  const int advancing = pl->mode == SLS_SWEEP_ADVANCING, correct = pl->correction, keep = ch->keep;
+  const cl_uint nitems = (cl_uint)pk->nitems;
+  cl_kernel k = prog->k[keep ? SLS_CLK_SWEEP_CAPS4 : SLS_CLK_SWEEP_INNER];
+  sls_cl_arg_t args[1 + SLS_SB_COUNT + 3];
+  size_t n = 0, gsize, lsize;
+  int b;
+  sls_status_t st;
+  args[n++] = (sls_cl_arg_t)SLS_CL_ARG(nitems);
+  for (b = 0; b < SLS_SB_COUNT; b++)
+    args[n++] = (sls_cl_arg_t)SLS_CL_ARG(bufs[b]);
+  if (!keep) {
+    args[n++] = (sls_cl_arg_t)SLS_CL_ARG(advancing);
+    args[n++] = (sls_cl_arg_t)SLS_CL_ARG(correct);
+    args[n++] = (sls_cl_arg_t)SLS_CL_ARG(keep);
+  }
+  if ((st = sls_cl_set_args(cl, k, args, n, "the sweep kernel")) != SLS_OK)
+    return st;
+  gsize = sls_cl_round_up(pk->nitems, 64);
+  /* an explicit work-group size: left to itself PoCL makes the whole
+   * launch one work-group (one core) when it is this small */
+  lsize = sls_cl_local_size(k, cl->dev, 16);
+  return sls_cl_launch(cl, k, gsize, lsize, NULL, "the sweep kernel");
+}
+
+/* Map the output, add each volume's origin back into out, unmap. */
+static sls_status_t download(sls_opencl_t *cl, const sweep_chunk_t *ch, const sweep_pack_t *pk,
+                             const sls_sweep_plan_t *pl, cl_mem nodes, double *out)
+{
+  const cl_uint *desc = pk->arr[SLS_SB_DESC];
+  cl_int err = CL_SUCCESS;
+  void *h = clEnqueueMapBuffer(cl->queue, nodes, CL_TRUE, CL_MAP_READ, 0, pk->bytes[SLS_SB_NODES], 0, NULL,
+                               NULL, &err);
+  sls_status_t st = sls_cl_check(cl, h ? err : CL_MAP_FAILURE, "mapping the sweep output");
+  size_t v, i;
+  int a;
+  if (st != SLS_OK)
+    return st;
+  for (v = ch->v0; v < ch->v1; v++) {
+    const sls_volume_t *vol = pl->vols[v];
+    const size_t n = 3 * (vol->nlayers - 1) * vol->ninner, base = 3 * (size_t)desc[SLS_SD_COUNT * (v - ch->v0)];
+    double *ov = out + 3 * pl->out_off[v];
+    for (i = 0; i < n; i += 3)
+      for (a = 0; a < 3; a++)
+        ov[i + a] = (ch->dbl ? ((const double *)h)[base + i + a] : (double)((const float *)h)[base + i + a]) +
+                    vol->source[a];
+  }
+  st = sls_cl_check(cl, clEnqueueUnmapMemObject(cl->queue, nodes, h, 0, NULL, NULL), "unmapping the sweep output");
+  if (st == SLS_OK)
+    st = sls_cl_check(cl, clFinish(cl->queue), "clFinish");
+  return st;
+}
+
+/* One chunk: pack, upload, launch, download. */
+static sls_status_t run_chunk(sls_opencl_t *cl, const sls_cl_program_t *prog, const sls_sweep_plan_t *pl,
+                              const sweep_chunk_t *ch, double *out)
+{
+  sweep_pack_t pk;
+  cl_mem bufs[SLS_SB_COUNT] = {NULL};
+  sls_status_t st;
+  int b;
+  if ((st = pack_alloc(&pk, ch)) != SLS_OK)
+    return st;
+  pack_chunk(&pk, ch, pl);
+  if ((st = upload(cl, &pk, bufs)) != SLS_OK)
+    goto release_buffers;
+  if ((st = launch(cl, prog, pl, ch, &pk, bufs)) != SLS_OK)
+    goto release_buffers;
+  st = download(cl, ch, &pk, pl, bufs[SLS_SB_NODES], out);
+release_buffers:
+  if (st != SLS_OK)
+    clFinish(cl->queue); /* nothing may still use the buffers */
+  for (b = 0; b < SLS_SB_COUNT; b++)
+    sls_cl_release(&bufs[b]);
+  pack_free(&pk);
+  return st;
+}
 
 sls_status_t sls_sweep_inner_cl(sls_opencl_t *cl, const sls_sweep_plan_t *pl, const sls_options_t *opt,
                                 double *out)
 {
-  static const char *const names[] = {"common.cl", "sweep.cl", NULL};
-  cl_context ctx = sls_opencl_context(cl);
-  cl_command_queue q = sls_opencl_queue(cl);
-  cl_device_id dev = sls_opencl_device(cl);
-  int dbl = opt->precision == SLS_PRECISION_DOUBLE && sls_opencl_has_fp64(cl);
-  size_t real = dbl ? sizeof(double) : sizeof(float);
-  size_t budget, max_alloc, v0 = 0, v1, v, i, k;
-  sls_status_t st = SLS_OK;
-  cl_int err = CL_SUCCESS;
-  cl_program prog = NULL;
-  cl_kernel kern = NULL, kern4 = NULL;
-  char *src = NULL;
-  const char *missing = NULL;
-  char msg[512];
-  cl_mem bufs[11] = {NULL};
-  /* caps mode with correction keeps each inner node's weights (kernel
-   * comment); only where that scratch fits the budget */
-  int want_keep = pl->mode == SLS_SWEEP_CAPS && pl->correction;
-  cl_uint *desc = NULL, *item_vol = NULL, *item_first = NULL, *qidx = NULL;
-  void *caps = NULL, *bpos = NULL, *maps = NULL, *res = NULL, *w = NULL, *hout = NULL;
-
+  const sls_cl_program_t *prog;
+  sls_cl_log_scope_t scope;
+  sweep_chunk_t ch;
+  size_t budget, max_alloc;
+  sls_status_t st;
+  if (!cl || !pl || !opt || (!out && pl->count))
+    return SLS_ERR_INVALID_ARGUMENT;
+  sls_cl_log_enter(cl, opt->log, opt->log_user, &scope);
+  memset(&ch, 0, sizeof ch);
+  ch.dbl = sls_cl_runs_double(cl, opt->precision);
+  ch.real = ch.dbl ? sizeof(double) : sizeof(float);
+  if ((st = sls_cl_program(cl, SLS_CL_PROG_SWEEP, ch.dbl ? SLS_CL_DOUBLE : SLS_CL_FLOAT, &prog)) != SLS_OK)
+    goto leave;
   budget = sls_cl_memory_budget(cl, opt, &max_alloc);
-  src = sls_kernels_concat(names, &missing);
-  if (!src) {
-    snprintf(msg, sizeof msg, "sweep kernel source missing: %s", missing ? missing : "(no memory)");
-    say(opt, SLS_LOG_ERROR, msg);
-    st = missing ? SLS_ERR_BUILD : SLS_ERR_NO_MEMORY;
-    goto cleanup;
+  for (ch.v0 = 0; ch.v0 < pl->count; ch.v0 = ch.v1) {
+    if ((st = plan_chunk(cl, pl, budget, max_alloc, &ch)) != SLS_OK)
+      break;
+    if (ch.cs.items && (st = run_chunk(cl, prog, pl, &ch, out)) != SLS_OK)
+      break;
   }
-  prog = clCreateProgramWithSource(ctx, 1, (const char **)&src, NULL, &err);
-  if (err != CL_SUCCESS) {
-    st = SLS_ERR_OPENCL;
-    goto cleanup;
-  }
-  err = clBuildProgram(prog, 1, &dev, dbl ? "-DSLS_DOUBLE=1" : "", NULL, NULL);
-  if (err != CL_SUCCESS) {
-    char log[4096] = "";
-    clGetProgramBuildInfo(prog, dev, CL_PROGRAM_BUILD_LOG, sizeof log - 1, log, NULL);
-    snprintf(msg, sizeof msg, "sweep kernel build failed: %.400s", log);
-    say(opt, SLS_LOG_ERROR, msg);
-    st = SLS_ERR_BUILD;
-    goto cleanup;
-  }
-  kern = clCreateKernel(prog, "sls_sweep_inner", &err);
-  if (err == CL_SUCCESS)
-    kern4 = clCreateKernel(prog, "sls_sweep_caps4", &err);
-  if (err != CL_SUCCESS) {
-    st = SLS_ERR_BUILD;
-    goto cleanup;
-  }
-
-  while (v0 < pl->count) {
-    chunk_size_t cs;
-    size_t nv, ii, ci, bi, si, ri, wi, oi, qi, wsi;
-    size_t gsize, lsize;
-    cl_uint nitems;
-    int advancing = pl->mode == SLS_SWEEP_ADVANCING, correct = pl->correction, keep;
-    for (keep = want_keep;; keep = 0) {
-      memset(&cs, 0, sizeof cs);
-      /* grow the chunk while it fits the budget */
-      for (v1 = v0; v1 < pl->count; v1++) {
-        chunk_size_t t = cs;
-        volume_size(pl->vols[v1], &t);
-        if (!fits_uint(&t, keep) || chunk_bytes(&t, v1 - v0 + 1, real, keep) > budget ||
-            3 * real * (t.res > t.out ? t.res : t.out) > max_alloc || (keep && real * t.scratch > max_alloc))
-          break;
-        cs = t;
-      }
-      if (v1 > v0 || !keep)
-        break;
-    }
-    if (v1 == v0) {
-      snprintf(msg, sizeof msg, "volume %zu does not fit the device memory budget of %zu bytes", v0, budget);
-      say(opt, SLS_LOG_ERROR, msg);
-      st = SLS_ERR_DEVICE_MEMORY;
-      goto cleanup;
-    }
-    nv = v1 - v0;
-    if (cs.items == 0) {
-      v0 = v1;
-      continue;
-    }
-    desc = malloc(DESC * nv * sizeof *desc);
-    item_vol = malloc(cs.items * sizeof *item_vol);
-    item_first = malloc(nv * sizeof *item_first);
-    qidx = malloc(cs.items * sizeof *qidx);
-    caps = malloc(3 * cs.caps * real + 1);
-    bpos = malloc(3 * cs.bpos * real + 1);
-    maps = malloc(15 * cs.slots * real + 1);
-    res = calloc(1, 3 * cs.res * real + real); /* buffer 7 copies one spare real */
-    w = malloc(cs.w * real + 1);
-    if (!desc || !item_vol || !item_first || !qidx || !caps || !bpos || !maps || !res || !w) {
-      st = SLS_ERR_NO_MEMORY;
-      goto cleanup;
-    }
-    ii = ci = bi = si = ri = wi = oi = qi = wsi = 0;
-    for (v = v0; v < v1; v++) {
-      const sls_volume_t *vol = pl->vols[v];
-      size_t L = vol->nlayers, N = vol->nnodes, B = vol->nboundary, Q = vol->ninner, s, a;
-      cl_uint *d = desc + DESC * (v - v0);
-      /* the volume's first node as origin: float keeps its digits for the
-       * volume's own extent, not for its distance from 0 */
-      const double *o = vol->source;
-      d[0] = (cl_uint)oi;
-      d[1] = (cl_uint)N;
-      d[2] = (cl_uint)Q;
-      d[3] = (cl_uint)L;
-      d[4] = (cl_uint)B;
-      d[5] = (cl_uint)qi;
-      d[6] = (cl_uint)bi;
-      d[7] = (cl_uint)si;
-      d[8] = (cl_uint)ci;
-      d[9] = (cl_uint)wi;
-      d[10] = (cl_uint)ri;
-      d[11] = (cl_uint)wsi;
-      wsi += Q * B;
-      /* sls_sweep_caps4 (keep) takes the inner nodes 4 at a time */
-      item_first[v - v0] = (cl_uint)ii;
-      for (i = 0; i < Q; i++) {
-        if (!keep || i % 4 == 0)
-          item_vol[ii++] = (cl_uint)(v - v0);
-        qidx[qi++] = (cl_uint)vol->inner[i];
-      }
-      for (i = 0; i < N; i++)
-        for (a = 0; a < 3; a++) {
-          put(caps, 3 * (ci + i) + a, vol->source[3 * i + a] - o[a], dbl);
-          put(caps, 3 * (ci + N + i) + a, vol->target[3 * i + a] - o[a], dbl);
-        }
-      ci += 2 * N;
-      /* structure of arrays per layer: B x, B y, B z */
-      for (k = 0; k <= L; k++) {
-        for (i = 0; i < B; i++) {
-          const double *p = sls_volume_boundary_position(vol, k, i);
-          for (a = 0; a < 3; a++)
-            put(bpos, 3 * bi + a * B + i, p[a] - o[a], dbl);
-        }
-        bi += B;
-      }
-      for (s = 0; s < 2 * (L - 1); s++) {
-        const double *m = pl->maps + 15 * (pl->slot_off[v] + s);
-        for (a = 0; a < 9; a++)
-          put(maps, 15 * si + a, m[a], dbl);
-        for (a = 0; a < 3; a++) {
-          put(maps, 15 * si + 9 + a, m[9 + a] - o[a], dbl);
-          put(maps, 15 * si + 12 + a, m[12 + a] - o[a], dbl);
-        }
-        si++;
-      }
-      for (s = 0; s < 2 * (L - 1); s++) {
-        const double *e = pl->res + 3 * (pl->res_off[v] + s * B);
-        for (i = 0; i < B; i++)
-          for (a = 0; a < 3; a++)
-            put(res, 3 * ri + a * B + i, e[3 * i + a], dbl);
-        ri += B;
-      }
-      for (k = 0; k <= L; k++)
-        put(w, wi++, pl->weights[pl->w_off[v] + k], dbl);
-      oi += (L - 1) * Q;
-    }
-#define MKBUF(ix, flags, bytes, host)                                                              \
-  do {                                                                                             \
-    bufs[ix] = clCreateBuffer(ctx, (flags) | ((host) ? CL_MEM_COPY_HOST_PTR : 0), (bytes), (host), &err); \
-    if (err != CL_SUCCESS) {                                                                       \
-      st = (err == CL_MEM_OBJECT_ALLOCATION_FAILURE || err == CL_OUT_OF_RESOURCES ||              \
-            err == CL_INVALID_BUFFER_SIZE) ? SLS_ERR_DEVICE_MEMORY : SLS_ERR_OPENCL;              \
-      goto cleanup;                                                                                \
-    }                                                                                              \
-  } while (0)
-    MKBUF(0, CL_MEM_READ_ONLY, cs.items * sizeof(cl_uint), item_vol);
-    MKBUF(1, CL_MEM_READ_ONLY, nv * sizeof(cl_uint), item_first);
-    MKBUF(2, CL_MEM_READ_ONLY, DESC * nv * sizeof(cl_uint), desc);
-    MKBUF(3, CL_MEM_READ_ONLY, cs.items * sizeof(cl_uint), qidx);
-    MKBUF(4, CL_MEM_READ_ONLY, 3 * cs.caps * real, caps);
-    MKBUF(5, CL_MEM_READ_ONLY, 3 * cs.bpos * real, bpos);
-    MKBUF(6, CL_MEM_READ_ONLY, 15 * cs.slots * real, maps);
-    MKBUF(7, CL_MEM_READ_ONLY, 3 * cs.res * real + real, res);
-    MKBUF(8, CL_MEM_READ_ONLY, cs.w * real, w);
-    /* read through a mapping: no staging copy of the largest array */
-    MKBUF(9, CL_MEM_WRITE_ONLY | CL_MEM_ALLOC_HOST_PTR, 3 * cs.out * real, NULL);
-    MKBUF(10, CL_MEM_READ_WRITE, (keep ? cs.scratch : 1) * real, NULL);
-#undef MKBUF
-    nitems = (cl_uint)ii;
-    if (keep) {
-      err = clSetKernelArg(kern4, 0, sizeof nitems, &nitems);
-      for (i = 0; i < 11 && err == CL_SUCCESS; i++)
-        err = clSetKernelArg(kern4, (cl_uint)(i + 1), sizeof(cl_mem), &bufs[i]);
-    } else {
-      err = clSetKernelArg(kern, 0, sizeof nitems, &nitems);
-      for (i = 0; i < 10 && err == CL_SUCCESS; i++)
-        err = clSetKernelArg(kern, (cl_uint)(i + 1), sizeof(cl_mem), &bufs[i]);
-      if (err == CL_SUCCESS)
-        err = clSetKernelArg(kern, 11, sizeof advancing, &advancing);
-      if (err == CL_SUCCESS)
-        err = clSetKernelArg(kern, 12, sizeof correct, &correct);
-      if (err == CL_SUCCESS)
-        err = clSetKernelArg(kern, 13, sizeof(cl_mem), &bufs[10]);
-      if (err == CL_SUCCESS)
-        err = clSetKernelArg(kern, 14, sizeof keep, &keep);
-    }
-    gsize = ((size_t)nitems + 63) / 64 * 64;
-    /* an explicit work-group size: left to itself PoCL makes the whole
-     * launch one work-group (one core) when it is this small */
-    lsize = sls_cl_local_size(keep ? kern4 : kern, dev, 16);
-    if (err == CL_SUCCESS)
-      err = clEnqueueNDRangeKernel(q, keep ? kern4 : kern, 1, NULL, &gsize, &lsize, 0, NULL, NULL);
-    if (err == CL_SUCCESS)
-      hout = clEnqueueMapBuffer(q, bufs[9], CL_TRUE, CL_MAP_READ, 0, 3 * cs.out * real, 0, NULL, NULL, &err);
-    if (err != CL_SUCCESS) {
-      snprintf(msg, sizeof msg, "sweep kernel failed: OpenCL error %d", (int)err);
-      say(opt, SLS_LOG_ERROR, msg);
-      st = (err == CL_MEM_OBJECT_ALLOCATION_FAILURE || err == CL_OUT_OF_RESOURCES) ? SLS_ERR_DEVICE_MEMORY
-                                                                                    : SLS_ERR_OPENCL;
-      goto cleanup;
-    }
-    for (v = v0; v < v1; v++) {
-      const sls_volume_t *vol = pl->vols[v];
-      size_t n = (vol->nlayers - 1) * vol->ninner, base = desc[DESC * (v - v0)];
-      const double o0 = vol->source[0], o1 = vol->source[1], o2 = vol->source[2];
-      double *ov = out + 3 * pl->out_off[v];
-      if (dbl) {
-        const double *h = (const double *)hout + 3 * base;
-        for (i = 0; i < n; i++) {
-          ov[3 * i] = h[3 * i] + o0;
-          ov[3 * i + 1] = h[3 * i + 1] + o1;
-          ov[3 * i + 2] = h[3 * i + 2] + o2;
-        }
-      } else {
-        const float *h = (const float *)hout + 3 * base;
-        for (i = 0; i < n; i++) {
-          ov[3 * i] = (double)h[3 * i] + o0;
-          ov[3 * i + 1] = (double)h[3 * i + 1] + o1;
-          ov[3 * i + 2] = (double)h[3 * i + 2] + o2;
-        }
-      }
-    }
-    clEnqueueUnmapMemObject(q, bufs[9], hout, 0, NULL, NULL);
-    hout = NULL;
-    for (i = 0; i < 11; i++) {
-      clReleaseMemObject(bufs[i]);
-      bufs[i] = NULL;
-    }
-    free(desc); free(item_vol); free(item_first); free(qidx);
-    free(caps); free(bpos); free(maps); free(res); free(w);
-    desc = item_vol = item_first = qidx = NULL;
-    caps = bpos = maps = res = w = NULL;
-    v0 = v1;
-  }
-cleanup:
-  if (hout) {
-    clEnqueueUnmapMemObject(q, bufs[9], hout, 0, NULL, NULL);
-    clFinish(q);
-  }
-  for (i = 0; i < 11; i++)
-    if (bufs[i])
-      clReleaseMemObject(bufs[i]);
-  free(desc); free(item_vol); free(item_first); free(qidx);
-  free(caps); free(bpos); free(maps); free(res); free(w);
-  if (kern)
-    clReleaseKernel(kern);
-  if (kern4)
-    clReleaseKernel(kern4);
-  if (prog)
-    clReleaseProgram(prog);
-  free(src);
+leave:
+  sls_cl_log_leave(cl, &scope);
   return st;
-}
-
-size_t sls_cl_local_size(cl_kernel k, cl_device_id dev, size_t want)
-{
-  size_t max = 0;
-  if (clGetKernelWorkGroupInfo(k, dev, CL_KERNEL_WORK_GROUP_SIZE, sizeof max, &max, NULL) != CL_SUCCESS || max == 0)
-    return 1;
-  /* the launchers pad global sizes to a multiple of 64: any power of two
-   * up to 64 divides them */
-  while (want > max)
-    want /= 2;
-  return want ? want : 1;
 }

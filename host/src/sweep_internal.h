@@ -4,7 +4,7 @@
 
 #include <sweepls/sweep.h>
 
-#include "opencl_internal.h"
+#include <sweepls/opencl.h>
 
 typedef struct sls_sweep_plan {
   sls_volume_t *const *vols;
@@ -23,12 +23,5 @@ typedef struct sls_sweep_plan {
 /* The inner-node pass on the device: fills out (3 per inner output point). */
 sls_status_t sls_sweep_inner_cl(sls_opencl_t *cl, const sls_sweep_plan_t *pl, const sls_options_t *opt,
                                 double *out);
-
-/* sls_cl_memory_budget (the device memory budget every launcher chunks
- * by) is in opencl_internal.h. */
-
-/* Work-group size for a launch whose global size is a multiple of 64: want
- * (a power of two <= 64), halved until the kernel allows it on dev. */
-size_t sls_cl_local_size(cl_kernel k, cl_device_id dev, size_t want);
 
 #endif

@@ -71,7 +71,7 @@ done
 "$SWEEPLS" project --backend reference -o "$WORK/ref.jsonl" "$BAD/ten_one_bad.batch" 2>/dev/null
 "$SWEEPLS" sweep --backend reference --gen paper2 -o "$WORK/ref.vtk" --quality-json "$WORK/ref.q.json" >/dev/null 2>&1 ||
   fail "reference sweep of paper2"
-cp "$KDIR"/*.cl "$WORK/badk/" && echo 'this is not OpenCL C;' >>"$WORK/badk/common.cl"
+cp "$KDIR"/*.cl "$KDIR"/*.h "$WORK/badk/" && echo 'this is not OpenCL C;' >>"$WORK/badk/common.cl"
 fault() { # NAME ENV... : project and sweep under the fault
   name=$1; shift
   run 1 env "$@" "$SWEEPLS" project --backend auto -o "$WORK/o/p.jsonl" "$BAD/ten_one_bad.batch" &&
