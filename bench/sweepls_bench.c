@@ -23,7 +23,7 @@
 #include <unistd.h>
 
 #include "bench_scalar.h"
-#include "opencl_internal.h"
+#include "opencl_stage.h"
 #include "reference_internal.h"
 #include "sls_testgen.h"
 #include "sweep_internal.h"

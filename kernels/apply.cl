@@ -1,73 +1,159 @@
-/* Applying the fitted maps: the RMS boundary residual (per problem) and the
- * mapped inner points (per point).  Both evaluate phi(z) = A (z - p) + q
- * with the difference first, so that a large common offset of the
- * coordinates cancels before it meets A. */
+/* Applying the fitted maps, as segmented kernels shaped like sls_moments
+ * (project_layout.h): the RMS boundary residual (a sum per segment of a
+ * problem's pairs; the host adds a problem's segments) and the mapped inner
+ * points (a segment per run of a problem's inner points).  Both evaluate
+ * phi(z) = A ((z - ox) - p) + q + oy with the differences first, so that a
+ * large common offset of the coordinates cancels before it meets A.
+ *
+ * The inner points are read once per layer batch, here: sls_apply checks
+ * them while it maps them, and a segment with a NaN or Inf says so in its
+ * flag (the sum of v - v over its coordinates, 0 exactly when all are
+ * finite), from which the host gives that problem bad_value and nothing
+ * else changes. */
 
-/* sqrt(sum |y_i - phi(x_i)|^2 / m) from the points themselves: the
- * expansion through the moments would cancel catastrophically when the fit
- * is good. */
-__kernel void sls_residual(const uint nprob, const uint stride, __global const uint *prob_loop,
-                           __global const uint *loop_pair, __global const real_t *x,
-                           __global const real_t *y, __global const int *status,
-                           __global real_t *map)
+/* The map of problem p (plane stride `stride`), named. */
+typedef struct sls_map {
+  real_t a00, a01, a02, a10, a11, a12, a20, a21, a22, p0, p1, p2, q0, q1, q2;
+} sls_map_t;
+
+__attribute__((always_inline)) inline sls_map_t sls_map_load(__global const real_t *map, uint p, uint stride)
 {
-  const uint p = get_global_id(0);
-  __global real_t *R;
-  uint i, ib, ie;
-  real_t sum = 0;
-  if (p >= nprob)
-    return;
-  R = map + p;
-  if (status[p] != SLS_ST_OK) {
-    R[(size_t)24 * stride] = 0;
-    return;
-  }
-  {
-    const real_t A00 = R[(size_t)0 * stride], A01 = R[(size_t)1 * stride], A02 = R[(size_t)2 * stride];
-    const real_t A10 = R[(size_t)3 * stride], A11 = R[(size_t)4 * stride], A12 = R[(size_t)5 * stride];
-    const real_t A20 = R[(size_t)6 * stride], A21 = R[(size_t)7 * stride], A22 = R[(size_t)8 * stride];
-    const real_t p0 = R[(size_t)9 * stride], p1 = R[(size_t)10 * stride], p2 = R[(size_t)11 * stride];
-    const real_t q0 = R[(size_t)12 * stride], q1 = R[(size_t)13 * stride], q2 = R[(size_t)14 * stride];
-    ib = loop_pair[prob_loop[p]];
-    ie = loop_pair[prob_loop[p + 1]];
-    for (i = ib; i < ie; i++) {
-      const real_t h0 = x[3 * i] - p0, h1 = x[3 * i + 1] - p1, h2 = x[3 * i + 2] - p2;
-      const real_t e0 = (y[3 * i] - q0) - (A00 * h0 + A01 * h1 + A02 * h2);
-      const real_t e1 = (y[3 * i + 1] - q1) - (A10 * h0 + A11 * h1 + A12 * h2);
-      const real_t e2 = (y[3 * i + 2] - q2) - (A20 * h0 + A21 * h1 + A22 * h2);
-      sum += e0 * e0 + e1 * e1 + e2 * e2;
-    }
-    R[(size_t)24 * stride] = ie > ib ? sqrt(sum / (real_t)(ie - ib)) : (real_t)0;
-  }
+  __global const real_t *R = map + p;
+  sls_map_t m;
+  m.a00 = R[(size_t)(SLS_PF_A + 0) * stride];
+  m.a01 = R[(size_t)(SLS_PF_A + 1) * stride];
+  m.a02 = R[(size_t)(SLS_PF_A + 2) * stride];
+  m.a10 = R[(size_t)(SLS_PF_A + 3) * stride];
+  m.a11 = R[(size_t)(SLS_PF_A + 4) * stride];
+  m.a12 = R[(size_t)(SLS_PF_A + 5) * stride];
+  m.a20 = R[(size_t)(SLS_PF_A + 6) * stride];
+  m.a21 = R[(size_t)(SLS_PF_A + 7) * stride];
+  m.a22 = R[(size_t)(SLS_PF_A + 8) * stride];
+  m.p0 = R[(size_t)(SLS_PF_P + 0) * stride];
+  m.p1 = R[(size_t)(SLS_PF_P + 1) * stride];
+  m.p2 = R[(size_t)(SLS_PF_P + 2) * stride];
+  m.q0 = R[(size_t)(SLS_PF_Q + 0) * stride];
+  m.q1 = R[(size_t)(SLS_PF_Q + 1) * stride];
+  m.q2 = R[(size_t)(SLS_PF_Q + 2) * stride];
+  return m;
 }
 
-/* One work-item per inner point (owner = its problem), so the work is
- * balanced and vectorises whatever the per-problem counts are.  Points of a
- * problem without a map become NaN. */
-__kernel void sls_apply(const uint ninner, const uint stride, __global const uint *owner, __global const real_t *z,
-                        __global const int *status, __global const real_t *map,
-                        __global real_t *out)
+/* sqrt(sum |y_i - phi(x_i)|^2 / m) from the points themselves (the
+ * expansion through the moments would cancel catastrophically when the fit
+ * is good): per segment, the sum of the squared residuals of its pairs. */
+__attribute__((always_inline)) inline void sls_residual_segment(
+    const uint seg0, const uint nseg, const uint npairs, const int clamp, const uint stride,
+    __global const uint *seg_prob, __global const uint *seg_first, __global const uint *prob_loop,
+    __global const uint *loop_pair, __global const in_t *x, __global const in_t *y, __global const real_t *map,
+    __global real_t *rpart, __local real_t *red)
 {
-  const uint j = get_global_id(0);
-  uint p;
-  __global const real_t *R;
-  real_t h0, h1, h2, o0, o1, o2;
-  if (j >= ninner)
-    return;
-  p = owner[j];
-  R = map + p;
-  h0 = z[3 * j] - R[(size_t)9 * stride];
-  h1 = z[3 * j + 1] - R[(size_t)10 * stride];
-  h2 = z[3 * j + 2] - R[(size_t)11 * stride];
-  o0 = R[(size_t)0 * stride] * h0 + R[(size_t)1 * stride] * h1 + R[(size_t)2 * stride] * h2 + R[(size_t)12 * stride];
-  o1 = R[(size_t)3 * stride] * h0 + R[(size_t)4 * stride] * h1 + R[(size_t)5 * stride] * h2 + R[(size_t)13 * stride];
-  o2 = R[(size_t)6 * stride] * h0 + R[(size_t)7 * stride] * h1 + R[(size_t)8 * stride] * h2 + R[(size_t)14 * stride];
-  if (status[p] != SLS_ST_OK) {
-    o0 = (real_t)NAN;
-    o1 = (real_t)NAN;
-    o2 = (real_t)NAN;
+  const uint lid = get_local_id(0), lanes = get_local_size(0), s = seg0 + get_group_id(0);
+  const uint p = seg_prob[s], a = seg_first[s];
+  const uint pfirst = loop_pair[prob_loop[p]], pend = loop_pair[prob_loop[p + 1]];
+  const uint b = min(a + SLS_SEG_K * lanes, pend);
+  const in_t ox0 = x[3 * pfirst], ox1 = x[3 * pfirst + 1], ox2 = x[3 * pfirst + 2];
+  const in_t oy0 = y[3 * pfirst], oy1 = y[3 * pfirst + 1], oy2 = y[3 * pfirst + 2];
+  const sls_map_t m = sls_map_load(map, p, stride);
+  real_t sum = 0;
+#pragma unroll
+  for (uint t = 0; t < SLS_SEG_K; t++) {
+    const uint i = a + t * lanes + lid, ic = clamp ? min(i, npairs - 1) : i;
+    const real_t h0 = sls_rel(x, ic, 0, ox0) - m.p0, h1 = sls_rel(x, ic, 1, ox1) - m.p1;
+    const real_t h2 = sls_rel(x, ic, 2, ox2) - m.p2;
+    const real_t e0 = (sls_rel(y, ic, 0, oy0) - m.q0) - (m.a00 * h0 + m.a01 * h1 + m.a02 * h2);
+    const real_t e1 = (sls_rel(y, ic, 1, oy1) - m.q1) - (m.a10 * h0 + m.a11 * h1 + m.a12 * h2);
+    const real_t e2 = (sls_rel(y, ic, 2, oy2) - m.q2) - (m.a20 * h0 + m.a21 * h1 + m.a22 * h2);
+    sum += i < b ? e0 * e0 + e1 * e1 + e2 * e2 : (real_t)0;
   }
-  out[3 * j] = o0;
-  out[3 * j + 1] = o1;
-  out[3 * j + 2] = o2;
+  SLS_RED(0, lid) = sum;
+  sls_tree_sum(red, 1);
+  if (lid == 0)
+    rpart[s] = SLS_RED(0, 0);
+}
+
+__kernel void sls_residual(const uint seg0, const uint nseg, const uint npairs, const uint stride,
+                           __global const uint *seg_prob, __global const uint *seg_first,
+                           __global const uint *prob_loop, __global const uint *loop_pair, __global const in_t *x,
+                           __global const in_t *y, __global const real_t *map, __global real_t *rpart)
+{
+  __local real_t red[SLS_SEG_MAX_LANES];
+  sls_residual_segment(seg0, nseg, npairs, 0, stride, seg_prob, seg_first, prob_loop, loop_pair, x, y, map, rpart,
+                       red);
+}
+
+__kernel void sls_residual_tail(const uint seg0, const uint nseg, const uint npairs, const uint stride,
+                                __global const uint *seg_prob, __global const uint *seg_first,
+                                __global const uint *prob_loop, __global const uint *loop_pair,
+                                __global const in_t *x, __global const in_t *y, __global const real_t *map,
+                                __global real_t *rpart)
+{
+  __local real_t red[SLS_SEG_MAX_LANES];
+  sls_residual_segment(seg0, nseg, npairs, 1, stride, seg_prob, seg_first, prob_loop, loop_pair, x, y, map, rpart,
+                       red);
+}
+
+/* One segment of a problem's inner points: mapped, and checked.  Points of
+ * a problem without a map become NaN.  The problem's origin is its first x
+ * point, or 0 for a problem with no pairs (then it has no map either). */
+__attribute__((always_inline)) inline void sls_apply_segment(
+    const uint seg0, const uint ninner, const int clamp, const uint stride,
+    __global const uint *aseg_prob, __global const uint *aseg_first, __global const uint *prob_loop,
+    __global const uint *loop_pair, __global const uint *prob_inner, __global const in_t *x,
+    __global const in_t *y, __global const in_t *z, __global const int *status, __global const real_t *map,
+    __global in_t *out, __global real_t *abad, __local real_t *red)
+{
+  const uint lid = get_local_id(0), lanes = get_local_size(0), s = seg0 + get_group_id(0);
+  const uint p = aseg_prob[s], a = aseg_first[s];
+  const uint b = min(a + SLS_SEG_K * lanes, prob_inner[p + 1]);
+  const uint pfirst = loop_pair[prob_loop[p]], has = loop_pair[prob_loop[p + 1]] > pfirst;
+  const uint po = has ? pfirst : 0;
+  const in_t ox0 = has ? x[3 * po] : 0, ox1 = has ? x[3 * po + 1] : 0, ox2 = has ? x[3 * po + 2] : 0;
+  const in_t oy0 = has ? y[3 * po] : 0, oy1 = has ? y[3 * po + 1] : 0, oy2 = has ? y[3 * po + 2] : 0;
+  const sls_map_t m = sls_map_load(map, p, stride);
+  const int ok = status[p] == SLS_ST_OK;
+  real_t fin = 0;
+#pragma unroll
+  for (uint t = 0; t < SLS_SEG_K; t++) {
+    const uint i = a + t * lanes + lid, ic = clamp ? min(i, ninner - 1) : i;
+    const real_t h0 = sls_rel(z, ic, 0, ox0) - m.p0, h1 = sls_rel(z, ic, 1, ox1) - m.p1;
+    const real_t h2 = sls_rel(z, ic, 2, ox2) - m.p2;
+    const real_t o0 = m.a00 * h0 + m.a01 * h1 + m.a02 * h2 + m.q0;
+    const real_t o1 = m.a10 * h0 + m.a11 * h1 + m.a12 * h2 + m.q1;
+    const real_t o2 = m.a20 * h0 + m.a21 * h1 + m.a22 * h2 + m.q2;
+    const int v = i < b;
+    fin += v ? (h0 - h0) + (h1 - h1) + (h2 - h2) : (real_t)0;
+    if (v) {
+      out[3 * (size_t)i] = ok ? (in_t)o0 + oy0 : (in_t)NAN;
+      out[3 * (size_t)i + 1] = ok ? (in_t)o1 + oy1 : (in_t)NAN;
+      out[3 * (size_t)i + 2] = ok ? (in_t)o2 + oy2 : (in_t)NAN;
+    }
+  }
+  SLS_RED(0, lid) = fin;
+  sls_tree_sum(red, 1);
+  if (lid == 0)
+    abad[s] = SLS_RED(0, 0);
+}
+
+__kernel void sls_apply(const uint seg0, const uint ninner, const uint stride,
+                        __global const uint *aseg_prob, __global const uint *aseg_first,
+                        __global const uint *prob_loop, __global const uint *loop_pair,
+                        __global const uint *prob_inner, __global const in_t *x, __global const in_t *y,
+                        __global const in_t *z, __global const int *status, __global const real_t *map,
+                        __global in_t *out, __global real_t *abad)
+{
+  __local real_t red[SLS_SEG_MAX_LANES];
+  sls_apply_segment(seg0, ninner, 0, stride, aseg_prob, aseg_first, prob_loop, loop_pair, prob_inner, x, y,
+                    z, status, map, out, abad, red);
+}
+
+__kernel void sls_apply_tail(const uint seg0, const uint ninner, const uint stride,
+                             __global const uint *aseg_prob, __global const uint *aseg_first,
+                             __global const uint *prob_loop, __global const uint *loop_pair,
+                             __global const uint *prob_inner, __global const in_t *x, __global const in_t *y,
+                             __global const in_t *z, __global const int *status, __global const real_t *map,
+                             __global in_t *out, __global real_t *abad)
+{
+  __local real_t red[SLS_SEG_MAX_LANES];
+  sls_apply_segment(seg0, ninner, 1, stride, aseg_prob, aseg_first, prob_loop, loop_pair, prob_inner, x, y,
+                    z, status, map, out, abad, red);
 }

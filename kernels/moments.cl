@@ -1,11 +1,37 @@
-/* Per-problem reduction: centroids, centred moments, pseudo-areas, scales,
- * and the input checks that give too_few_points / bad_value.
+/* Per-problem reduction: centroids, centred moments, pseudo-areas, loop
+ * scales, and the input checks that give too_few_points / bad_value; as a
+ * segmented reduction (layouts in project_layout.h).
  *
- * One work-item per problem, looping over its pairs.  The host passes the
- * numeric values of the status, case and functional enums with -D so that
- * kernels and sweepls.h cannot drift apart; the defaults below are only for
- * compiling the file on its own. */
+ * sls_moments: one work-group per segment of a problem's pairs (see
+ * enum sls_seg_shape).  Consecutive work-items read consecutive pairs, so
+ * the loads are coalesced on a GPU, and on PoCL the index is affine in the
+ * local id, which is what lets its work-group vectoriser make vector loads
+ * of them.  The trip count SLS_SEG_K is a constant (the loop is unrolled,
+ * lanes past the segment's end add zeros through selects), so the code
+ * between two barriers is straight-line and uniform across the group.
+ * Two passes over the segment, the second from the cache: its centroid
+ * (summed in registers, combined once by a tree in local memory), then the
+ * moments centred at it (likewise).  The two passes keep the rounding of
+ * the old per-problem kernel: centred sums, not sums of squares less a
+ * product of means.
+ *
+ * sls_moments_tail: the same for the last segments of a chunk, whose
+ * window would read past the end of the arrays: the indices are clamped
+ * (a clamped index is not affine, so the other segments do not pay it).
+ *
+ * sls_combine: one work-item per problem merges its segments: the
+ * centroid c from the segments' sums, then M = sum_s M_s + n_s d_s d_s^T
+ * with d_s = c_s - c (parallel axes, Chan et al.'s pairwise update in one
+ * step; exact for any split; likewise the cross moments and the traces).  The pseudo-area terms of a segment are centred at its own
+ * centroid; moved to the problem's centroid c they change by
+ * (x^_e - x^_a) x (c - c_s) (the sum telescopes: a and e are the first
+ * pair of the segment and the last successor it used).  Then each loop's
+ * wrap-around term x^_last x x^_first is added, and the term that joined
+ * the last pair of a loop to the first pair of the next loop is taken out
+ * again (the segments do not know where loops end). */
 
+/* Defaults for compiling the file on its own; the host passes the values
+ * of sweepls.h with -D so that kernels and header cannot drift apart. */
 #ifndef SLS_ST_OK
 #define SLS_ST_OK 0
 #define SLS_ST_TOO_FEW_POINTS 1
@@ -27,162 +53,331 @@
 #define SLS_FN_H_USER 3
 #endif
 
-/* Per-problem records are stored plane by plane (structure of arrays):
- * field k of problem p is at [k * stride + p], stride = the chunk's padded
- * problem count.  Planes keep the solve kernel's loads and stores
- * unit-stride across work-items, and keep LLVM's SLP vectoriser from
- * packing one work-item's consecutive fields into short vectors (which
- * would stop the loop vectoriser PoCL relies on).
- * Moments fields (host/src/opencl.c mirrors them): cX 0-2, cY 3-5,
- * Sxx 6-11 (00 01 02 11 12 22), Syx 12-20 (row-major, Syx[r][c] =
- * sum yh_r xh_c), aX 21-23, aY 24-26, sX 27, sY 28, m 29. */
-#define SLS_MOM_FIELDS 30
+/* Local memory of a reduction: field f of work-item l at
+ * [f * SLS_SEG_MAX_LANES + l]. */
+#define SLS_RED(f, l) red[(f) * SLS_SEG_MAX_LANES + (l)]
 
-#ifdef SLS_DOUBLE
-typedef double8 real8_t;
-#else
-typedef float8 real8_t;
-#endif
-/* Map fields: A 0-8 (row-major), p 9-11, q 12-14 with phi(z) = A (z - p) + q,
- * uX 15-17, uY 18-20, sigma 21-23, rms 24. */
-#define SLS_MAP_FIELDS 25
-
-__kernel void sls_moments(const uint nprob, const uint stride, __global const uint *prob_loop,
-                          __global const uint *loop_pair, __global const uint *prob_inner,
-                          __global const real_t *x, __global const real_t *y,
-                          __global const real_t *z, __global real_t *mom, __global int *status)
+/* Sum the first nf fields over the work-group into work-item 0's slots.
+ * Every work-item of the group calls it (it holds barriers). */
+__attribute__((always_inline)) inline void sls_tree_sum(__local real_t *red, const uint nf)
 {
-  const uint p = get_global_id(0);
-  uint l, i, lb, le, ib, ie, m;
-  int st = SLS_ST_OK, fin = 1;
-  real_t ox0 = 0, ox1 = 0, ox2 = 0, oy0 = 0, oy1 = 0, oy2 = 0;
-  real_t sx0 = 0, sx1 = 0, sx2 = 0, sy0 = 0, sy1 = 0, sy2 = 0, inv_m;
+  const uint lid = get_local_id(0);
+  barrier(CLK_LOCAL_MEM_FENCE);
+  for (uint s = get_local_size(0) >> 1; s > 0; s >>= 1) {
+    if (lid < s)
+      for (uint f = 0; f < nf; f++)
+        SLS_RED(f, lid) += SLS_RED(f, lid + s);
+    barrier(CLK_LOCAL_MEM_FENCE);
+  }
+}
+
+/* A point of the arrays relative to an origin, rounded to real_t. */
+__attribute__((always_inline)) inline real_t sls_rel(__global const in_t *a, uint i, uint c, in_t o)
+{
+  return (real_t)(a[3 * (size_t)i + c] - o);
+}
+
+/* One segment: the work-group's segment is seg0 + group id.  clamp: clamp
+ * indices to the last pair of the chunk (npairs > 0). */
+__attribute__((always_inline)) inline void sls_moments_segment(
+    const uint seg0, const uint nseg, const uint npairs, const int clamp, __global const uint *seg_prob,
+    __global const uint *seg_first, __global const uint *prob_loop, __global const uint *loop_pair,
+    __global const in_t *x, __global const in_t *y, __global real_t *part, __local real_t *red)
+{
+  const uint lid = get_local_id(0), lanes = get_local_size(0), s = seg0 + get_group_id(0);
+  const uint p = seg_prob[s], a = seg_first[s];
+  const uint pfirst = loop_pair[prob_loop[p]], pend = loop_pair[prob_loop[p + 1]];
+  const uint b = min(a + SLS_SEG_K * lanes, pend);
+  const in_t ox0 = x[3 * pfirst], ox1 = x[3 * pfirst + 1], ox2 = x[3 * pfirst + 2];
+  const in_t oy0 = y[3 * pfirst], oy1 = y[3 * pfirst + 1], oy2 = y[3 * pfirst + 2];
+  const real_t n = (real_t)(b - a);
+  real_t sx0 = 0, sx1 = 0, sx2 = 0, sy0 = 0, sy1 = 0, sy2 = 0, fin = 0;
+  real_t mx0, mx1, mx2, my0, my1, my2;
   real_t xx00 = 0, xx01 = 0, xx02 = 0, xx11 = 0, xx12 = 0, xx22 = 0;
   real_t yx00 = 0, yx01 = 0, yx02 = 0, yx10 = 0, yx11 = 0, yx12 = 0, yx20 = 0, yx21 = 0, yx22 = 0;
-  real_t ax0 = 0, ax1 = 0, ax2 = 0, ay0 = 0, ay1 = 0, ay2 = 0, qx = 0, qy = 0;
-  __global real_t *M;
+  real_t qy = 0, ax0 = 0, ax1 = 0, ax2 = 0, ay0 = 0, ay1 = 0, ay2 = 0;
+  uint t;
 
-  if (p >= nprob)
-    return;
-  lb = prob_loop[p];
-  le = prob_loop[p + 1];
-  ib = loop_pair[lb];
-  ie = loop_pair[le];
-  m = ie - ib;
-  if (m < 3 || le == lb)
-    st = SLS_ST_TOO_FEW_POINTS;
-  for (l = lb; l < le; l++)
-    if (loop_pair[l + 1] - loop_pair[l] < 3)
-      st = SLS_ST_TOO_FEW_POINTS;
+  /* pass 1: the segment's centroid */
+#pragma unroll
+  for (t = 0; t < SLS_SEG_K; t++) {
+    const uint i = a + t * lanes + lid, ic = clamp ? min(i, npairs - 1) : i;
+    const int v = i < b;
+    const real_t h0 = sls_rel(x, ic, 0, ox0), h1 = sls_rel(x, ic, 1, ox1), h2 = sls_rel(x, ic, 2, ox2);
+    const real_t g0 = sls_rel(y, ic, 0, oy0), g1 = sls_rel(y, ic, 1, oy1), g2 = sls_rel(y, ic, 2, oy2);
+    /* v - v is 0 for a finite v and NaN for NaN or Inf (no fast-math) */
+    fin += v ? (h0 - h0) + (h1 - h1) + (h2 - h2) + (g0 - g0) + (g1 - g1) + (g2 - g2) : (real_t)0;
+    sx0 += v ? h0 : (real_t)0;
+    sx1 += v ? h1 : (real_t)0;
+    sx2 += v ? h2 : (real_t)0;
+    sy0 += v ? g0 : (real_t)0;
+    sy1 += v ? g1 : (real_t)0;
+    sy2 += v ? g2 : (real_t)0;
+  }
+  SLS_RED(0, lid) = sx0;
+  SLS_RED(1, lid) = sx1;
+  SLS_RED(2, lid) = sx2;
+  SLS_RED(3, lid) = sy0;
+  SLS_RED(4, lid) = sy1;
+  SLS_RED(5, lid) = sy2;
+  SLS_RED(6, lid) = fin;
+  sls_tree_sum(red, 7);
+  mx0 = SLS_RED(0, 0) / n;
+  mx1 = SLS_RED(1, 0) / n;
+  mx2 = SLS_RED(2, 0) / n;
+  my0 = SLS_RED(3, 0) / n;
+  my1 = SLS_RED(4, 0) / n;
+  my2 = SLS_RED(5, 0) / n;
+  fin = SLS_RED(6, 0);
+  barrier(CLK_LOCAL_MEM_FENCE); /* everyone has read the sums before pass 2 reuses red */
 
-  /* Pass 1: centroids as (first point) + mean of offsets from it, so a large
-   * common offset cancels exactly in each difference and costs nothing. */
-  if (m > 0) {
-    ox0 = x[3 * ib]; ox1 = x[3 * ib + 1]; ox2 = x[3 * ib + 2];
-    oy0 = y[3 * ib]; oy1 = y[3 * ib + 1]; oy2 = y[3 * ib + 2];
+  /* pass 2: moments centred at the segment's centroid */
+#pragma unroll
+  for (t = 0; t < SLS_SEG_K; t++) {
+    const uint i = a + t * lanes + lid, ic = clamp ? min(i, npairs - 1) : i;
+    const uint nc = clamp ? min(i + 1, npairs - 1) : i + 1;
+    const int v = i < b, vn = v && i + 1 < pend;
+    const real_t h0 = sls_rel(x, ic, 0, ox0) - mx0, h1 = sls_rel(x, ic, 1, ox1) - mx1;
+    const real_t h2 = sls_rel(x, ic, 2, ox2) - mx2;
+    const real_t g0 = sls_rel(y, ic, 0, oy0) - my0, g1 = sls_rel(y, ic, 1, oy1) - my1;
+    const real_t g2 = sls_rel(y, ic, 2, oy2) - my2;
+    const real_t k0 = sls_rel(x, nc, 0, ox0) - mx0, k1 = sls_rel(x, nc, 1, ox1) - mx1;
+    const real_t k2 = sls_rel(x, nc, 2, ox2) - mx2;
+    const real_t l0 = sls_rel(y, nc, 0, oy0) - my0, l1 = sls_rel(y, nc, 1, oy1) - my1;
+    const real_t l2 = sls_rel(y, nc, 2, oy2) - my2;
+    xx00 += v ? h0 * h0 : (real_t)0;
+    xx01 += v ? h0 * h1 : (real_t)0;
+    xx02 += v ? h0 * h2 : (real_t)0;
+    xx11 += v ? h1 * h1 : (real_t)0;
+    xx12 += v ? h1 * h2 : (real_t)0;
+    xx22 += v ? h2 * h2 : (real_t)0;
+    yx00 += v ? g0 * h0 : (real_t)0;
+    yx01 += v ? g0 * h1 : (real_t)0;
+    yx02 += v ? g0 * h2 : (real_t)0;
+    yx10 += v ? g1 * h0 : (real_t)0;
+    yx11 += v ? g1 * h1 : (real_t)0;
+    yx12 += v ? g1 * h2 : (real_t)0;
+    yx20 += v ? g2 * h0 : (real_t)0;
+    yx21 += v ? g2 * h1 : (real_t)0;
+    yx22 += v ? g2 * h2 : (real_t)0;
+    qy += v ? g0 * g0 + g1 * g1 + g2 * g2 : (real_t)0;
+    ax0 += vn ? h1 * k2 - h2 * k1 : (real_t)0;
+    ax1 += vn ? h2 * k0 - h0 * k2 : (real_t)0;
+    ax2 += vn ? h0 * k1 - h1 * k0 : (real_t)0;
+    ay0 += vn ? g1 * l2 - g2 * l1 : (real_t)0;
+    ay1 += vn ? g2 * l0 - g0 * l2 : (real_t)0;
+    ay2 += vn ? g0 * l1 - g1 * l0 : (real_t)0;
   }
-  for (i = ib; i < ie; i++) {
-    const real_t a0 = x[3 * i], a1 = x[3 * i + 1], a2 = x[3 * i + 2];
-    const real_t b0 = y[3 * i], b1 = y[3 * i + 1], b2 = y[3 * i + 2];
-    fin &= isfinite(a0) & isfinite(a1) & isfinite(a2) & isfinite(b0) & isfinite(b1) & isfinite(b2);
-    sx0 += a0 - ox0; sx1 += a1 - ox1; sx2 += a2 - ox2;
-    sy0 += b0 - oy0; sy1 += b1 - oy1; sy2 += b2 - oy2;
+  SLS_RED(0, lid) = xx00;
+  SLS_RED(1, lid) = xx01;
+  SLS_RED(2, lid) = xx02;
+  SLS_RED(3, lid) = xx11;
+  SLS_RED(4, lid) = xx12;
+  SLS_RED(5, lid) = xx22;
+  SLS_RED(6, lid) = yx00;
+  SLS_RED(7, lid) = yx01;
+  SLS_RED(8, lid) = yx02;
+  SLS_RED(9, lid) = yx10;
+  SLS_RED(10, lid) = yx11;
+  SLS_RED(11, lid) = yx12;
+  SLS_RED(12, lid) = yx20;
+  SLS_RED(13, lid) = yx21;
+  SLS_RED(14, lid) = yx22;
+  SLS_RED(15, lid) = qy;
+  SLS_RED(16, lid) = ax0;
+  SLS_RED(17, lid) = ax1;
+  SLS_RED(18, lid) = ax2;
+  SLS_RED(19, lid) = ay0;
+  SLS_RED(20, lid) = ay1;
+  SLS_RED(21, lid) = ay2;
+  sls_tree_sum(red, 22);
+  if (lid == 0) {
+    __global real_t *P = part + s;
+    P[(size_t)SLS_PT_N * nseg] = n;
+    P[(size_t)(SLS_PT_MX + 0) * nseg] = mx0;
+    P[(size_t)(SLS_PT_MX + 1) * nseg] = mx1;
+    P[(size_t)(SLS_PT_MX + 2) * nseg] = mx2;
+    P[(size_t)(SLS_PT_MY + 0) * nseg] = my0;
+    P[(size_t)(SLS_PT_MY + 1) * nseg] = my1;
+    P[(size_t)(SLS_PT_MY + 2) * nseg] = my2;
+    for (uint f = 0; f < 22; f++) /* XX, YX, QY, AX, AY: in the order of red */
+      P[(size_t)(SLS_PT_XX + f) * nseg] = SLS_RED(f, 0);
+    P[(size_t)SLS_PT_FIN * nseg] = fin;
   }
-  {
-    /* The inner points are only checked here, and they are most of the
-     * bytes: scan them as one contiguous run, 8 values per vector load.
-     * v - v is 0 for a finite v and NaN for NaN or Inf (no fast-math, so it
-     * is not folded), so the sum is 0 exactly when every value is finite. */
-    __global const real_t *zp = z + 3 * (size_t)prob_inner[p];
-    const uint nz = 3 * (prob_inner[p + 1] - prob_inner[p]);
-    real8_t acc8 = (real8_t)0;
-    real_t acc = 0;
-    uint j = 0;
-    for (; j + 8 <= nz; j += 8) {
-      const real8_t v = vload8(0, zp + j);
-      acc8 += v - v;
-    }
-    for (; j < nz; j++)
-      acc += zp[j] - zp[j];
-    acc += acc8.s0 + acc8.s1 + acc8.s2 + acc8.s3 + acc8.s4 + acc8.s5 + acc8.s6 + acc8.s7;
-    fin &= acc == (real_t)0;
-  }
-  if (!fin && st == SLS_ST_OK)
-    st = SLS_ST_BAD_VALUE;
-  inv_m = m > 0 ? (real_t)1 / (real_t)m : (real_t)0;
-  sx0 *= inv_m; sx1 *= inv_m; sx2 *= inv_m;
-  sy0 *= inv_m; sy1 *= inv_m; sy2 *= inv_m;
+}
 
-  /* Pass 2: centred points (x_i - first) - (cX - first); the pseudo-area of
-   * each loop is sum xh_{i-1} x xh_i with wrap-around, which is the paper's
-   * sum xh_i x xh_{i+1} reordered. */
+__kernel void sls_moments(const uint seg0, const uint nseg, const uint npairs, __global const uint *seg_prob,
+                          __global const uint *seg_first, __global const uint *prob_loop,
+                          __global const uint *loop_pair, __global const in_t *x, __global const in_t *y,
+                          __global real_t *part)
+{
+  __local real_t red[22 * SLS_SEG_MAX_LANES];
+  sls_moments_segment(seg0, nseg, npairs, 0, seg_prob, seg_first, prob_loop, loop_pair, x, y, part, red);
+}
+
+__kernel void sls_moments_tail(const uint seg0, const uint nseg, const uint npairs, __global const uint *seg_prob,
+                               __global const uint *seg_first, __global const uint *prob_loop,
+                               __global const uint *loop_pair, __global const in_t *x, __global const in_t *y,
+                               __global real_t *part)
+{
+  __local real_t red[22 * SLS_SEG_MAX_LANES];
+  sls_moments_segment(seg0, nseg, npairs, 1, seg_prob, seg_first, prob_loop, loop_pair, x, y, part, red);
+}
+
+#ifdef SLS_DOUBLE
+typedef double3 sls_vec3;
+#else
+typedef float3 sls_vec3;
+#endif
+
+/* A point of the arrays relative to the origin o, rounded to real_t. */
+__attribute__((always_inline)) inline sls_vec3 sls_rel3(__global const in_t *a, uint i, const in_t *o)
+{
+  return (sls_vec3)((real_t)(a[3 * (size_t)i] - o[0]), (real_t)(a[3 * (size_t)i + 1] - o[1]),
+                    (real_t)(a[3 * (size_t)i + 2] - o[2]));
+}
+
+/* Merged moments of a problem's segments. */
+typedef struct sls_merged {
+  real_t n, qy, fin;
+  sls_vec3 mx, my, ax, ay;
+  real_t xx[6], yx[9];
+} sls_merged_t;
+
+/* Centroid offset of segment s (field f: SLS_PT_MX or SLS_PT_MY). */
+__attribute__((always_inline)) inline sls_vec3 sls_seg_mean(__global const real_t *part, uint s, uint nseg, uint f)
+{
+  return (sls_vec3)(part[(size_t)f * nseg + s], part[(size_t)(f + 1) * nseg + s], part[(size_t)(f + 2) * nseg + s]);
+}
+
+/* The segments' moments merged: the centroid from the segments' sums,
+ * then each segment's centred moments moved to it (parallel axes):
+ * M = sum_s M_s + n_s d_s d_s^T with d_s = c_s - c, every term centred at
+ * the final centroid (Chan et al.'s pairwise update, in one step). */
+__attribute__((always_inline)) inline void sls_merge_segments(sls_merged_t *M, const uint s0, const uint s1,
+                                                              const uint nseg, __global const real_t *part)
+{
+  sls_vec3 sx = (sls_vec3)0, sy = (sls_vec3)0;
+  uint s, k, r, c;
+  for (s = s0; s < s1; s++) {
+    const real_t ns = part[(size_t)SLS_PT_N * nseg + s];
+    M->n += ns;
+    sx += ns * sls_seg_mean(part, s, nseg, SLS_PT_MX);
+    sy += ns * sls_seg_mean(part, s, nseg, SLS_PT_MY);
+  }
+  M->mx = sx / M->n;
+  M->my = sy / M->n;
+  for (s = s0; s < s1; s++) {
+    __global const real_t *P = part + s;
+    const real_t ns = P[(size_t)SLS_PT_N * nseg];
+    const sls_vec3 dx = sls_seg_mean(part, s, nseg, SLS_PT_MX) - M->mx;
+    const sls_vec3 dy = sls_seg_mean(part, s, nseg, SLS_PT_MY) - M->my;
+    const real_t d[3] = {dx.x, dx.y, dx.z}, e[3] = {dy.x, dy.y, dy.z};
+    for (r = 0, k = 0; r < 3; r++)
+      for (c = r; c < 3; c++, k++)
+        M->xx[k] += P[(size_t)(SLS_PT_XX + k) * nseg] + ns * d[r] * d[c];
+    for (r = 0; r < 3; r++)
+      for (c = 0; c < 3; c++)
+        M->yx[3 * r + c] += P[(size_t)(SLS_PT_YX + 3 * r + c) * nseg] + ns * e[r] * d[c];
+    M->qy += P[(size_t)SLS_PT_QY * nseg] + ns * dot(dy, dy);
+    M->fin += P[(size_t)SLS_PT_FIN * nseg];
+  }
+}
+
+/* The pseudo-areas centred at the problem's centroid: each segment's terms
+ * moved from its own centroid, then the loops' wrap-around terms. */
+__attribute__((always_inline)) inline void sls_merge_areas(sls_merged_t *M, const uint s0, const uint s1,
+                                                           const uint nseg, const uint lanes, const uint lb,
+                                                           const uint le, const uint pend,
+                                                           __global const uint *seg_first,
+                                                           __global const uint *loop_pair,
+                                                           __global const real_t *part, __global const in_t *x,
+                                                           __global const in_t *y, const in_t *ox, const in_t *oy)
+{
+  uint s, l;
+  M->ax = M->ay = (sls_vec3)0;
+  for (s = s0; s < s1; s++) {
+    __global const real_t *P = part + s;
+    const uint a = seg_first[s], e = min(a + SLS_SEG_K * lanes, pend - 1);
+    const sls_vec3 msx = sls_seg_mean(part, s, nseg, SLS_PT_MX), msy = sls_seg_mean(part, s, nseg, SLS_PT_MY);
+    M->ax += (sls_vec3)(P[(size_t)SLS_PT_AX * nseg], P[(size_t)(SLS_PT_AX + 1) * nseg],
+                        P[(size_t)(SLS_PT_AX + 2) * nseg]) +
+             cross(sls_rel3(x, e, ox) - sls_rel3(x, a, ox), M->mx - msx);
+    M->ay += (sls_vec3)(P[(size_t)SLS_PT_AY * nseg], P[(size_t)(SLS_PT_AY + 1) * nseg],
+                        P[(size_t)(SLS_PT_AY + 2) * nseg]) +
+             cross(sls_rel3(y, e, oy) - sls_rel3(y, a, oy), M->my - msy);
+  }
   for (l = lb; l < le; l++) {
-    const uint s = loop_pair[l], e = loop_pair[l + 1];
-    real_t px0 = 0, px1 = 0, px2 = 0, py0 = 0, py1 = 0, py2 = 0;
-    if (e > s) {
-      px0 = (x[3 * (e - 1)] - ox0) - sx0;
-      px1 = (x[3 * (e - 1) + 1] - ox1) - sx1;
-      px2 = (x[3 * (e - 1) + 2] - ox2) - sx2;
-      py0 = (y[3 * (e - 1)] - oy0) - sy0;
-      py1 = (y[3 * (e - 1) + 1] - oy1) - sy1;
-      py2 = (y[3 * (e - 1) + 2] - oy2) - sy2;
-    }
-    for (i = s; i < e; i++) {
-      const real_t h0 = (x[3 * i] - ox0) - sx0;
-      const real_t h1 = (x[3 * i + 1] - ox1) - sx1;
-      const real_t h2 = (x[3 * i + 2] - ox2) - sx2;
-      const real_t g0 = (y[3 * i] - oy0) - sy0;
-      const real_t g1 = (y[3 * i + 1] - oy1) - sy1;
-      const real_t g2 = (y[3 * i + 2] - oy2) - sy2;
-      xx00 += h0 * h0; xx01 += h0 * h1; xx02 += h0 * h2;
-      xx11 += h1 * h1; xx12 += h1 * h2; xx22 += h2 * h2;
-      yx00 += g0 * h0; yx01 += g0 * h1; yx02 += g0 * h2;
-      yx10 += g1 * h0; yx11 += g1 * h1; yx12 += g1 * h2;
-      yx20 += g2 * h0; yx21 += g2 * h1; yx22 += g2 * h2;
-      ax0 += px1 * h2 - px2 * h1;
-      ax1 += px2 * h0 - px0 * h2;
-      ax2 += px0 * h1 - px1 * h0;
-      ay0 += py1 * g2 - py2 * g1;
-      ay1 += py2 * g0 - py0 * g2;
-      ay2 += py0 * g1 - py1 * g0;
-      qy += g0 * g0 + g1 * g1 + g2 * g2;
-      px0 = h0; px1 = h1; px2 = h2;
-      py0 = g0; py1 = g1; py2 = g2;
+    const uint ls = loop_pair[l], lend = loop_pair[l + 1];
+    const sls_vec3 hl = sls_rel3(x, lend - 1, ox) - M->mx, hf = sls_rel3(x, ls, ox) - M->mx;
+    const sls_vec3 gl = sls_rel3(y, lend - 1, oy) - M->my, gf = sls_rel3(y, ls, oy) - M->my;
+    if (lend == ls)
+      continue;
+    M->ax += cross(hl, hf);
+    M->ay += cross(gl, gf);
+    if (lend < pend) {
+      M->ax -= cross(hl, sls_rel3(x, lend, ox) - M->mx);
+      M->ay -= cross(gl, sls_rel3(y, lend, oy) - M->my);
     }
   }
-  qx = (xx00 + xx11 + xx22) * inv_m;
-  qy *= inv_m;
+}
 
-  M = mom + p;
-  M[(size_t)0 * stride] = ox0 + sx0;
-  M[(size_t)1 * stride] = ox1 + sx1;
-  M[(size_t)2 * stride] = ox2 + sx2;
-  M[(size_t)3 * stride] = oy0 + sy0;
-  M[(size_t)4 * stride] = oy1 + sy1;
-  M[(size_t)5 * stride] = oy2 + sy2;
-  M[(size_t)6 * stride] = xx00;
-  M[(size_t)7 * stride] = xx01;
-  M[(size_t)8 * stride] = xx02;
-  M[(size_t)9 * stride] = xx11;
-  M[(size_t)10 * stride] = xx12;
-  M[(size_t)11 * stride] = xx22;
-  M[(size_t)12 * stride] = yx00;
-  M[(size_t)13 * stride] = yx01;
-  M[(size_t)14 * stride] = yx02;
-  M[(size_t)15 * stride] = yx10;
-  M[(size_t)16 * stride] = yx11;
-  M[(size_t)17 * stride] = yx12;
-  M[(size_t)18 * stride] = yx20;
-  M[(size_t)19 * stride] = yx21;
-  M[(size_t)20 * stride] = yx22;
-  M[(size_t)21 * stride] = ax0;
-  M[(size_t)22 * stride] = ax1;
-  M[(size_t)23 * stride] = ax2;
-  M[(size_t)24 * stride] = ay0;
-  M[(size_t)25 * stride] = ay1;
-  M[(size_t)26 * stride] = ay2;
-  M[(size_t)27 * stride] = qx;
-  M[(size_t)28 * stride] = qy;
-  M[(size_t)29 * stride] = (real_t)m;
+/* One work-item per padded problem: the moments record and the status
+ * (too_few_points, bad_value; the solve decides the rest).  Padded
+ * problems get an empty record. */
+__kernel void sls_combine(const uint nprob, const uint stride, const uint nseg, const uint lanes,
+                          __global const uint *prob_loop, __global const uint *loop_pair,
+                          __global const uint *prob_seg, __global const uint *seg_first,
+                          __global const in_t *x, __global const in_t *y, __global const real_t *part,
+                          __global real_t *mom, __global int *status)
+{
+  const uint p = get_global_id(0);
+  __global real_t *R = mom + p;
+  sls_merged_t M = {0};
+  in_t ox[3] = {0, 0, 0}, oy[3] = {0, 0, 0};
+  uint lb = 0, le = 0, pfirst = 0, pend = 0, l, k;
+  int st = SLS_ST_TOO_FEW_POINTS;
+  if (p < nprob) {
+    lb = prob_loop[p];
+    le = prob_loop[p + 1];
+    pfirst = loop_pair[lb];
+    pend = loop_pair[le];
+    st = pend - pfirst < 3 || le == lb ? SLS_ST_TOO_FEW_POINTS : SLS_ST_OK;
+    for (l = lb; l < le; l++)
+      if (loop_pair[l + 1] - loop_pair[l] < 3)
+        st = SLS_ST_TOO_FEW_POINTS;
+  }
+  if (pend > pfirst) {
+    for (k = 0; k < 3; k++) {
+      ox[k] = x[3 * (size_t)pfirst + k];
+      oy[k] = y[3 * (size_t)pfirst + k];
+    }
+    sls_merge_segments(&M, prob_seg[p], prob_seg[p + 1], nseg, part);
+    sls_merge_areas(&M, prob_seg[p], prob_seg[p + 1], nseg, lanes, lb, le, pend, seg_first, loop_pair, part, x, y,
+                    ox, oy);
+    if (!(M.fin == (real_t)0) && st == SLS_ST_OK)
+      st = SLS_ST_BAD_VALUE;
+  }
+  R[(size_t)(SLS_MF_CX + 0) * stride] = M.mx.x;
+  R[(size_t)(SLS_MF_CX + 1) * stride] = M.mx.y;
+  R[(size_t)(SLS_MF_CX + 2) * stride] = M.mx.z;
+  R[(size_t)(SLS_MF_CY + 0) * stride] = M.my.x;
+  R[(size_t)(SLS_MF_CY + 1) * stride] = M.my.y;
+  R[(size_t)(SLS_MF_CY + 2) * stride] = M.my.z;
+  for (k = 0; k < 6; k++)
+    R[(size_t)(SLS_MF_XX + k) * stride] = M.xx[k];
+  for (k = 0; k < 9; k++)
+    R[(size_t)(SLS_MF_YX + k) * stride] = M.yx[k];
+  R[(size_t)(SLS_MF_AX + 0) * stride] = M.ax.x;
+  R[(size_t)(SLS_MF_AX + 1) * stride] = M.ax.y;
+  R[(size_t)(SLS_MF_AX + 2) * stride] = M.ax.z;
+  R[(size_t)(SLS_MF_AY + 0) * stride] = M.ay.x;
+  R[(size_t)(SLS_MF_AY + 1) * stride] = M.ay.y;
+  R[(size_t)(SLS_MF_AY + 2) * stride] = M.ay.z;
+  R[(size_t)SLS_MF_QX * stride] = M.n > 0 ? (M.xx[0] + M.xx[3] + M.xx[5]) / M.n : (real_t)0;
+  R[(size_t)SLS_MF_QY * stride] = M.n > 0 ? M.qy / M.n : (real_t)0;
+  R[(size_t)SLS_MF_M * stride] = (real_t)(pend - pfirst);
+  for (k = 0; k < 3; k++)
+    R[(size_t)(SLS_MF_DO + k) * stride] = (real_t)(oy[k] - ox[k]);
   status[p] = st;
 }

@@ -32,6 +32,15 @@
     o22 = pv_b20 * v20 + pv_b21 * v21 + pv_b22 * v22;                                             \
   } while (0)
 
+/* Field f of the moments record of the current problem. */
+#define SLS_M(f) M[(size_t)(f) * stride]
+
+/* Store v as field f of a map record, 0 for a problem without a map. */
+__attribute__((always_inline)) inline void sls_put(__global real_t *R, uint f, uint stride, int ok, real_t v)
+{
+  R[(size_t)f * stride] = ok ? v : (real_t)0;
+}
+
 /* The whole solve of problem p for one functional.  Written once, inlined
  * into one kernel per functional so that the functional is a constant and
  * its branches fold away; everything that depends on the problem is a
@@ -45,12 +54,18 @@ __attribute__((always_inline)) inline void sls_solve_one(
   __global const real_t *M = mom + p;
   __global real_t *R = map + p;
   int st = status[p], kc = SLS_CASE_NONE, r, full, ok;
-  const real_t cx0 = M[(size_t)0 * stride], cx1 = M[(size_t)1 * stride], cx2 = M[(size_t)2 * stride];
-  const real_t cy0 = M[(size_t)3 * stride], cy1 = M[(size_t)4 * stride], cy2 = M[(size_t)5 * stride];
-  const real_t ax0 = M[(size_t)21 * stride], ax1 = M[(size_t)22 * stride], ax2 = M[(size_t)23 * stride];
-  const real_t ay0 = M[(size_t)24 * stride], ay1 = M[(size_t)25 * stride], ay2 = M[(size_t)26 * stride];
-  const real_t qx = M[(size_t)27 * stride], qy = M[(size_t)28 * stride], mm = M[(size_t)29 * stride];
-  const real_t d0 = cy0 - cx0, d1 = cy1 - cx1, d2 = cy2 - cx2;
+  /* centroids relative to the problem's origins ox (cx) and oy (cy) */
+  const real_t cx0 = SLS_M(SLS_MF_CX), cx1 = SLS_M(SLS_MF_CX + 1), cx2 = SLS_M(SLS_MF_CX + 2);
+  const real_t cy0 = SLS_M(SLS_MF_CY), cy1 = SLS_M(SLS_MF_CY + 1), cy2 = SLS_M(SLS_MF_CY + 2);
+  const real_t ax0 = SLS_M(SLS_MF_AX), ax1 = SLS_M(SLS_MF_AX + 1), ax2 = SLS_M(SLS_MF_AX + 2);
+  const real_t ay0 = SLS_M(SLS_MF_AY), ay1 = SLS_M(SLS_MF_AY + 1), ay2 = SLS_M(SLS_MF_AY + 2);
+  const real_t qx = SLS_M(SLS_MF_QX), qy = SLS_M(SLS_MF_QY), mm = SLS_M(SLS_MF_M);
+  /* Knupp's shift d = cY - cX, in the shifted frame: (oy - ox) comes from
+   * the arrays' own precision (exact for nearby layers), the centroid
+   * offsets are of the problem's size; cY - cX of the absolute centroids
+   * would lose every digit the offset from the origin takes. */
+  const real_t o0 = SLS_M(SLS_MF_DO), o1 = SLS_M(SLS_MF_DO + 1), o2 = SLS_M(SLS_MF_DO + 2);
+  const real_t d0 = o0 + (cy0 - cx0), d1 = o1 + (cy1 - cx1), d2 = o2 + (cy2 - cx2);
   /* G: sum x~ x~^T = Sxx + m d d^T and sum y~ x~^T = Syx + m d d^T (the
    * cross terms vanish because the centred points sum to zero) */
   const real_t g = functional == SLS_FN_G ? mm : (real_t)0;
@@ -64,11 +79,11 @@ __attribute__((always_inline)) inline void sls_solve_one(
   real_t pp0 = cx0, pp1 = cx1, pp2 = cx2, q0 = cy0, q1 = cy1, q2 = cy2;
   real_t ux0 = 0, ux1 = 0, ux2 = 0, uy0 = 0, uy1 = 0, uy2 = 0;
   {
-    const real_t n00 = M[(size_t)6 * stride] + g * d0 * d0, n01 = M[(size_t)7 * stride] + g * d0 * d1, n02 = M[(size_t)8 * stride] + g * d0 * d2;
-    const real_t n11 = M[(size_t)9 * stride] + g * d1 * d1, n12 = M[(size_t)10 * stride] + g * d1 * d2, n22 = M[(size_t)11 * stride] + g * d2 * d2;
-    const real_t c00 = M[(size_t)12 * stride] + g * d0 * d0, c01 = M[(size_t)13 * stride] + g * d0 * d1, c02 = M[(size_t)14 * stride] + g * d0 * d2;
-    const real_t c10 = M[(size_t)15 * stride] + g * d1 * d0, c11 = M[(size_t)16 * stride] + g * d1 * d1, c12 = M[(size_t)17 * stride] + g * d1 * d2;
-    const real_t c20 = M[(size_t)18 * stride] + g * d2 * d0, c21 = M[(size_t)19 * stride] + g * d2 * d1, c22 = M[(size_t)20 * stride] + g * d2 * d2;
+    const real_t n00 = SLS_M(SLS_MF_XX) + g * d0 * d0, n01 = SLS_M(SLS_MF_XX + 1) + g * d0 * d1, n02 = SLS_M(SLS_MF_XX + 2) + g * d0 * d2;
+    const real_t n11 = SLS_M(SLS_MF_XX + 3) + g * d1 * d1, n12 = SLS_M(SLS_MF_XX + 4) + g * d1 * d2, n22 = SLS_M(SLS_MF_XX + 5) + g * d2 * d2;
+    const real_t c00 = SLS_M(SLS_MF_YX) + g * d0 * d0, c01 = SLS_M(SLS_MF_YX + 1) + g * d0 * d1, c02 = SLS_M(SLS_MF_YX + 2) + g * d0 * d2;
+    const real_t c10 = SLS_M(SLS_MF_YX + 3) + g * d1 * d0, c11 = SLS_M(SLS_MF_YX + 4) + g * d1 * d1, c12 = SLS_M(SLS_MF_YX + 5) + g * d1 * d2;
+    const real_t c20 = SLS_M(SLS_MF_YX + 6) + g * d2 * d0, c21 = SLS_M(SLS_MF_YX + 7) + g * d2 * d1, c22 = SLS_M(SLS_MF_YX + 8) + g * d2 * d2;
     SLS_EIGSYM3(n00, n01, n02, n11, n12, n22, l0, l1, l2, e00, e01, e02, e10, e11, e12, e20, e21,
                 e22);
     /* the eigenvalues are the squared singular values of the point matrix;
@@ -97,9 +112,10 @@ __attribute__((always_inline)) inline void sls_solve_one(
   } else if (functional == SLS_FN_G) {
     kc = SLS_CASE_G;
     st = st != SLS_ST_OK ? st : (!full ? SLS_ST_SINGULAR : SLS_ST_OK);
-    /* phi_G(z) = A_G (z - 2 cX + cY) + cX */
+    /* phi_G(z) = A_G (z - 2 cX + cY) + cX: p = cX - d relative to ox,
+     * q = cX relative to oy */
     pp0 = cx0 - d0; pp1 = cx1 - d1; pp2 = cx2 - d2;
-    q0 = cx0; q1 = cx1; q2 = cx2;
+    q0 = cx0 - o0; q1 = cx1 - o1; q2 = cx2 - o2;
   } else if (functional == SLS_FN_H) {
     const real_t nax = sqrt(ax0 * ax0 + ax1 * ax1 + ax2 * ax2);
     const real_t nay = sqrt(ay0 * ay0 + ay1 * ay1 + ay2 * ay2);
@@ -143,8 +159,8 @@ __attribute__((always_inline)) inline void sls_solve_one(
     ufin = isfinite(ux0) & isfinite(ux1) & isfinite(ux2) & isfinite(uy0) & isfinite(uy1) &
            isfinite(uy2);
     kc = SLS_CASE_H_USER;
-    SLS_EIGSYM3(M[(size_t)6 * stride] + ux0 * ux0, M[(size_t)7 * stride] + ux0 * ux1, M[(size_t)8 * stride] + ux0 * ux2, M[(size_t)9 * stride] + ux1 * ux1,
-                M[(size_t)10 * stride] + ux1 * ux2, M[(size_t)11 * stride] + ux2 * ux2, k0, k1, k2, o00, o01, o02, o10, o11, o12,
+    SLS_EIGSYM3(SLS_M(SLS_MF_XX) + ux0 * ux0, SLS_M(SLS_MF_XX + 1) + ux0 * ux1, SLS_M(SLS_MF_XX + 2) + ux0 * ux2, SLS_M(SLS_MF_XX + 3) + ux1 * ux1,
+                SLS_M(SLS_MF_XX + 4) + ux1 * ux2, SLS_M(SLS_MF_XX + 5) + ux2 * ux2, k0, k1, k2, o00, o01, o02, o10, o11, o12,
                 o20, o21, o22);
     w0 = sqrt(fmax(k0, (real_t)0));
     w1 = sqrt(fmax(k1, (real_t)0));
@@ -153,40 +169,66 @@ __attribute__((always_inline)) inline void sls_solve_one(
     i0 = w0 > (real_t)0 ? (real_t)1 / k0 : (real_t)0;
     i1 = w1 > tau * w0 ? (real_t)1 / k1 : (real_t)0;
     i2 = w2 > tau * w0 ? (real_t)1 / k2 : (real_t)0;
-    SLS_MUL_PINV(M[(size_t)12 * stride] + uy0 * ux0, M[(size_t)13 * stride] + uy0 * ux1, M[(size_t)14 * stride] + uy0 * ux2, M[(size_t)15 * stride] + uy1 * ux0,
-                 M[(size_t)16 * stride] + uy1 * ux1, M[(size_t)17 * stride] + uy1 * ux2, M[(size_t)18 * stride] + uy2 * ux0, M[(size_t)19 * stride] + uy2 * ux1,
-                 M[(size_t)20 * stride] + uy2 * ux2, o00, o01, o02, o10, o11, o12, o20, o21, o22, i0, i1, i2, A00,
+    SLS_MUL_PINV(SLS_M(SLS_MF_YX) + uy0 * ux0, SLS_M(SLS_MF_YX + 1) + uy0 * ux1, SLS_M(SLS_MF_YX + 2) + uy0 * ux2, SLS_M(SLS_MF_YX + 3) + uy1 * ux0,
+                 SLS_M(SLS_MF_YX + 4) + uy1 * ux1, SLS_M(SLS_MF_YX + 5) + uy1 * ux2, SLS_M(SLS_MF_YX + 6) + uy2 * ux0, SLS_M(SLS_MF_YX + 7) + uy2 * ux1,
+                 SLS_M(SLS_MF_YX + 8) + uy2 * ux2, o00, o01, o02, o10, o11, o12, o20, o21, o22, i0, i1, i2, A00,
                  A01, A02, A10, A11, A12, A20, A21, A22);
     st = st != SLS_ST_OK ? st : !ufin ? SLS_ST_BAD_VALUE : !full ? SLS_ST_SINGULAR : SLS_ST_OK;
   }
 
   ok = st == SLS_ST_OK;
   kc = ok ? kc : ((st == SLS_ST_DEGENERATE && kc == SLS_CASE_3C) ? SLS_CASE_3C : SLS_CASE_NONE);
-#define SLS_PUT(k, v) R[(size_t)(k) * stride] = ok ? (v) : (real_t)0
-  SLS_PUT(0, A00); SLS_PUT(1, A01); SLS_PUT(2, A02);
-  SLS_PUT(3, A10); SLS_PUT(4, A11); SLS_PUT(5, A12);
-  SLS_PUT(6, A20); SLS_PUT(7, A21); SLS_PUT(8, A22);
-  SLS_PUT(9, pp0); SLS_PUT(10, pp1); SLS_PUT(11, pp2);
-  SLS_PUT(12, q0); SLS_PUT(13, q1); SLS_PUT(14, q2);
-  SLS_PUT(15, ux0); SLS_PUT(16, ux1); SLS_PUT(17, ux2);
-  SLS_PUT(18, uy0); SLS_PUT(19, uy1); SLS_PUT(20, uy2);
-  SLS_PUT(21, s0); SLS_PUT(22, s1); SLS_PUT(23, s2);
-  R[(size_t)24 * stride] = 0;
-#undef SLS_PUT
+  sls_put(R, SLS_PF_A + 0, stride, ok, A00);
+  sls_put(R, SLS_PF_A + 1, stride, ok, A01);
+  sls_put(R, SLS_PF_A + 2, stride, ok, A02);
+  sls_put(R, SLS_PF_A + 3, stride, ok, A10);
+  sls_put(R, SLS_PF_A + 4, stride, ok, A11);
+  sls_put(R, SLS_PF_A + 5, stride, ok, A12);
+  sls_put(R, SLS_PF_A + 6, stride, ok, A20);
+  sls_put(R, SLS_PF_A + 7, stride, ok, A21);
+  sls_put(R, SLS_PF_A + 8, stride, ok, A22);
+  sls_put(R, SLS_PF_P + 0, stride, ok, pp0);
+  sls_put(R, SLS_PF_P + 1, stride, ok, pp1);
+  sls_put(R, SLS_PF_P + 2, stride, ok, pp2);
+  sls_put(R, SLS_PF_Q + 0, stride, ok, q0);
+  sls_put(R, SLS_PF_Q + 1, stride, ok, q1);
+  sls_put(R, SLS_PF_Q + 2, stride, ok, q2);
+  sls_put(R, SLS_PF_UX + 0, stride, ok, ux0);
+  sls_put(R, SLS_PF_UX + 1, stride, ok, ux1);
+  sls_put(R, SLS_PF_UX + 2, stride, ok, ux2);
+  sls_put(R, SLS_PF_UY + 0, stride, ok, uy0);
+  sls_put(R, SLS_PF_UY + 1, stride, ok, uy1);
+  sls_put(R, SLS_PF_UY + 2, stride, ok, uy2);
+  sls_put(R, SLS_PF_SIGMA + 0, stride, ok, s0);
+  sls_put(R, SLS_PF_SIGMA + 1, stride, ok, s1);
+  sls_put(R, SLS_PF_SIGMA + 2, stride, ok, s2);
   status[p] = st;
   kase[p] = kc;
 }
 
-#define SLS_SOLVE_KERNEL(name, fn)                                                                \
-  __kernel void name(const uint stride, const real_t tau, __global const real_t *mom,            \
-                     __global const real_t *uin, __global int *status, __global int *kase,       \
-                     __global real_t *map)                                                        \
-  {                                                                                               \
-    sls_solve_one((uint)get_global_id(0), stride, fn, tau, mom, uin, status, kase, map);          \
-  }
-/* The global size is the chunk's padded problem count, which is also the
- * plane stride: padded work-items compute garbage in their own slots. */
-SLS_SOLVE_KERNEL(sls_solve_h, SLS_FN_H)
-SLS_SOLVE_KERNEL(sls_solve_f, SLS_FN_F)
-SLS_SOLVE_KERNEL(sls_solve_g, SLS_FN_G)
-SLS_SOLVE_KERNEL(sls_solve_hu, SLS_FN_H_USER)
+/* One kernel per functional, so that the functional is a constant inside
+ * it.  The global size is the chunk's padded problem count, which is also
+ * the plane stride: padded work-items compute garbage in their own slots. */
+__kernel void sls_solve_h(const uint stride, const real_t tau, __global const real_t *mom, __global const real_t *uin,
+                          __global int *status, __global int *kase, __global real_t *map)
+{
+  sls_solve_one((uint)get_global_id(0), stride, SLS_FN_H, tau, mom, uin, status, kase, map);
+}
+
+__kernel void sls_solve_f(const uint stride, const real_t tau, __global const real_t *mom, __global const real_t *uin,
+                          __global int *status, __global int *kase, __global real_t *map)
+{
+  sls_solve_one((uint)get_global_id(0), stride, SLS_FN_F, tau, mom, uin, status, kase, map);
+}
+
+__kernel void sls_solve_g(const uint stride, const real_t tau, __global const real_t *mom, __global const real_t *uin,
+                          __global int *status, __global int *kase, __global real_t *map)
+{
+  sls_solve_one((uint)get_global_id(0), stride, SLS_FN_G, tau, mom, uin, status, kase, map);
+}
+
+__kernel void sls_solve_hu(const uint stride, const real_t tau, __global const real_t *mom, __global const real_t *uin,
+                           __global int *status, __global int *kase, __global real_t *map)
+{
+  sls_solve_one((uint)get_global_id(0), stride, SLS_FN_H_USER, tau, mom, uin, status, kase, map);
+}

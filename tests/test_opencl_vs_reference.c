@@ -23,9 +23,13 @@
  *           H case 3b: cond(X)^2 sigma1/sigma2 (uX is the kernel vector of
  *             A_F, as good as A_F over the gap).
  *           sigma: cond(X)^2 (cond of the G matrix for G) + off.
- *   cX, cY           atol = C_c eps (L + |c|), C_c = 8: both backends anchor the
- *                    sum at the first point; what is left is the rounding of
- *                    the mean and of the offset |c| itself (1 ulp observed).
+ *   cX, cY           atol = C_c eps (L + |c|) + 4 sqrt(m) eps L, C_c = 8: both
+ *                    backends anchor the sum at the first point; what is left is
+ *                    the rounding of the mean and of the offset |c| itself, and
+ *                    of the sum of m offsets of size L, which the backends add in
+ *                    different orders (the reference in sequence, the kernels by
+ *                    segments and trees): a random walk of about sqrt(m) eps L
+ *                    (16 eps L measured for m = 1863).
  *   A                atol = C_A eps kappa max(|A_ref|max, Ly/Lx), C_A = 256 double,
  *                    128 float: the 3x3 work (three Jacobi decompositions of
  *                    24 rotations, products) costs tens of ulps; 32 (double)
@@ -380,8 +384,9 @@ static void compare(const sls_batch_t *bt, const sls_batch_view_t *b, const prob
       ksig = (fn == SLS_FUNCTIONAL_G ? condN * condN : condX * condX) + off;
     }
     for (a = 0; a < 3; a++) {
-      note(w, F_CX, fabs(o->cX[a] - r->cX[a]), Cc * eps * (pi->Lx + fabs(r->cX[a])), pi->Lx, p);
-      note(w, F_CY, fabs(o->cY[a] - r->cY[a]), Cc * eps * (pi->Ly + fabs(r->cY[a])), pi->Ly, p);
+      const double sq = 4 * sqrt((double)pi->m);
+      note(w, F_CX, fabs(o->cX[a] - r->cX[a]), Cc * eps * (pi->Lx + fabs(r->cX[a])) + sq * eps * pi->Lx, pi->Lx, p);
+      note(w, F_CY, fabs(o->cY[a] - r->cY[a]), Cc * eps * (pi->Ly + fabs(r->cY[a])) + sq * eps * pi->Ly, pi->Ly, p);
     }
     sA = maxabs9(r->A);
     if (pi->Lx > 0 && pi->Ly / pi->Lx > sA)

@@ -18,8 +18,8 @@
 /* ------------------------------------------------------------------ */
 /* What each program is made of                                         */
 
-static const char *const prog_files[SLS_CL_PROG_COUNT][6] = {
-  [SLS_CL_PROG_PROJECT] = {"common.cl", "linalg3.cl", "moments.cl", "solve.cl", "apply.cl", NULL},
+static const char *const prog_files[SLS_CL_PROG_COUNT][7] = {
+  [SLS_CL_PROG_PROJECT] = {"common.cl", "project_layout.h", "linalg3.cl", "moments.cl", "solve.cl", "apply.cl", NULL},
   [SLS_CL_PROG_SWEEP] = {"common.cl", "sweep_layout.h", "sweep.cl", NULL},
   [SLS_CL_PROG_QUALITY] = {"common.cl", "quality.cl", NULL},
 };
@@ -30,12 +30,16 @@ static const struct {
   const char *name;
 } kernel_table[SLS_CLK_COUNT] = {
   [SLS_CLK_MOMENTS] = {SLS_CL_PROG_PROJECT, "sls_moments"},
+  [SLS_CLK_MOMENTS_TAIL] = {SLS_CL_PROG_PROJECT, "sls_moments_tail"},
+  [SLS_CLK_COMBINE] = {SLS_CL_PROG_PROJECT, "sls_combine"},
   [SLS_CLK_SOLVE_H] = {SLS_CL_PROG_PROJECT, "sls_solve_h"},
   [SLS_CLK_SOLVE_F] = {SLS_CL_PROG_PROJECT, "sls_solve_f"},
   [SLS_CLK_SOLVE_G] = {SLS_CL_PROG_PROJECT, "sls_solve_g"},
   [SLS_CLK_SOLVE_HU] = {SLS_CL_PROG_PROJECT, "sls_solve_hu"},
   [SLS_CLK_RESIDUAL] = {SLS_CL_PROG_PROJECT, "sls_residual"},
+  [SLS_CLK_RESIDUAL_TAIL] = {SLS_CL_PROG_PROJECT, "sls_residual_tail"},
   [SLS_CLK_APPLY] = {SLS_CL_PROG_PROJECT, "sls_apply"},
+  [SLS_CLK_APPLY_TAIL] = {SLS_CL_PROG_PROJECT, "sls_apply_tail"},
   [SLS_CLK_SVD3] = {SLS_CL_PROG_PROJECT, "sls_svd3"},
   [SLS_CLK_SWEEP_INNER] = {SLS_CL_PROG_SWEEP, "sls_sweep_inner"},
   [SLS_CLK_SWEEP_CAPS4] = {SLS_CL_PROG_SWEEP, "sls_sweep_caps4"},
@@ -140,6 +144,7 @@ static void query_device(sls_opencl_t *cl)
   cl_ulong v;
   cl_bool hu = CL_FALSE;
   cl_command_queue_properties qp = 0;
+  cl_device_type type = 0;
   size_t n = 0;
   const char *no64 = getenv("SWEEPLS_NO_FP64");
   if (clGetDeviceInfo(cl->dev, CL_DEVICE_NAME, sizeof cl->name - 1, cl->name, NULL) != CL_SUCCESS)
@@ -159,6 +164,8 @@ static void query_device(sls_opencl_t *cl)
     cl->max_alloc = v;
   cl->host_unified = clGetDeviceInfo(cl->dev, CL_DEVICE_HOST_UNIFIED_MEMORY, sizeof hu, &hu, NULL) ==
                          CL_SUCCESS && hu == CL_TRUE;
+  if (clGetDeviceInfo(cl->dev, CL_DEVICE_TYPE, sizeof type, &type, NULL) == CL_SUCCESS)
+    cl->is_gpu = (type & CL_DEVICE_TYPE_GPU) != 0;
   if (clGetCommandQueueInfo(cl->queue, CL_QUEUE_PROPERTIES, sizeof qp, &qp, NULL) == CL_SUCCESS)
     cl->profiling = (qp & CL_QUEUE_PROFILING_ENABLE) != 0;
 }
@@ -448,10 +455,11 @@ sls_status_t sls_cl_set_args(const sls_opencl_t *cl, cl_kernel k, const sls_cl_a
   return SLS_OK;
 }
 
-sls_status_t sls_cl_launch(const sls_opencl_t *cl, cl_kernel k, size_t gsize, size_t lsize, cl_event *ev,
-                           const char *what)
+sls_status_t sls_cl_launch(const sls_opencl_t *cl, cl_kernel k, size_t gsize, size_t lsize, cl_uint nwait,
+                           const cl_event *wait, cl_event *ev, const char *what)
 {
-  cl_int err = clEnqueueNDRangeKernel(cl->queue, k, 1, NULL, &gsize, lsize ? &lsize : NULL, 0, NULL, ev);
+  cl_int err = clEnqueueNDRangeKernel(cl->queue, k, 1, NULL, &gsize, lsize ? &lsize : NULL, nwait, nwait ? wait : NULL,
+                                      ev);
   return sls_cl_check(cl, err, what);
 }
 

@@ -26,7 +26,7 @@
 /* ---- programs and kernels ------------------------------------------- */
 
 typedef enum sls_cl_prog_id {
-  SLS_CL_PROG_PROJECT, /* common linalg3 moments solve apply */
+  SLS_CL_PROG_PROJECT, /* common project_layout.h linalg3 moments solve apply */
   SLS_CL_PROG_SWEEP,   /* common sweep_layout.h sweep */
   SLS_CL_PROG_QUALITY, /* common quality */
   SLS_CL_PROG_COUNT
@@ -46,13 +46,17 @@ typedef enum sls_cl_variant {
 /* Every kernel of the library; the table in opencl.c says which program
  * holds it. */
 typedef enum sls_cl_kernel_id {
-  SLS_CLK_MOMENTS,       /* project: per-problem moments */
+  SLS_CLK_MOMENTS,       /* project: per-segment partial moments */
+  SLS_CLK_MOMENTS_TAIL,  /* project: the same, indices clamped (last segments) */
+  SLS_CLK_COMBINE,       /* project: segments -> per-problem moments */
   SLS_CLK_SOLVE_H,       /* project: solve, one kernel per functional, */
   SLS_CLK_SOLVE_F,       /*   in the order of sls_functional_t */
   SLS_CLK_SOLVE_G,
   SLS_CLK_SOLVE_HU,
-  SLS_CLK_RESIDUAL,      /* project: RMS boundary residual */
-  SLS_CLK_APPLY,         /* project: mapped inner points */
+  SLS_CLK_RESIDUAL,      /* project: per-segment residual sums */
+  SLS_CLK_RESIDUAL_TAIL,
+  SLS_CLK_APPLY,         /* project: mapped and checked inner points */
+  SLS_CLK_APPLY_TAIL,
   SLS_CLK_SVD3,          /* project: the standalone batched 3x3 SVD */
   SLS_CLK_SWEEP_INNER,   /* sweep: inner nodes, one per work-item */
   SLS_CLK_SWEEP_CAPS4,   /* sweep: caps mode with kept weights, 4 nodes */
@@ -92,6 +96,7 @@ struct sls_opencl {
   int has_fp64;
   int warned_fp64;
   int host_unified; /* device memory is host memory (CPU devices) */
+  int is_gpu;       /* CL_DEVICE_TYPE_GPU */
   int profiling;    /* the queue was made with CL_QUEUE_PROFILING_ENABLE */
   char name[256];
   unsigned long long global_mem, max_alloc;
@@ -174,9 +179,10 @@ sls_status_t sls_cl_set_args(const sls_opencl_t *cl, cl_kernel k, const sls_cl_a
                              const char *what);
 
 /* Enqueue a 1-D launch of gsize work-items in groups of lsize (0: the
- * runtime picks) on cl's queue; *ev (when not NULL) gets its event. */
-sls_status_t sls_cl_launch(const sls_opencl_t *cl, cl_kernel k, size_t gsize, size_t lsize, cl_event *ev,
-                           const char *what);
+ * runtime picks) on cl's queue, after the nwait events of wait; *ev (when
+ * not NULL) gets its event. */
+sls_status_t sls_cl_launch(const sls_opencl_t *cl, cl_kernel k, size_t gsize, size_t lsize, cl_uint nwait,
+                           const cl_event *wait, cl_event *ev, const char *what);
 
 /* Work-group size for a launch whose global size is a multiple of 64: want
  * (a power of two <= 64), halved until the kernel allows it on dev. */

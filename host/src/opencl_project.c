@@ -1,1022 +1,1073 @@
-/* TEMPORARY port of the old projector onto the OpenCL layer (replaced by
- * the segmented kernels in the next commits). */
+/* The projector's launcher (opencl_project.h) and sls_project_opencl.
+ *
+ * Per chunk: sls_moments (+ _tail) and sls_combine reduce the pairs of
+ * every problem to its moments, sls_solve_<functional> builds the maps,
+ * sls_residual (+ _tail) sums the boundary residuals per segment, sls_apply
+ * (+ _tail) maps and checks the inner points: a fixed number of launches
+ * whatever the number of problems.  Device indices are 32-bit offsets
+ * relative to the chunk's first problem, loop, pair and inner point.
+ *
+ * Coordinates: a double program reads the caller's x, y, z (in place on a
+ * host-memory device) and writes the mapped points in double.  A float
+ * program does the same through the FLOAT_IO_DOUBLE variant where the
+ * device has fp64 and shares host memory: the kernels subtract each
+ * problem's origin in double and round, so no host pass is needed.  Else
+ * (no fp64, or a device with its own memory, where float halves the
+ * transfers) the host shifts each problem to its first point in double
+ * and rounds, on all cores, and adds the shift back afterwards; G uses
+ * the x shift for y too (the kernels then see oy - ox in y's first point).
+ * Either way large offsets with small features survive single precision. */
 #include <sweepls/opencl.h>
-#include <sweepls/sweepls.h>
 
-#include "opencl_layer.h"
-#include "opencl_internal.h"
+#include "opencl_project.h"
+#include "project_layout.h"
+#include "sls_parallel.h"
 
-#include <float.h>
 #include <math.h>
 #include <stdint.h>
-#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <time.h>
 
-/* Mirrors of the record layouts in kernels/moments.cl: per-problem fields
- * are stored plane by plane, field k of problem p at [k * stride + p] with
- * stride = the chunk's padded problem count. */
-#define SLS_MOM_FIELDS 30
-#define SLS_MAP_FIELDS 25
-
-/* one solve kernel per functional (in the order of sls_functional_t), so
- * that the functional is a compile-time constant inside it */
-enum { K_MOMENTS, K_SOLVE_H, K_SOLVE_F, K_SOLVE_G, K_SOLVE_HU, K_RESIDUAL, K_APPLY, K_COUNT };
-static const char *const kernel_names[K_COUNT] = {"sls_moments", "sls_solve_h", "sls_solve_f",
-                                                  "sls_solve_g", "sls_solve_hu", "sls_residual",
-                                                  "sls_apply"};
-
+/* The device buffers of a set, in the order the kernels name them. */
 enum {
-  B_PROB_LOOP, B_LOOP_PAIR, B_PROB_INNER, B_OWNER, B_X, B_Y, B_Z, B_U,
-  B_MOM, B_MAP, B_STATUS, B_CASE, B_OUT, B_COUNT
+  PB_PROB_LOOP, PB_LOOP_PAIR, PB_PROB_INNER, PB_PROB_SEG, PB_SEG_PROB, PB_SEG_FIRST, PB_ASEG_PROB, PB_ASEG_FIRST,
+  PB_U, PB_X, PB_Y, PB_Z, PB_OUT, PB_PART, PB_RPART, PB_ABAD, PB_MOM, PB_MAP, PB_STATUS, PB_CASE, PB_COUNT
 };
+static const char *const pb_names[PB_COUNT] = {
+  "problem loops", "loop pairs", "problem inner points", "problem segments", "segment problems", "segment firsts",
+  "apply segment problems", "apply segment firsts", "user vectors", "x", "y", "z", "mapped points",
+  "partial moments", "partial residuals", "inner point checks", "moments", "maps", "statuses", "cases"};
+/* staging index of x, y, z, out */
+enum { ST_X, ST_Y, ST_Z, ST_OUT, ST_COUNT };
 
-
-struct sls_cl_project {
-  cl_mem buf[B_COUNT];
-  size_t cap[B_COUNT];
-};
-struct sls_cl_staged {
-  const sls_cl_program_t *st_prog;
-  size_t st_np, st_ninner;
-  int st_fn;
-  double st_tau;
-  double *st_shift;
-  cl_uint *st_owner;
-  cl_mem svd_buf[4];
-  size_t svd_n;
-  int svd_isd;
-};
-void sls_cl_project_free(struct sls_cl_project *p)
-{
-  int i;
-  if (!p) return;
-  for (i = 0; i < B_COUNT; i++) if (p->buf[i]) clReleaseMemObject(p->buf[i]);
-  free(p);
-}
-void sls_cl_staged_free(struct sls_cl_staged *s)
-{
-  int i;
-  if (!s) return;
-  for (i = 0; i < 4; i++) if (s->svd_buf[i]) clReleaseMemObject(s->svd_buf[i]);
-  free(s->st_shift); free(s->st_owner); free(s);
-}
-static int ensure_state(sls_opencl_t *cl)
-{
-  if (!cl->project) cl->project = calloc(1, sizeof *cl->project);
-  if (!cl->staged) cl->staged = calloc(1, sizeof *cl->staged);
-  return cl->project && cl->staged;
-}
-#define cl_logf sls_cl_logf
-#define map_mem_error sls_cl_status
-static cl_mem wrap_host(sls_opencl_t *cl, cl_mem_flags flags, const void *ptr, size_t bytes, cl_int *err)
-{
-  return clCreateBuffer(cl->ctx, flags | CL_MEM_USE_HOST_PTR, bytes ? bytes : 8, (void *)ptr, err);
-}
-static sls_status_t get_program(sls_opencl_t *cl, sls_precision_t precision, const sls_cl_program_t **outp)
-{
-  if (!ensure_state(cl)) return SLS_ERR_NO_MEMORY;
-  return sls_cl_program(cl, SLS_CL_PROG_PROJECT, sls_cl_runs_double(cl, precision) ? SLS_CL_DOUBLE : SLS_CL_FLOAT, outp);
-}
-typedef struct chunk_sizes {
-  size_t np, nl, npairs, ninner;
-} chunk_sizes_t;
-
-static size_t chunk_bytes(const chunk_sizes_t *c, size_t rs)
-{
-  const size_t npad = (c->np + 15) / 16 * 16;
-  return (c->np + 1) * 4 * 2 + (c->nl + 1) * 4 + c->ninner * 4 /* offsets, owner */
-         + c->npairs * 6 * rs + c->ninner * 6 * rs        /* x, y; z, out */
-         + npad * (6 + SLS_MOM_FIELDS + SLS_MAP_FIELDS) * rs + npad * 8;
-}
-
+#define SLS_NSETS 2
 /* Largest element counts a chunk may have so that every 32-bit index the
  * kernels form (3 * pair, 3 * inner, ...) stays below 2^32. */
 #define SLS_MAX_IDX ((size_t)0xFFFFFFFFu / 64u)
+/* Pipelined transfers: chunks of about this many bytes, so that a large
+ * batch has several to overlap. */
+#define SLS_PIPE_CHUNK ((size_t)48 << 20)
 
-static sls_status_t ensure_buffer(sls_opencl_t *cl, int which, size_t bytes)
+/* Kept in the backend: the device buffers of both sets and the transfer
+ * queues, reused across calls. */
+struct sls_cl_project {
+  sls_cl_buf_t buf[SLS_NSETS][PB_COUNT];
+  cl_command_queue q_up, q_down;
+};
+
+void sls_cl_project_free(struct sls_cl_project *p)
 {
-  cl_int err = CL_SUCCESS;
-  if (bytes == 0)
-    bytes = 64;
-  if (cl->project->buf[which] && cl->project->cap[which] >= bytes)
-    return SLS_OK;
-  if (cl->project->buf[which])
-    clReleaseMemObject(cl->project->buf[which]);
-  cl->project->buf[which] = NULL;
-  cl->project->cap[which] = 0;
-  cl->project->buf[which] = clCreateBuffer(cl->ctx, CL_MEM_READ_WRITE, bytes, NULL, &err);
-  if (!cl->project->buf[which] || err != CL_SUCCESS) {
-    cl->project->buf[which] = NULL;
-    cl_logf(cl, SLS_LOG_ERROR, "clCreateBuffer(%zu bytes) failed (%d)", bytes, (int)err);
-    return map_mem_error(err);
+  int s, b;
+  if (!p)
+    return;
+  for (s = 0; s < SLS_NSETS; s++)
+    for (b = 0; b < PB_COUNT; b++)
+      sls_cl_buf_release(&p->buf[s][b]);
+  if (p->q_up)
+    clReleaseCommandQueue(p->q_up);
+  if (p->q_down)
+    clReleaseCommandQueue(p->q_down);
+  free(p);
+}
+
+/* A chunk: problems [p0, p0 + np) and what they own. */
+typedef struct proj_chunk {
+  size_t p0, lb, ib, zb;         /* first problem, loop, pair, inner point (batch indices) */
+  size_t np, npad, nl, npairs, ninner;
+  size_t nseg, nmain;            /* pair segments; the first nmain need no clamping */
+  size_t naseg, namain;          /* inner-point segments, likewise */
+} proj_chunk_t;
+
+/* The host side of a buffer set. */
+typedef struct proj_set {
+  size_t chunk; /* the chunk it holds (SIZE_MAX: none) */
+  cl_uint *h[PB_U]; /* packed offsets and segments, indexed by PB_* */
+  cl_uint *prob_aseg; /* host only: each problem's first apply segment */
+  cl_uint *prob_pair; /* host only: each problem's first pair */
+  void *u, *mom, *map, *rpart, *abad;
+  cl_int *status, *kase;
+  void *stage[ST_COUNT];  /* x, y, z, out staging; NULL where the caller's arrays serve */
+  cl_mem pinned[ST_COUNT]; /* pipelined: the pinned buffers behind stage[] */
+  cl_mem wrap[ST_COUNT];   /* zero-copy: the chunk's x, y, z, out over host memory */
+  cl_mem dev[PB_COUNT];    /* the buffers this chunk's kernels use */
+  cl_event up, kdone, down; /* the chunk's last upload, last kernel, last download */
+} proj_set_t;
+
+struct sls_cl_run {
+  sls_opencl_t *cl;
+  sls_batch_view_t b;
+  sls_options_t opt;
+  sls_result_t *results;
+  double *mapped;
+  const sls_cl_program_t *prog;
+  int io_double;  /* the device's x, y, z, out are double */
+  int host_shift; /* float arrays, shifted and rounded by the host */
+  int pipelined;
+  int fn;
+  double tau;
+  size_t rs, ins; /* bytes of real_t, of in_t */
+  cl_uint lanes, alanes;
+  proj_chunk_t *chunks;
+  size_t nchunks, nsets;
+  proj_chunk_t max; /* the largest count of each kind over the chunks */
+  proj_set_t set[SLS_NSETS];
+};
+
+size_t sls_cl_run_nchunks(const sls_cl_run_t *r) { return r->nchunks; }
+int sls_cl_run_pipelined(const sls_cl_run_t *r) { return r->pipelined; }
+
+/* ------------------------------------------------------------------ */
+/* Planning                                                             */
+
+static size_t prob_pairs(const sls_batch_view_t *b, size_t p)
+{
+  return b->pair_ptr[b->loop_ptr[p + 1]] - b->pair_ptr[b->loop_ptr[p]];
+}
+
+static size_t prob_inner(const sls_batch_view_t *b, size_t p) { return b->inner_ptr[p + 1] - b->inner_ptr[p]; }
+
+static int cmp_size(const void *a, const void *b)
+{
+  size_t x = *(const size_t *)a, y = *(const size_t *)b;
+  return x < y ? -1 : x > y;
+}
+
+/* Work-group size for segments of a batch whose typical problem (the
+ * median of up to 1025 evenly sampled ones) has `count` elements: the
+ * power of two whose segments of SLS_SEG_K per work-item come closest,
+ * within [SLS_SEG_MIN_LANES (32 on a GPU, a warp), SLS_SEG_MAX_LANES]. */
+static cl_uint pick_lanes(const sls_batch_view_t *b, int inner, int gpu)
+{
+  size_t sample[1025], n = b->nproblems < 1025 ? b->nproblems : 1025, i, med;
+  cl_uint lanes = gpu ? 32 : SLS_SEG_MIN_LANES;
+  const char *force = getenv("SWEEPLS_SEG_LANES"); /* tests: force the shape (8, 16, 32 or 64) */
+  if (force && (!strcmp(force, "8") || !strcmp(force, "16") || !strcmp(force, "32") || !strcmp(force, "64")))
+    return (cl_uint)atoi(force);
+  for (i = 0; i < n; i++) {
+    size_t p = n > 1 ? i * (b->nproblems - 1) / (n - 1) : 0;
+    sample[i] = inner ? prob_inner(b, p) : prob_pairs(b, p);
   }
-  cl->project->cap[which] = bytes;
+  qsort(sample, n, sizeof *sample, cmp_size);
+  med = n ? sample[n / 2] : 0;
+  while (lanes < SLS_SEG_MAX_LANES && 3 * (size_t)SLS_SEG_K * lanes < 2 * med)
+    lanes *= 2;
+  return lanes;
+}
+
+static size_t nseg_of(size_t count, cl_uint lanes) { return (count + SLS_SEG_K * lanes - 1) / (SLS_SEG_K * lanes); }
+
+/* Device bytes of a chunk (segment counts included). */
+static size_t chunk_bytes(const sls_cl_run_t *r, const proj_chunk_t *c)
+{
+  const size_t npad = sls_cl_round_up(c->np, 64), rs = r->rs;
+  return (c->np + 1) * 4 * 3 + (c->nl + 1) * 4 + npad * (6 + SLS_MF_COUNT + SLS_PF_COUNT) * rs + npad * 8 +
+         c->npairs * 6 * r->ins + c->ninner * 6 * r->ins + (c->np + 1) * 4 +
+         c->nseg * (8 + (SLS_PT_COUNT + 1) * rs) + c->naseg * (8 + rs) + 1024;
+}
+
+static int chunk_add(const sls_cl_run_t *r, proj_chunk_t *c, size_t p)
+{
+  const sls_batch_view_t *b = &r->b;
+  c->np++;
+  c->nl += b->loop_ptr[p + 1] - b->loop_ptr[p];
+  c->npairs += prob_pairs(b, p);
+  c->ninner += prob_inner(b, p);
+  c->nseg += nseg_of(prob_pairs(b, p), r->lanes);
+  c->naseg += nseg_of(prob_inner(b, p), r->alanes);
+  return c->np <= SLS_MAX_IDX && c->nl <= SLS_MAX_IDX && c->npairs <= SLS_MAX_IDX && c->ninner <= SLS_MAX_IDX;
+}
+
+static size_t zmax(size_t a, size_t b) { return a > b ? a : b; }
+
+static void chunk_max(proj_chunk_t *m, const proj_chunk_t *c)
+{
+  m->np = zmax(m->np, c->np);
+  m->nl = zmax(m->nl, c->nl);
+  m->npairs = zmax(m->npairs, c->npairs);
+  m->ninner = zmax(m->ninner, c->ninner);
+  m->nseg = zmax(m->nseg, c->nseg);
+  m->naseg = zmax(m->naseg, c->naseg);
+}
+
+/* Greedy runs of whole problems of at most target bytes (a problem alone
+ * whenever it fits the set's budget). */
+static sls_status_t plan_greedy(sls_cl_run_t *r, size_t target, size_t set_budget)
+{
+  const sls_batch_view_t *b = &r->b;
+  size_t p0 = 0, cap = 0;
+  r->nchunks = 0;
+  memset(&r->max, 0, sizeof r->max);
+  while (p0 < b->nproblems) {
+    proj_chunk_t c, t;
+    size_t p = p0;
+    memset(&c, 0, sizeof c);
+    c.p0 = p0;
+    for (; p < b->nproblems; p++, c = t) {
+      t = c;
+      if (!chunk_add(r, &t, p) || (chunk_bytes(r, &t) > target && !(c.np == 0 && chunk_bytes(r, &t) <= set_budget)))
+        break;
+    }
+    if (p == p0) {
+      sls_cl_logf(r->cl, SLS_LOG_ERROR, "problem %zu does not fit the device memory budget of %zu bytes on its own",
+                  p0, set_budget);
+      return SLS_ERR_DEVICE_MEMORY;
+    }
+    if (r->nchunks == cap) {
+      proj_chunk_t *n = realloc(r->chunks, (cap = cap ? 2 * cap : 16) * sizeof *n);
+      if (!n)
+        return SLS_ERR_NO_MEMORY;
+      r->chunks = n;
+    }
+    r->chunks[r->nchunks++] = c;
+    chunk_max(&r->max, &c);
+    p0 = p;
+  }
   return SLS_OK;
 }
 
-static size_t pad16(size_t n) { return (n + 15) / 16 * 16; }
-
-/* The argument lists of the four projector kernels, shared by the batch
- * path and the bench's stage hooks; b is indexed by B_* (the batch path
- * passes its zero-copy wrappers in place of the cached buffers). */
-typedef struct karg {
-  size_t size;
-  const void *val;
-} karg_t;
-#define KA(x) {sizeof(x), &(x)}
-
-static cl_int set_args(cl_kernel k, const karg_t *a, size_t n)
+/* The buffers are sized for the largest chunk of each kind, and those
+ * maxima may come from different chunks: plan again with a smaller target
+ * until the sets together fit the budget. */
+static sls_status_t plan(sls_cl_run_t *r, size_t budget)
 {
-  size_t i;
-  cl_int err = CL_SUCCESS;
-  for (i = 0; i < n && err == CL_SUCCESS; i++)
-    err = clSetKernelArg(k, (cl_uint)i, a[i].size, a[i].val);
-  return err;
-}
-
-static cl_int args_moments(cl_kernel k, const cl_uint *np, const cl_uint *stride, const cl_mem *b)
-{
-  const karg_t a[] = {KA(*np), KA(*stride), KA(b[B_PROB_LOOP]), KA(b[B_LOOP_PAIR]), KA(b[B_PROB_INNER]),
-                      KA(b[B_X]), KA(b[B_Y]), KA(b[B_Z]), KA(b[B_MOM]), KA(b[B_STATUS])};
-  return set_args(k, a, sizeof a / sizeof a[0]);
-}
-
-static cl_int args_solve(cl_kernel k, const cl_uint *stride, int is_double, const double *tau_d, const float *tau_f,
-                         const cl_mem *b)
-{
-  const karg_t a[] = {KA(*stride), is_double ? (karg_t)KA(*tau_d) : (karg_t)KA(*tau_f), KA(b[B_MOM]), KA(b[B_U]),
-                      KA(b[B_STATUS]), KA(b[B_CASE]), KA(b[B_MAP])};
-  return set_args(k, a, sizeof a / sizeof a[0]);
-}
-
-static cl_int args_residual(cl_kernel k, const cl_uint *np, const cl_uint *stride, const cl_mem *b)
-{
-  const karg_t a[] = {KA(*np), KA(*stride), KA(b[B_PROB_LOOP]), KA(b[B_LOOP_PAIR]), KA(b[B_X]), KA(b[B_Y]),
-                      KA(b[B_STATUS]), KA(b[B_MAP])};
-  return set_args(k, a, sizeof a / sizeof a[0]);
-}
-
-static cl_int args_apply(cl_kernel k, const cl_uint *ninner, const cl_uint *stride, const cl_mem *b)
-{
-  const karg_t a[] = {KA(*ninner), KA(*stride), KA(b[B_OWNER]), KA(b[B_Z]), KA(b[B_STATUS]), KA(b[B_MAP]),
-                      KA(b[B_OUT])};
-  return set_args(k, a, sizeof a / sizeof a[0]);
-}
-
-#define CL_TRY(call, what)                                                                         \
-  do {                                                                                             \
-    cl_int err_ = (call);                                                                          \
-    if (err_ != CL_SUCCESS) {                                                                      \
-      cl_logf(cl, SLS_LOG_ERROR, "%s failed (%d)", what, (int)err_);                               \
-      st = map_mem_error(err_);                                                                    \
-      goto cleanup;                                                                                \
-    }                                                                                              \
-  } while (0)
-
-static sls_status_t project_chunks(sls_opencl_t *cl, const sls_batch_view_t *b,
-                                   const sls_options_t *opt, sls_result_t *results,
-                                   double *mapped);
-
-/* The call's own log callback (opt->log), when it has one, takes over from
- * the backend's for the duration of the call. */
-sls_status_t sls_project_opencl(sls_opencl_t *cl, const sls_batch_view_t *b,
-                                const sls_options_t *opt, sls_result_t *results, double *mapped)
-{
-  sls_log_fn saved_log;
-  void *saved_user;
-  sls_status_t st;
-  if (!cl)
-    return SLS_ERR_INVALID_ARGUMENT;
-  saved_log = cl->log;
-  saved_user = cl->log_user;
-  if (opt && opt->log) {
-    cl->log = opt->log;
-    cl->log_user = opt->log_user;
-  }
-  st = project_chunks(cl, b, opt, results, mapped);
-  cl->log = saved_log;
-  cl->log_user = saved_user;
-  return st;
-}
-
-static sls_status_t project_chunks(sls_opencl_t *cl, const sls_batch_view_t *b,
-                                   const sls_options_t *opt, sls_result_t *results,
-                                   double *mapped)
-{
-  sls_options_t defaults;
-  const sls_cl_program_t *prog = NULL;
+  const size_t set_budget = budget / r->nsets;
+  size_t target = set_budget, i;
   sls_status_t st = SLS_OK;
-  size_t rs, budget, P, p0, maxnp = 0, maxnl = 0, maxpairs = 0, maxinner = 0;
-  size_t *chunk_end = NULL, nchunks = 0, capchunks = 0, c;
-  cl_uint *h_pl = NULL, *h_lp = NULL, *h_pi = NULL, *h_own = NULL;
-  float *h_x = NULL, *h_y = NULL, *h_z = NULL;
-  void *h_u = NULL;
-  double *h_shift = NULL;
-  void *h_mom = NULL, *h_map = NULL, *h_out = NULL;
-  cl_mem zc_x = NULL, zc_y = NULL, zc_z = NULL, zc_o = NULL;
-  int *h_status = NULL, *h_case = NULL;
-  double tau;
-  int isd;
-  cl_int fn;
-
-  if (!opt) {
-    sls_options_init(&defaults);
-    opt = &defaults;
+  int attempt;
+  if (r->pipelined && target > SLS_PIPE_CHUNK)
+    target = SLS_PIPE_CHUNK;
+  for (attempt = 0; attempt < 8; attempt++) {
+    size_t need;
+    if ((st = plan_greedy(r, target, set_budget)) != SLS_OK)
+      return st;
+    need = chunk_bytes(r, &r->max);
+    if (need <= set_budget)
+      break;
+    target = (size_t)((double)target * 0.9 * (double)set_budget / (double)need);
   }
-  if (!cl)
-    return SLS_ERR_INVALID_ARGUMENT;
-  st = sls_batch_view_validate(b);
-  if (st != SLS_OK)
-    return st;
-  P = b->nproblems;
-  if ((!results && P) || (!mapped && sls_batch_view_ninner(b)) || !(opt->tau >= 0) ||
-      (opt->functional == SLS_FUNCTIONAL_H_USER && !b->u && P) || (int)opt->functional < 0 ||
-      opt->functional > SLS_FUNCTIONAL_H_USER)
-    return SLS_ERR_INVALID_ARGUMENT;
-  if (P == 0)
-    return SLS_OK;
-  st = get_program(cl, opt->precision, &prog);
-  if (st != SLS_OK)
-    return st;
-  isd = prog->is_double;
-  rs = isd ? sizeof(double) : sizeof(float);
-  {
-    /* the rank threshold of the precision that really runs */
-    sls_options_t o2 = *opt;
-    o2.precision = isd ? SLS_PRECISION_DOUBLE : SLS_PRECISION_FLOAT;
-    tau = sls_options_effective_tau(&o2);
+  for (i = 0; i < r->nchunks; i++) {
+    proj_chunk_t *c = &r->chunks[i];
+    const sls_batch_view_t *b = &r->b;
+    c->npad = sls_cl_round_up(c->np, 64);
+    c->lb = b->loop_ptr[c->p0];
+    c->ib = b->pair_ptr[c->lb];
+    c->zb = b->inner_ptr[c->p0];
   }
-  fn = (cl_int)opt->functional;
-
-  /* budget = min(global/2, max single allocation, option cap, env cap) */
-  {
-    size_t max_alloc;
-    budget = sls_cl_memory_budget(cl, opt, &max_alloc);
-    if (max_alloc < budget)
-      budget = max_alloc;
-  }
-
-  /* Plan the chunks: greedy runs of whole problems.  The buffers are sized
-   * for the largest chunk of each kind, and those maxima may come from
-   * different chunks, so re-plan with a smaller target until the buffers
-   * together fit the budget. */
-  {
-    size_t target = budget;
-    int attempt;
-    for (attempt = 0; attempt < 8; attempt++) {
-      chunk_sizes_t mx;
-      size_t need;
-      nchunks = 0;
-      maxnp = maxnl = maxpairs = maxinner = 0;
-      p0 = 0;
-      while (p0 < P) {
-        chunk_sizes_t cs = {0, 0, 0, 0};
-        size_t p = p0;
-        while (p < P) {
-          chunk_sizes_t t = cs;
-          size_t nl = b->loop_ptr[p + 1] - b->loop_ptr[p];
-          t.np++;
-          t.nl += nl;
-          t.npairs += b->pair_ptr[b->loop_ptr[p + 1]] - b->pair_ptr[b->loop_ptr[p]];
-          t.ninner += b->inner_ptr[p + 1] - b->inner_ptr[p];
-          const size_t tb = chunk_bytes(&t, rs);
-          /* a problem alone is taken whenever it fits the real budget */
-          if ((tb > target && !(cs.np == 0 && tb <= budget)) || t.np > SLS_MAX_IDX ||
-              t.nl > SLS_MAX_IDX || t.npairs > SLS_MAX_IDX || t.ninner > SLS_MAX_IDX)
-            break;
-          cs = t;
-          p++;
-        }
-        if (p == p0) {
-          cl_logf(cl, SLS_LOG_ERROR,
-                  "problem %zu does not fit the device memory budget of %zu bytes on its own", p0,
-                  budget);
-          st = SLS_ERR_DEVICE_MEMORY;
-          goto cleanup;
-        }
-        if (nchunks == capchunks) {
-          size_t nc = capchunks ? 2 * capchunks : 16;
-          size_t *t = realloc(chunk_end, nc * sizeof *t);
-          if (!t) {
-            st = SLS_ERR_NO_MEMORY;
-            goto cleanup;
-          }
-          chunk_end = t;
-          capchunks = nc;
-        }
-        chunk_end[nchunks++] = p;
-        if (cs.np > maxnp) maxnp = cs.np;
-        if (cs.nl > maxnl) maxnl = cs.nl;
-        if (cs.npairs > maxpairs) maxpairs = cs.npairs;
-        if (cs.ninner > maxinner) maxinner = cs.ninner;
-        p0 = p;
-      }
-      mx.np = maxnp;
-      mx.nl = maxnl;
-      mx.npairs = maxpairs;
-      mx.ninner = maxinner;
-      need = chunk_bytes(&mx, rs);
-      if (need <= budget)
-        break;
-      target = (size_t)((double)target * 0.9 * (double)budget / (double)need);
-    }
-  }
-  if (nchunks > 1)
-    cl_logf(cl, SLS_LOG_DEBUG, "batch of %zu problems split into %zu chunks (budget %zu bytes)", P,
-            nchunks, budget);
-
-  /* device buffers at the largest chunk's sizes, host staging likewise */
-  if ((st = ensure_buffer(cl, B_PROB_LOOP, (maxnp + 1) * 4)) != SLS_OK ||
-      (st = ensure_buffer(cl, B_PROB_INNER, (maxnp + 1) * 4)) != SLS_OK ||
-      (st = ensure_buffer(cl, B_LOOP_PAIR, (maxnl + 1) * 4)) != SLS_OK ||
-      (st = ensure_buffer(cl, B_OWNER, maxinner * 4)) != SLS_OK ||
-      (st = ensure_buffer(cl, B_X, maxpairs * 3 * rs)) != SLS_OK ||
-      (st = ensure_buffer(cl, B_Y, maxpairs * 3 * rs)) != SLS_OK ||
-      (st = ensure_buffer(cl, B_Z, maxinner * 3 * rs)) != SLS_OK ||
-      (st = ensure_buffer(cl, B_OUT, maxinner * 3 * rs)) != SLS_OK ||
-      /* the solve kernel runs unguarded over the padded range */
-      (st = ensure_buffer(cl, B_U, pad16(maxnp) * 6 * rs)) != SLS_OK ||
-      (st = ensure_buffer(cl, B_MOM, pad16(maxnp) * SLS_MOM_FIELDS * rs)) != SLS_OK ||
-      (st = ensure_buffer(cl, B_MAP, pad16(maxnp) * SLS_MAP_FIELDS * rs)) != SLS_OK ||
-      (st = ensure_buffer(cl, B_STATUS, pad16(maxnp) * sizeof(cl_int))) != SLS_OK ||
-      (st = ensure_buffer(cl, B_CASE, pad16(maxnp) * sizeof(cl_int))) != SLS_OK)
-    goto cleanup;
-  h_pl = malloc((maxnp + 1) * sizeof *h_pl);
-  h_pi = malloc((maxnp + 1) * sizeof *h_pi);
-  h_lp = malloc((maxnl + 1) * sizeof *h_lp);
-  h_own = malloc((maxinner + 1) * sizeof *h_own);
-  h_mom = malloc(pad16(maxnp) * SLS_MOM_FIELDS * rs + 1);
-  h_map = malloc(pad16(maxnp) * SLS_MAP_FIELDS * rs + 1);
-  h_u = malloc(pad16(maxnp) * 6 * rs + 1);
-  h_status = malloc(maxnp * sizeof *h_status + 1);
-  h_case = malloc(maxnp * sizeof *h_case + 1);
-  if (!h_pl || !h_pi || !h_lp || !h_own || !h_mom || !h_map || !h_u || !h_status || !h_case) {
-    st = SLS_ERR_NO_MEMORY;
-    goto cleanup;
-  }
-  if (!isd) {
-    h_x = malloc(maxpairs * 3 * sizeof(float) + 1);
-    h_y = malloc(maxpairs * 3 * sizeof(float) + 1);
-    h_z = malloc(maxinner * 3 * sizeof(float) + 1);
-    h_shift = malloc(maxnp * 6 * sizeof(double) + 1);
-    if (!h_x || !h_y || !h_z || !h_shift) {
-      st = SLS_ERR_NO_MEMORY;
-      goto cleanup;
-    }
-  }
-  if (!isd || !mapped) {
-    h_out = malloc(maxinner * 3 * rs + 1);
-    if (!h_out) {
-      st = SLS_ERR_NO_MEMORY;
-      goto cleanup;
-    }
-  }
-
-  p0 = 0;
-  for (c = 0; c < nchunks; c++) {
-    const size_t pe = chunk_end[c], np = pe - p0;
-    const size_t lb = b->loop_ptr[p0], le = b->loop_ptr[pe];
-    const size_t ib = b->pair_ptr[lb], ie = b->pair_ptr[le];
-    const size_t zb = b->inner_ptr[p0], ze = b->inner_ptr[pe];
-    const size_t nl = le - lb, npairs = ie - ib, ninner = ze - zb;
-    const size_t npad = pad16(np);
-    cl_uint u_np = (cl_uint)np, u_ninner = (cl_uint)ninner, u_stride = (cl_uint)npad;
-    size_t p, i, l, gsz;
-    /* double on a host-memory device: the kernels work on the caller's
-     * arrays directly (zc_*); otherwise on the cached device buffers */
-    const int zc = cl->host_unified && npairs && (isd ? mapped != NULL : h_out != NULL);
-    cl_mem bx = cl->project->buf[B_X], by = cl->project->buf[B_Y], bz = cl->project->buf[B_Z], bo = cl->project->buf[B_OUT];
-
-    for (p = 0; p <= np; p++) {
-      h_pl[p] = (cl_uint)(b->loop_ptr[p0 + p] - lb);
-      h_pi[p] = (cl_uint)(b->inner_ptr[p0 + p] - zb);
-    }
-    for (l = 0; l <= nl; l++)
-      h_lp[l] = (cl_uint)(b->pair_ptr[lb + l] - ib);
-    for (p = 0; p < np; p++)
-      for (i = h_pi[p]; i < h_pi[p + 1]; i++)
-        h_own[i] = (cl_uint)p;
-
-    CL_TRY(clEnqueueWriteBuffer(cl->queue, cl->project->buf[B_PROB_LOOP], CL_FALSE, 0, (np + 1) * 4, h_pl,
-                                0, NULL, NULL), "write problem offsets");
-    CL_TRY(clEnqueueWriteBuffer(cl->queue, cl->project->buf[B_PROB_INNER], CL_FALSE, 0, (np + 1) * 4, h_pi,
-                                0, NULL, NULL), "write inner offsets");
-    CL_TRY(clEnqueueWriteBuffer(cl->queue, cl->project->buf[B_LOOP_PAIR], CL_FALSE, 0, (nl + 1) * 4, h_lp,
-                                0, NULL, NULL), "write loop offsets");
-    if (ninner)
-      CL_TRY(clEnqueueWriteBuffer(cl->queue, cl->project->buf[B_OWNER], CL_FALSE, 0, ninner * 4, h_own, 0,
-                                  NULL, NULL), "write owners");
-
-    if (!isd) {
-      /* float: shift each problem to its first point in double, then round */
-      for (p = 0; p < np; p++) {
-        const size_t q0 = ib + h_lp[h_pl[p]], q1 = ib + h_lp[h_pl[p + 1]];
-        double *sh = h_shift + 6 * p;
-        int a;
-        for (a = 0; a < 6; a++)
-          sh[a] = 0;
-        if (q1 > q0)
-          for (a = 0; a < 3; a++) {
-            sh[a] = b->x[3 * q0 + a];
-            sh[3 + a] = fn == SLS_FUNCTIONAL_G ? b->x[3 * q0 + a] : b->y[3 * q0 + a];
-          }
-        for (i = q0; i < q1; i++)
-          for (a = 0; a < 3; a++) {
-            h_x[3 * (i - ib) + a] = (float)(b->x[3 * i + a] - sh[a]);
-            h_y[3 * (i - ib) + a] = (float)(b->y[3 * i + a] - sh[3 + a]);
-          }
-        for (i = b->inner_ptr[p0 + p]; i < b->inner_ptr[p0 + p + 1]; i++)
-          for (a = 0; a < 3; a++)
-            h_z[3 * (i - zb) + a] = (float)(b->z[3 * i + a] - sh[a]);
-      }
-    }
-    {
-      const void *sx_ = isd ? (const void *)(b->x + 3 * ib) : (const void *)h_x;
-      const void *sy_ = isd ? (const void *)(b->y + 3 * ib) : (const void *)h_y;
-      const void *sz_ = isd ? (const void *)(b->z + 3 * zb) : (const void *)h_z;
-      void *so_ = isd ? (void *)(mapped + 3 * zb) : h_out;
-      if (zc) {
-        cl_int e1 = CL_SUCCESS, e2 = CL_SUCCESS, e3 = CL_SUCCESS, e4 = CL_SUCCESS;
-        zc_x = wrap_host(cl, CL_MEM_READ_ONLY, sx_, npairs * 3 * rs, &e1);
-        zc_y = wrap_host(cl, CL_MEM_READ_ONLY, sy_, npairs * 3 * rs, &e2);
-        if (ninner) {
-          zc_z = wrap_host(cl, CL_MEM_READ_ONLY, sz_, ninner * 3 * rs, &e3);
-          zc_o = wrap_host(cl, CL_MEM_WRITE_ONLY, so_, ninner * 3 * rs, &e4);
-        }
-        if (e1 != CL_SUCCESS || e2 != CL_SUCCESS || e3 != CL_SUCCESS || e4 != CL_SUCCESS) {
-          cl_logf(cl, SLS_LOG_ERROR, "wrapping host arrays failed (%d %d %d %d)", (int)e1, (int)e2, (int)e3,
-                  (int)e4);
-          st = map_mem_error(e1 != CL_SUCCESS ? e1 : e2 != CL_SUCCESS ? e2 : e3 != CL_SUCCESS ? e3 : e4);
-          goto cleanup;
-        }
-        bx = zc_x;
-        by = zc_y;
-        if (ninner) {
-          bz = zc_z;
-          bo = zc_o;
-        }
-      } else {
-        if (npairs) {
-          CL_TRY(clEnqueueWriteBuffer(cl->queue, cl->project->buf[B_X], CL_FALSE, 0, npairs * 3 * rs, sx_, 0, NULL, NULL),
-                 "write x");
-          CL_TRY(clEnqueueWriteBuffer(cl->queue, cl->project->buf[B_Y], CL_FALSE, 0, npairs * 3 * rs, sy_, 0, NULL, NULL),
-                 "write y");
-        }
-        if (ninner)
-          CL_TRY(clEnqueueWriteBuffer(cl->queue, cl->project->buf[B_Z], CL_FALSE, 0, ninner * 3 * rs, sz_, 0, NULL, NULL),
-                 "write z");
-      }
-    }
-    if (fn == SLS_FUNCTIONAL_H_USER) {
-      /* uX, uY plane by plane (6 values a problem: a small copy) */
-      int a;
-      for (p = 0; p < npad; p++)
-        for (a = 0; a < 6; a++) {
-          double v = p < np ? b->u[6 * (p0 + p) + a] : 0.0;
-          if (isd)
-            ((double *)h_u)[a * npad + p] = v;
-          else
-            ((float *)h_u)[a * npad + p] = (float)v;
-        }
-      CL_TRY(clEnqueueWriteBuffer(cl->queue, cl->project->buf[B_U], CL_FALSE, 0, npad * 6 * rs, h_u, 0,
-                                  NULL, NULL), "write u");
-    }
-
-    /* the four kernels, on the cached buffers or the zero-copy wrappers */
-    {
-      cl_mem use[B_COUNT];
-      double tau_d = tau;
-      float tau_f = (float)tau;
-      memcpy(use, cl->project->buf, sizeof use);
-      use[B_X] = bx;
-      use[B_Y] = by;
-      use[B_Z] = bz;
-      use[B_OUT] = bo;
-      gsz = pad16(np);
-      CL_TRY(args_moments(prog->k[SLS_CLK_MOMENTS], &u_np, &u_stride, use), "set sls_moments args");
-      CL_TRY(clEnqueueNDRangeKernel(cl->queue, prog->k[SLS_CLK_MOMENTS], 1, NULL, &gsz, NULL, 0, NULL, NULL),
-             "launch sls_moments");
-      CL_TRY(args_solve(prog->k[SLS_CLK_SOLVE_H + fn], &u_stride, isd, &tau_d, &tau_f, use), "set sls_solve args");
-      CL_TRY(clEnqueueNDRangeKernel(cl->queue, prog->k[SLS_CLK_SOLVE_H + fn], 1, NULL, &gsz, NULL, 0, NULL, NULL),
-             "launch sls_solve");
-      CL_TRY(args_residual(prog->k[SLS_CLK_RESIDUAL], &u_np, &u_stride, use), "set sls_residual args");
-      CL_TRY(clEnqueueNDRangeKernel(cl->queue, prog->k[SLS_CLK_RESIDUAL], 1, NULL, &gsz, NULL, 0, NULL, NULL),
-             "launch sls_residual");
-      if (ninner) {
-        gsz = pad16(ninner);
-        CL_TRY(args_apply(prog->k[SLS_CLK_APPLY], &u_ninner, &u_stride, use), "set sls_apply args");
-        CL_TRY(clEnqueueNDRangeKernel(cl->queue, prog->k[SLS_CLK_APPLY], 1, NULL, &gsz, NULL, 0, NULL, NULL),
-               "launch sls_apply");
-      }
-    }
-
-    /* read back; the last read is blocking, and the queue is in order, so
-     * after it every write of this chunk has completed too and the host
-     * staging can be reused */
-    CL_TRY(clEnqueueReadBuffer(cl->queue, cl->project->buf[B_MOM], CL_FALSE, 0, npad * 6 * rs, h_mom, 0,
-                               NULL, NULL), "read centroids");
-    CL_TRY(clEnqueueReadBuffer(cl->queue, cl->project->buf[B_MAP], CL_FALSE, 0, npad * SLS_MAP_FIELDS * rs,
-                               h_map, 0, NULL, NULL), "read maps");
-    CL_TRY(clEnqueueReadBuffer(cl->queue, cl->project->buf[B_CASE], CL_FALSE, 0, np * sizeof(cl_int),
-                               h_case, 0, NULL, NULL), "read cases");
-    if (ninner && !zc) {
-      void *dst = (isd && mapped) ? (void *)(mapped + 3 * zb) : h_out;
-      CL_TRY(clEnqueueReadBuffer(cl->queue, cl->project->buf[B_OUT], CL_FALSE, 0, ninner * 3 * rs, dst, 0,
-                                 NULL, NULL), "read mapped points");
-    }
-    CL_TRY(clEnqueueReadBuffer(cl->queue, cl->project->buf[B_STATUS], CL_TRUE, 0, np * sizeof(cl_int),
-                               h_status, 0, NULL, NULL), "read statuses");
-    if (zc_o) {
-      /* mapping a USE_HOST_PTR buffer is what makes the kernel's writes
-       * visible in the caller's array (a no-op copy on host memory) */
-      cl_int e = CL_SUCCESS;
-      void *mp_ = clEnqueueMapBuffer(cl->queue, zc_o, CL_TRUE, CL_MAP_READ, 0, ninner * 3 * rs, 0, NULL,
-                                     NULL, &e);
-      if (e != CL_SUCCESS || !mp_) {
-        cl_logf(cl, SLS_LOG_ERROR, "mapping the mapped points failed (%d)", (int)e);
-        st = map_mem_error(e);
-        goto cleanup;
-      }
-      CL_TRY(clEnqueueUnmapMemObject(cl->queue, zc_o, mp_, 0, NULL, NULL), "unmap mapped points");
-      CL_TRY(clFinish(cl->queue), "finish");
-    }
-    if (zc) {
-      cl_mem *zs[4] = {&zc_x, &zc_y, &zc_z, &zc_o};
-      int zi;
-      for (zi = 0; zi < 4; zi++)
-        if (*zs[zi]) {
-          clReleaseMemObject(*zs[zi]);
-          *zs[zi] = NULL;
-        }
-    }
-
-    for (p = 0; p < np; p++) {
-      sls_result_t *r = &results[p0 + p];
-      double mom[6], mp[SLS_MAP_FIELDS], sx[3] = {0, 0, 0}, sy[3] = {0, 0, 0};
-      int a, k;
-      for (k = 0; k < 6; k++)
-        mom[k] = isd ? ((const double *)h_mom)[k * npad + p] : ((const float *)h_mom)[k * npad + p];
-      for (k = 0; k < SLS_MAP_FIELDS; k++)
-        mp[k] = isd ? ((const double *)h_map)[k * npad + p] : ((const float *)h_map)[k * npad + p];
-      if (!isd) {
-        for (a = 0; a < 3; a++) {
-          sx[a] = h_shift[6 * p + a];
-          sy[a] = h_shift[6 * p + 3 + a];
-        }
-      }
-      memset(r, 0, sizeof *r);
-      r->status = (sls_status_t)h_status[p];
-      r->kase = (sls_case_t)h_case[p];
-      if (r->status != SLS_OK)
-        continue;
-      for (k = 0; k < 9; k++)
-        r->A[k] = mp[k];
-      for (a = 0; a < 3; a++) {
-        /* sy is the frame of q (the y shift, or the x shift for G) */
-        r->cX[a] = mom[a] + sx[a];
-        r->cY[a] = mom[3 + a] + sy[a];
-        /* H-user: the caller's vectors as given, not their device rounding */
-        r->uX[a] = fn == SLS_FUNCTIONAL_H_USER ? b->u[6 * (p0 + p) + a] : mp[15 + a];
-        r->uY[a] = fn == SLS_FUNCTIONAL_H_USER ? b->u[6 * (p0 + p) + 3 + a] : mp[18 + a];
-        r->sigma[a] = mp[21 + a];
-      }
-      {
-        /* t = q - A p, in double on the host from the unshifted p, q */
-        double pp[3], qq[3];
-        for (a = 0; a < 3; a++) {
-          pp[a] = mp[9 + a] + sx[a];
-          qq[a] = mp[12 + a] + sy[a];
-        }
-        for (a = 0; a < 3; a++)
-          r->t[a] = qq[a] - (r->A[3 * a] * pp[0] + r->A[3 * a + 1] * pp[1] + r->A[3 * a + 2] * pp[2]);
-      }
-      r->rms = mp[24];
-    }
-    if (ninner && mapped && !isd) {
-      const float *fo = (const float *)h_out;
-      for (p = 0; p < np; p++) {
-        const double *sh = h_shift + 6 * p;
-        for (i = h_pi[p]; i < h_pi[p + 1]; i++) {
-          int a;
-          for (a = 0; a < 3; a++)
-            mapped[3 * (zb + i) + a] = (double)fo[3 * i + a] + sh[3 + a];
-        }
-      }
-    }
-    p0 = pe;
-  }
-
-cleanup:
-  if (zc_x || zc_y || zc_z || zc_o)
-    clFinish(cl->queue); /* nothing may still use the caller's arrays */
-  if (zc_x)
-    clReleaseMemObject(zc_x);
-  if (zc_y)
-    clReleaseMemObject(zc_y);
-  if (zc_z)
-    clReleaseMemObject(zc_z);
-  if (zc_o)
-    clReleaseMemObject(zc_o);
-  free(chunk_end);
-  free(h_pl);
-  free(h_pi);
-  free(h_lp);
-  free(h_own);
-  free(h_x);
-  free(h_y);
-  free(h_z);
-  free(h_u);
-  free(h_shift);
-  free(h_mom);
-  free(h_map);
-  free(h_out);
-  free(h_status);
-  free(h_case);
+  r->max.npad = sls_cl_round_up(r->max.np, 64);
+  if (r->nchunks > 1)
+    sls_cl_logf(r->cl, SLS_LOG_DEBUG, "batch of %zu problems split into %zu chunks (budget %zu bytes%s)",
+                r->b.nproblems, r->nchunks, budget, r->pipelined ? ", pipelined" : "");
   return st;
 }
 
 /* ------------------------------------------------------------------ */
-/* Stage-by-stage hooks for sweepls-bench (opencl_internal.h).  They pack
- * a batch exactly as project_chunks packs one chunk and launch the same
- * kernels with the same arguments; only the split into calls differs. */
+/* Buffer sets                                                          */
 
-
-static double wall_now(void)
+static sls_status_t pin_stage(sls_cl_run_t *r, proj_set_t *s, int k, size_t bytes)
 {
-  struct timespec ts;
-  timespec_get(&ts, TIME_UTC);
-  return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+  sls_opencl_t *cl = r->cl;
+  cl_int err = CL_SUCCESS;
+  sls_status_t st = sls_cl_buffer(cl, CL_MEM_READ_WRITE | CL_MEM_ALLOC_HOST_PTR, bytes, NULL, &s->pinned[k],
+                                  "pinned staging");
+  if (st != SLS_OK)
+    return st;
+  s->stage[k] = clEnqueueMapBuffer(cl->queue, s->pinned[k], CL_TRUE, CL_MAP_READ | CL_MAP_WRITE, 0,
+                                   bytes < 8 ? 8 : bytes, 0, NULL, NULL, &err);
+  return sls_cl_check(cl, s->stage[k] ? err : CL_MAP_FAILURE, "mapping pinned staging");
 }
 
-/* Enqueue a 1-D kernel of global size gsz, wait, and time it. */
-static sls_status_t timed_launch(sls_opencl_t *cl, cl_kernel k, size_t gsz, double *seconds)
+/* Staging for x, y, z, out: the float host shift writes there, and
+ * pipelined transfers go through pinned memory; zero-copy double needs
+ * none (the kernels use the caller's arrays). */
+static sls_status_t stage_alloc(sls_cl_run_t *r, proj_set_t *s)
 {
-  cl_event ev = NULL;
-  cl_ulong t0 = 0, t1 = 0;
-  sls_status_t st = SLS_OK;
-  double w0 = wall_now();
-  CL_TRY(clEnqueueNDRangeKernel(cl->queue, k, 1, NULL, &gsz, NULL, 0, NULL, &ev), "launch stage");
-  CL_TRY(clWaitForEvents(1, &ev), "wait for stage");
-  if (seconds) {
-    if (clGetEventProfilingInfo(ev, CL_PROFILING_COMMAND_START, sizeof t0, &t0, NULL) == CL_SUCCESS &&
-        clGetEventProfilingInfo(ev, CL_PROFILING_COMMAND_END, sizeof t1, &t1, NULL) == CL_SUCCESS &&
-        t1 >= t0)
-      *seconds = 1e-9 * (double)(t1 - t0);
+  const size_t bytes[ST_COUNT] = {3 * r->max.npairs * r->ins, 3 * r->max.npairs * r->ins,
+                                  3 * r->max.ninner * r->ins, 3 * r->max.ninner * r->ins};
+  sls_status_t st;
+  int k;
+  if (!r->host_shift && !r->pipelined)
+    return SLS_OK;
+  for (k = 0; k < ST_COUNT; k++) {
+    if (r->pipelined)
+      st = pin_stage(r, s, k, bytes[k]);
     else
-      *seconds = wall_now() - w0;
+      st = (s->stage[k] = malloc(bytes[k] + 8)) ? SLS_OK : SLS_ERR_NO_MEMORY;
+    if (st != SLS_OK)
+      return st;
   }
-cleanup:
-  if (ev)
-    clReleaseEvent(ev);
+  return SLS_OK;
+}
+
+/* Host arrays at the largest chunk's sizes. */
+static sls_status_t host_alloc(sls_cl_run_t *r, proj_set_t *s)
+{
+  const proj_chunk_t *m = &r->max;
+  const size_t n[PB_U] = {m->np + 1, m->nl + 1, m->np + 1, m->np + 1, m->nseg, m->nseg, m->naseg, m->naseg};
+  int k;
+  for (k = 0; k < PB_U; k++)
+    if (!(s->h[k] = malloc((n[k] + 1) * sizeof(cl_uint))))
+      return SLS_ERR_NO_MEMORY;
+  s->prob_aseg = malloc((m->np + 1) * sizeof(cl_uint));
+  s->prob_pair = malloc((m->np + 1) * sizeof(cl_uint));
+  s->u = calloc(1, 6 * m->npad * r->rs + 8);
+  s->mom = malloc(6 * m->npad * r->rs + 8);
+  s->map = malloc(SLS_PF_COUNT * m->npad * r->rs + 8);
+  s->rpart = malloc(m->nseg * r->rs + 8);
+  s->abad = malloc(m->naseg * r->rs + 8);
+  s->status = malloc(m->npad * sizeof(cl_int) + 8);
+  s->kase = malloc(m->npad * sizeof(cl_int) + 8);
+  if (!s->prob_aseg || !s->prob_pair || !s->u || !s->mom || !s->map || !s->rpart || !s->abad || !s->status || !s->kase)
+    return SLS_ERR_NO_MEMORY;
+  return stage_alloc(r, s);
+}
+
+/* The device buffers of set si (cached in the backend, grown as needed);
+ * zero-copy runs wrap x, y, z, out per chunk instead. */
+static sls_status_t device_alloc(sls_cl_run_t *r, int si)
+{
+  const proj_chunk_t *m = &r->max;
+  const size_t u = sizeof(cl_uint), rs = r->rs, ins = r->ins;
+  const size_t bytes[PB_COUNT] = {
+    (m->np + 1) * u, (m->nl + 1) * u, (m->np + 1) * u, (m->np + 1) * u, m->nseg * u, m->nseg * u, m->naseg * u,
+    m->naseg * u, 6 * m->npad * rs, 3 * m->npairs * ins, 3 * m->npairs * ins, 3 * m->ninner * ins,
+    3 * m->ninner * ins, SLS_PT_COUNT * m->nseg * rs, m->nseg * rs, m->naseg * rs, SLS_MF_COUNT * m->npad * rs,
+    SLS_PF_COUNT * m->npad * rs, m->npad * sizeof(cl_int), m->npad * sizeof(cl_int)};
+  sls_cl_buf_t *buf = r->cl->project->buf[si];
+  sls_status_t st;
+  int k;
+  for (k = 0; k < PB_COUNT; k++) {
+    const int coords = k == PB_X || k == PB_Y || k == PB_Z || k == PB_OUT;
+    if (coords && !r->pipelined)
+      continue; /* zero-copy: sls_cl_buf_reserve below only for empty arrays */
+    if ((st = sls_cl_buf_reserve(r->cl, &buf[k], CL_MEM_READ_WRITE, bytes[k], pb_names[k])) != SLS_OK)
+      return st;
+  }
+  if (!r->pipelined)
+    for (k = PB_X; k <= PB_OUT; k++)
+      if ((st = sls_cl_buf_reserve(r->cl, &buf[k], CL_MEM_READ_WRITE, 64, pb_names[k])) != SLS_OK)
+        return st;
+  return SLS_OK;
+}
+
+static void release_event(cl_event *e)
+{
+  if (*e)
+    clReleaseEvent(*e);
+  *e = NULL;
+}
+
+static void release_events(proj_set_t *s)
+{
+  release_event(&s->up);
+  release_event(&s->kdone);
+  release_event(&s->down);
+}
+
+static void set_free(sls_cl_run_t *r, proj_set_t *s)
+{
+  int k;
+  for (k = 0; k < PB_U; k++)
+    free(s->h[k]);
+  free(s->prob_aseg);
+  free(s->prob_pair);
+  free(s->u);
+  free(s->mom);
+  free(s->map);
+  free(s->rpart);
+  free(s->abad);
+  free(s->status);
+  free(s->kase);
+  for (k = 0; k < ST_COUNT; k++) {
+    if (s->pinned[k] && s->stage[k])
+      clEnqueueUnmapMemObject(r->cl->queue, s->pinned[k], s->stage[k], 0, NULL, NULL);
+    else
+      free(s->stage[k]);
+    sls_cl_release(&s->pinned[k]);
+    sls_cl_release(&s->wrap[k]);
+  }
+  release_events(s);
+  memset(s, 0, sizeof *s);
+}
+
+/* Extra in-order queues on the caller's context for pipelined transfers. */
+static sls_status_t transfer_queues(sls_opencl_t *cl)
+{
+  struct sls_cl_project *p = cl->project;
+  cl_int err = CL_SUCCESS;
+  if (!p->q_up)
+    p->q_up = clCreateCommandQueue(cl->ctx, cl->dev, 0, &err);
+  if (err == CL_SUCCESS && !p->q_down)
+    p->q_down = clCreateCommandQueue(cl->ctx, cl->dev, 0, &err);
+  return sls_cl_check(cl, err, "creating the transfer queues");
+}
+
+/* ------------------------------------------------------------------ */
+/* A run                                                                */
+
+static int forced_pipeline(void)
+{
+  const char *e = getenv("SWEEPLS_TRANSFER");
+  return e && strcmp(e, "pipeline") == 0;
+}
+
+static sls_status_t check_call(const sls_batch_view_t *b, const sls_options_t *opt, const sls_result_t *results,
+                               const double *mapped)
+{
+  sls_status_t st = sls_batch_view_validate(b);
+  if (st != SLS_OK)
+    return st;
+  if ((!results && b->nproblems) || (!mapped && sls_batch_view_ninner(b)) || !(opt->tau >= 0) ||
+      (opt->functional == SLS_FUNCTIONAL_H_USER && !b->u && b->nproblems) || (int)opt->functional < 0 ||
+      opt->functional > SLS_FUNCTIONAL_H_USER)
+    return SLS_ERR_INVALID_ARGUMENT;
+  return SLS_OK;
+}
+
+/* Program variant, arrays and transfers for this device and precision. */
+static sls_status_t choose_program(sls_cl_run_t *r)
+{
+  sls_opencl_t *cl = r->cl;
+  const int dbl = sls_cl_runs_double(cl, r->opt.precision);
+  sls_options_t o2 = r->opt;
+  sls_cl_variant_t v;
+  r->pipelined = !cl->host_unified || forced_pipeline();
+  v = dbl ? SLS_CL_DOUBLE : (cl->has_fp64 && !r->pipelined ? SLS_CL_FLOAT_IO_DOUBLE : SLS_CL_FLOAT);
+  r->io_double = v != SLS_CL_FLOAT;
+  r->host_shift = v == SLS_CL_FLOAT;
+  r->rs = dbl ? sizeof(double) : sizeof(float);
+  r->ins = r->io_double ? sizeof(double) : sizeof(float);
+  /* the rank threshold of the precision that really runs */
+  o2.precision = dbl ? SLS_PRECISION_DOUBLE : SLS_PRECISION_FLOAT;
+  r->tau = sls_options_effective_tau(&o2);
+  r->fn = (int)r->opt.functional;
+  return sls_cl_program(cl, SLS_CL_PROG_PROJECT, v, &r->prog);
+}
+
+static sls_status_t run_alloc(sls_cl_run_t *r)
+{
+  sls_status_t st;
+  size_t s;
+  if (!r->cl->project && !(r->cl->project = calloc(1, sizeof *r->cl->project)))
+    return SLS_ERR_NO_MEMORY;
+  if (r->pipelined && (st = transfer_queues(r->cl)) != SLS_OK)
+    return st;
+  for (s = 0; s < r->nsets; s++) {
+    r->set[s].chunk = SIZE_MAX;
+    if ((st = host_alloc(r, &r->set[s])) != SLS_OK || (st = device_alloc(r, (int)s)) != SLS_OK)
+      return st;
+  }
+  return SLS_OK;
+}
+
+sls_status_t sls_cl_run_new(sls_opencl_t *cl, const sls_batch_view_t *b, const sls_options_t *opt,
+                            sls_result_t *results, double *mapped, int one_chunk, sls_cl_run_t **out)
+{
+  sls_cl_run_t *r;
+  sls_status_t st;
+  size_t budget, max_alloc;
+  *out = NULL;
+  if ((st = check_call(b, opt, results, mapped)) != SLS_OK)
+    return st;
+  if (!(r = calloc(1, sizeof *r)))
+    return SLS_ERR_NO_MEMORY;
+  r->cl = cl;
+  r->b = *b;
+  r->opt = *opt;
+  r->results = results;
+  r->mapped = mapped;
+  if ((st = choose_program(r)) != SLS_OK)
+    goto free_run;
+  r->lanes = pick_lanes(b, 0, cl->is_gpu);
+  r->alanes = pick_lanes(b, 1, cl->is_gpu);
+  /* budget = min(global / 2, max single allocation, option cap, env cap) */
+  budget = sls_cl_memory_budget(cl, opt, &max_alloc);
+  r->nsets = r->pipelined ? SLS_NSETS : 1;
+  if ((st = plan(r, max_alloc < budget ? max_alloc : budget)) != SLS_OK)
+    goto free_run;
+  if (one_chunk && r->nchunks > 1) {
+    sls_cl_logf(cl, SLS_LOG_ERROR, "the batch needs %zu chunks, one was asked for", r->nchunks);
+    st = SLS_ERR_DEVICE_MEMORY;
+    goto free_run;
+  }
+  if (r->nchunks < 2)
+    r->nsets = 1;
+  if ((st = run_alloc(r)) != SLS_OK)
+    goto free_run;
+  *out = r;
+  return SLS_OK;
+free_run:
+  sls_cl_run_free(r);
   return st;
 }
 
-sls_status_t sls_opencl_stage_upload(sls_opencl_t *cl, const sls_batch_view_t *b,
-                                     const sls_options_t *opt)
+void sls_cl_run_free(sls_cl_run_t *r)
 {
-  sls_options_t defaults, o2;
-  const sls_cl_program_t *prog = NULL;
-  sls_status_t st;
-  size_t P, nl, npairs, ninner, npad, rs, p, i, l;
-  chunk_sizes_t cs;
-  cl_uint *h_pl = NULL, *h_pi = NULL, *h_lp = NULL;
-  float *h_x = NULL, *h_y = NULL, *h_z = NULL;
-  void *h_u = NULL;
-  int isd, fn;
+  size_t s;
+  if (!r)
+    return;
+  /* nothing may still use the caller's arrays or the staging */
+  clFinish(r->cl->queue);
+  if (r->cl->project && r->cl->project->q_up)
+    clFinish(r->cl->project->q_up);
+  if (r->cl->project && r->cl->project->q_down)
+    clFinish(r->cl->project->q_down);
+  for (s = 0; s < SLS_NSETS; s++)
+    set_free(r, &r->set[s]);
+  clFinish(r->cl->queue);
+  free(r->chunks);
+  free(r);
+}
 
-  if (!cl)
+/* ------------------------------------------------------------------ */
+/* Packing and upload                                                   */
+
+/* Segments of SLS_SEG_K * lanes elements over each problem's range
+ * [off[p], off[p + 1]) (relative offsets); prob_seg[p] is problem p's first
+ * segment.  Returns the count; *nmain: how many come before the first
+ * whose window (plus `extra` elements) would read past n. */
+static size_t make_segments(const cl_uint *off, size_t np, cl_uint lanes, size_t n, size_t extra, cl_uint *prob_seg,
+                            cl_uint *seg_prob, cl_uint *seg_first, size_t *nmain)
+{
+  const size_t len = SLS_SEG_K * (size_t)lanes;
+  size_t p, a, k = 0;
+  for (p = 0; p < np; p++) {
+    prob_seg[p] = (cl_uint)k;
+    for (a = off[p]; a < off[p + 1]; a += len, k++) {
+      seg_prob[k] = (cl_uint)p;
+      seg_first[k] = (cl_uint)a;
+    }
+  }
+  prob_seg[np] = (cl_uint)k;
+  *nmain = k;
+  while (*nmain > 0 && seg_first[*nmain - 1] + len + extra > n)
+    (*nmain)--;
+  return k;
+}
+
+static void pack_offsets(const sls_cl_run_t *r, proj_chunk_t *c, proj_set_t *s)
+{
+  const sls_batch_view_t *b = &r->b;
+  cl_uint **h = s->h, *pair_off = s->prob_pair;
+  size_t p, l, k;
+  for (p = 0; p <= c->np; p++) {
+    h[PB_PROB_LOOP][p] = (cl_uint)(b->loop_ptr[c->p0 + p] - c->lb);
+    h[PB_PROB_INNER][p] = (cl_uint)(b->inner_ptr[c->p0 + p] - c->zb);
+  }
+  for (l = 0; l <= c->nl; l++)
+    h[PB_LOOP_PAIR][l] = (cl_uint)(b->pair_ptr[c->lb + l] - c->ib);
+  for (p = 0; p <= c->np; p++)
+    pair_off[p] = h[PB_LOOP_PAIR][h[PB_PROB_LOOP][p]];
+  c->nseg = make_segments(pair_off, c->np, r->lanes, c->npairs, 1, h[PB_PROB_SEG], h[PB_SEG_PROB], h[PB_SEG_FIRST],
+                          &c->nmain);
+  c->naseg = make_segments(h[PB_PROB_INNER], c->np, r->alanes, c->ninner, 0, s->prob_aseg, h[PB_ASEG_PROB],
+                           h[PB_ASEG_FIRST], &c->namain);
+  if (r->fn == SLS_FUNCTIONAL_H_USER) /* uX, uY plane by plane */
+    for (p = 0; p < c->npad; p++)
+      for (k = 0; k < 6; k++) {
+        const double v = p < c->np ? b->u[6 * (c->p0 + p) + k] : 0.0;
+        if (r->rs == sizeof(double))
+          ((double *)s->u)[k * c->npad + p] = v;
+        else
+          ((float *)s->u)[k * c->npad + p] = (float)v;
+      }
+}
+
+/* Work of the host passes over problems [p0, p1) of a chunk. */
+typedef struct host_pass {
+  const sls_cl_run_t *r;
+  const proj_chunk_t *c;
+  proj_set_t *s;
+} host_pass_t;
+
+/* Problem P's host shift: its first x point for x and z; for y its first
+ * y point, or its first x point for G (not invariant under separate
+ * translations). */
+static void host_shift_of(const sls_cl_run_t *r, size_t P, double hx[3], double hy[3])
+{
+  const sls_batch_view_t *b = &r->b;
+  const size_t q0 = b->pair_ptr[b->loop_ptr[P]];
+  int a;
+  for (a = 0; a < 3; a++)
+    hx[a] = hy[a] = 0;
+  if (prob_pairs(b, P) == 0)
+    return;
+  for (a = 0; a < 3; a++) {
+    hx[a] = b->x[3 * q0 + a];
+    hy[a] = r->fn == SLS_FUNCTIONAL_G ? b->x[3 * q0 + a] : b->y[3 * q0 + a];
+  }
+}
+
+static void shift_round(void *ctx, size_t p0, size_t p1)
+{
+  const host_pass_t *hp = ctx;
+  const sls_batch_view_t *b = &hp->r->b;
+  const proj_chunk_t *c = hp->c;
+  float *fx = hp->s->stage[ST_X], *fy = hp->s->stage[ST_Y], *fz = hp->s->stage[ST_Z];
+  size_t p, i;
+  int a;
+  for (p = p0; p < p1; p++) {
+    const size_t P = c->p0 + p, q0 = b->pair_ptr[b->loop_ptr[P]], q1 = b->pair_ptr[b->loop_ptr[P + 1]];
+    double hx[3], hy[3];
+    host_shift_of(hp->r, P, hx, hy);
+    for (i = q0; i < q1; i++)
+      for (a = 0; a < 3; a++) {
+        fx[3 * (i - c->ib) + a] = (float)(b->x[3 * i + a] - hx[a]);
+        fy[3 * (i - c->ib) + a] = (float)(b->y[3 * i + a] - hy[a]);
+      }
+    for (i = b->inner_ptr[P]; i < b->inner_ptr[P + 1]; i++)
+      for (a = 0; a < 3; a++)
+        fz[3 * (i - c->zb) + a] = (float)(b->z[3 * i + a] - hx[a]);
+  }
+}
+
+/* Pipelined double: the chunk's coordinates into pinned staging. */
+static void copy_in(void *ctx, size_t p0, size_t p1)
+{
+  const host_pass_t *hp = ctx;
+  const sls_batch_view_t *b = &hp->r->b;
+  const proj_chunk_t *c = hp->c;
+  const size_t q0 = b->pair_ptr[b->loop_ptr[c->p0 + p0]], q1 = b->pair_ptr[b->loop_ptr[c->p0 + p1]];
+  const size_t z0 = b->inner_ptr[c->p0 + p0], z1 = b->inner_ptr[c->p0 + p1];
+  memcpy((double *)hp->s->stage[ST_X] + 3 * (q0 - c->ib), b->x + 3 * q0, 3 * (q1 - q0) * sizeof(double));
+  memcpy((double *)hp->s->stage[ST_Y] + 3 * (q0 - c->ib), b->y + 3 * q0, 3 * (q1 - q0) * sizeof(double));
+  if (z1 > z0)
+    memcpy((double *)hp->s->stage[ST_Z] + 3 * (z0 - c->zb), b->z + 3 * z0, 3 * (z1 - z0) * sizeof(double));
+}
+
+/* Zero-copy: the chunk's x, y, z, out over host memory (the caller's
+ * arrays, or the staging of the float host shift). */
+static sls_status_t wrap_coords(sls_cl_run_t *r, const proj_chunk_t *c, proj_set_t *s)
+{
+  const sls_batch_view_t *b = &r->b;
+  const size_t bytes[ST_COUNT] = {3 * c->npairs * r->ins, 3 * c->npairs * r->ins, 3 * c->ninner * r->ins,
+                                  3 * c->ninner * r->ins};
+  const void *host[ST_COUNT] = {b->x + 3 * c->ib, b->y + 3 * c->ib, b->z ? b->z + 3 * c->zb : NULL,
+                                r->mapped ? r->mapped + 3 * c->zb : NULL};
+  const int dev_index[ST_COUNT] = {PB_X, PB_Y, PB_Z, PB_OUT};
+  sls_status_t st;
+  int k;
+  for (k = 0; k < ST_COUNT; k++) {
+    const void *h = r->host_shift ? s->stage[k] : host[k];
+    if (!bytes[k] || !h)
+      continue; /* the cached 64-byte buffer stands in */
+    st = sls_cl_buffer(r->cl, (k == ST_OUT ? CL_MEM_WRITE_ONLY : CL_MEM_READ_ONLY) | CL_MEM_USE_HOST_PTR, bytes[k], h,
+                       &s->wrap[k], pb_names[dev_index[k]]);
+    if (st != SLS_OK)
+      return st;
+    s->dev[dev_index[k]] = s->wrap[k];
+  }
+  return SLS_OK;
+}
+
+/* Non-blocking writes of the packed arrays (and, pipelined, the staged
+ * coordinates) on q; the last one's event goes to s->up. */
+static sls_status_t write_inputs(sls_cl_run_t *r, const proj_chunk_t *c, proj_set_t *s, cl_command_queue q)
+{
+  const size_t u = sizeof(cl_uint);
+  size_t bytes[PB_COUNT] = {0};
+  const void *host[PB_COUNT] = {NULL};
+  sls_status_t st = SLS_OK;
+  int k, last = -1;
+  bytes[PB_PROB_LOOP] = bytes[PB_PROB_INNER] = bytes[PB_PROB_SEG] = (c->np + 1) * u;
+  bytes[PB_LOOP_PAIR] = (c->nl + 1) * u;
+  bytes[PB_SEG_PROB] = bytes[PB_SEG_FIRST] = c->nseg * u;
+  bytes[PB_ASEG_PROB] = bytes[PB_ASEG_FIRST] = c->naseg * u;
+  bytes[PB_U] = r->fn == SLS_FUNCTIONAL_H_USER ? 6 * c->npad * r->rs : 0;
+  for (k = 0; k < PB_U; k++)
+    host[k] = s->h[k];
+  host[PB_U] = s->u;
+  if (r->pipelined) {
+    bytes[PB_X] = bytes[PB_Y] = 3 * c->npairs * r->ins;
+    bytes[PB_Z] = 3 * c->ninner * r->ins;
+    host[PB_X] = s->stage[ST_X];
+    host[PB_Y] = s->stage[ST_Y];
+    host[PB_Z] = s->stage[ST_Z];
+  }
+  for (k = 0; k <= PB_Z; k++)
+    if (bytes[k])
+      last = k;
+  release_event(&s->up);
+  for (k = 0; k <= last && st == SLS_OK; k++)
+    if (bytes[k])
+      st = sls_cl_check(r->cl,
+                        clEnqueueWriteBuffer(q, s->dev[k], CL_FALSE, 0, bytes[k], host[k], 0, NULL,
+                                             k == last ? &s->up : NULL),
+                        pb_names[k]);
+  return st;
+}
+
+sls_status_t sls_cl_run_upload(sls_cl_run_t *r, size_t c)
+{
+  proj_chunk_t *ch = &r->chunks[c];
+  proj_set_t *s = &r->set[c % r->nsets];
+  host_pass_t hp = {r, ch, s};
+  int k;
+  for (k = 0; k < PB_COUNT; k++)
+    s->dev[k] = r->cl->project->buf[c % r->nsets][k].mem;
+  s->chunk = c;
+  pack_offsets(r, ch, s);
+  if (r->host_shift)
+    sls_parallel_for(ch->np, 256, shift_round, &hp);
+  else if (r->pipelined)
+    sls_parallel_for(ch->np, 256, copy_in, &hp);
+  if (!r->pipelined) {
+    sls_status_t st = wrap_coords(r, ch, s);
+    if (st != SLS_OK)
+      return st;
+  }
+  return write_inputs(r, ch, s, r->pipelined ? r->cl->project->q_up : r->cl->queue);
+}
+
+/* ------------------------------------------------------------------ */
+/* Launches                                                             */
+
+/* Enqueue k over `groups` work-groups of `lanes` (or over gsize work-items
+ * when lanes is 0), after the chunk's upload when pipelined; the event
+ * goes to ev[(*nev)++] when ev is given, and becomes the chunk's last
+ * kernel event. */
+static sls_status_t enqueue(sls_cl_run_t *r, proj_set_t *s, cl_kernel k, size_t gsize, size_t lsize, cl_event *ev,
+                            size_t *nev, const char *what)
+{
+  cl_event e = NULL;
+  sls_status_t st = sls_cl_launch(r->cl, k, gsize, lsize, s->up ? 1 : 0, &s->up, &e, what);
+  if (st != SLS_OK)
+    return st;
+  release_event(&s->kdone);
+  s->kdone = e;
+  if (ev && *nev < SLS_CL_RUN_MAX_EVENTS) {
+    clRetainEvent(e);
+    ev[(*nev)++] = e;
+  }
+  return SLS_OK;
+}
+
+/* A segmented kernel: the main launch over segments [0, nmain), the
+ * clamped tail over [nmain, nseg); args[0] points at *seg0, the first
+ * segment of a launch. */
+static sls_status_t enqueue_segments(sls_cl_run_t *r, proj_set_t *s, cl_kernel main, cl_kernel tail, size_t nmain,
+                                     size_t nseg, cl_uint lanes, cl_uint *seg0, const sls_cl_arg_t *args,
+                                     size_t nargs, cl_event *ev, size_t *nev, const char *what)
+{
+  sls_status_t st;
+  *seg0 = 0;
+  if (nmain && ((st = sls_cl_set_args(r->cl, main, args, nargs, what)) != SLS_OK ||
+                (st = enqueue(r, s, main, nmain * lanes, lanes, ev, nev, what)) != SLS_OK))
+    return st;
+  *seg0 = (cl_uint)nmain;
+  if (nseg > nmain && ((st = sls_cl_set_args(r->cl, tail, args, nargs, what)) != SLS_OK ||
+                       (st = enqueue(r, s, tail, (nseg - nmain) * lanes, lanes, ev, nev, what)) != SLS_OK))
+    return st;
+  return SLS_OK;
+}
+
+static sls_status_t launch_moments(sls_cl_run_t *r, const proj_chunk_t *c, proj_set_t *s, cl_event *ev, size_t *nev)
+{
+  const cl_uint nseg = (cl_uint)c->nseg, npairs = (cl_uint)c->npairs, np = (cl_uint)c->np;
+  const cl_uint stride = (cl_uint)c->npad, lanes = r->lanes;
+  const cl_mem *d = s->dev;
+  cl_uint seg0 = 0;
+  const sls_cl_arg_t seg[] = {SLS_CL_ARG(seg0), SLS_CL_ARG(nseg), SLS_CL_ARG(npairs), SLS_CL_ARG(d[PB_SEG_PROB]),
+                        SLS_CL_ARG(d[PB_SEG_FIRST]), SLS_CL_ARG(d[PB_PROB_LOOP]), SLS_CL_ARG(d[PB_LOOP_PAIR]),
+                        SLS_CL_ARG(d[PB_X]), SLS_CL_ARG(d[PB_Y]), SLS_CL_ARG(d[PB_PART])};
+  const sls_cl_arg_t comb[] = {SLS_CL_ARG(np), SLS_CL_ARG(stride), SLS_CL_ARG(nseg), SLS_CL_ARG(lanes),
+                               SLS_CL_ARG(d[PB_PROB_LOOP]), SLS_CL_ARG(d[PB_LOOP_PAIR]), SLS_CL_ARG(d[PB_PROB_SEG]),
+                               SLS_CL_ARG(d[PB_SEG_FIRST]), SLS_CL_ARG(d[PB_X]), SLS_CL_ARG(d[PB_Y]),
+                               SLS_CL_ARG(d[PB_PART]), SLS_CL_ARG(d[PB_MOM]), SLS_CL_ARG(d[PB_STATUS])};
+  cl_kernel k = r->prog->k[SLS_CLK_COMBINE];
+  sls_status_t st = enqueue_segments(r, s, r->prog->k[SLS_CLK_MOMENTS], r->prog->k[SLS_CLK_MOMENTS_TAIL], c->nmain,
+                                     c->nseg, lanes, &seg0, seg, sizeof seg / sizeof seg[0], ev, nev, "sls_moments");
+  if (st != SLS_OK || (st = sls_cl_set_args(r->cl, k, comb, sizeof comb / sizeof comb[0], "sls_combine")) != SLS_OK)
+    return st;
+  return enqueue(r, s, k, c->npad, sls_cl_local_size(k, r->cl->dev, 64), ev, nev, "sls_combine");
+}
+
+static sls_status_t launch_solve(sls_cl_run_t *r, const proj_chunk_t *c, proj_set_t *s, cl_event *ev, size_t *nev)
+{
+  const cl_uint stride = (cl_uint)c->npad;
+  const double tau_d = r->tau;
+  const float tau_f = (float)r->tau;
+  const cl_mem *d = s->dev;
+  cl_kernel k = r->prog->k[SLS_CLK_SOLVE_H + r->fn];
+  const sls_cl_arg_t args[] = {SLS_CL_ARG(stride), r->rs == sizeof(double) ? (sls_cl_arg_t)SLS_CL_ARG(tau_d)
+                                                                            : (sls_cl_arg_t)SLS_CL_ARG(tau_f),
+                               SLS_CL_ARG(d[PB_MOM]), SLS_CL_ARG(d[PB_U]), SLS_CL_ARG(d[PB_STATUS]),
+                               SLS_CL_ARG(d[PB_CASE]), SLS_CL_ARG(d[PB_MAP])};
+  sls_status_t st = sls_cl_set_args(r->cl, k, args, sizeof args / sizeof args[0], "sls_solve");
+  /* the solve runs unguarded over the padded range (records are padded) */
+  return st != SLS_OK ? st : enqueue(r, s, k, c->npad, sls_cl_local_size(k, r->cl->dev, 64), ev, nev, "sls_solve");
+}
+
+static sls_status_t launch_residual(sls_cl_run_t *r, const proj_chunk_t *c, proj_set_t *s, cl_event *ev,
+                                    size_t *nev)
+{
+  const cl_uint nseg = (cl_uint)c->nseg, npairs = (cl_uint)c->npairs, stride = (cl_uint)c->npad;
+  const cl_mem *d = s->dev;
+  cl_uint seg0 = 0;
+  const sls_cl_arg_t args[] = {SLS_CL_ARG(seg0), SLS_CL_ARG(nseg), SLS_CL_ARG(npairs), SLS_CL_ARG(stride),
+                         SLS_CL_ARG(d[PB_SEG_PROB]), SLS_CL_ARG(d[PB_SEG_FIRST]), SLS_CL_ARG(d[PB_PROB_LOOP]),
+                         SLS_CL_ARG(d[PB_LOOP_PAIR]), SLS_CL_ARG(d[PB_X]), SLS_CL_ARG(d[PB_Y]), SLS_CL_ARG(d[PB_MAP]),
+                         SLS_CL_ARG(d[PB_RPART])};
+  return enqueue_segments(r, s, r->prog->k[SLS_CLK_RESIDUAL], r->prog->k[SLS_CLK_RESIDUAL_TAIL], c->nmain, c->nseg,
+                          r->lanes, &seg0, args, sizeof args / sizeof args[0], ev, nev, "sls_residual");
+}
+
+static sls_status_t launch_apply(sls_cl_run_t *r, const proj_chunk_t *c, proj_set_t *s, cl_event *ev, size_t *nev)
+{
+  const cl_uint ninner = (cl_uint)c->ninner, stride = (cl_uint)c->npad;
+  const cl_mem *d = s->dev;
+  cl_uint seg0 = 0;
+  const sls_cl_arg_t args[] = {SLS_CL_ARG(seg0), SLS_CL_ARG(ninner), SLS_CL_ARG(stride), SLS_CL_ARG(d[PB_ASEG_PROB]),
+                         SLS_CL_ARG(d[PB_ASEG_FIRST]), SLS_CL_ARG(d[PB_PROB_LOOP]), SLS_CL_ARG(d[PB_LOOP_PAIR]),
+                         SLS_CL_ARG(d[PB_PROB_INNER]), SLS_CL_ARG(d[PB_X]), SLS_CL_ARG(d[PB_Y]), SLS_CL_ARG(d[PB_Z]),
+                         SLS_CL_ARG(d[PB_STATUS]), SLS_CL_ARG(d[PB_MAP]), SLS_CL_ARG(d[PB_OUT]),
+                         SLS_CL_ARG(d[PB_ABAD])};
+  return enqueue_segments(r, s, r->prog->k[SLS_CLK_APPLY], r->prog->k[SLS_CLK_APPLY_TAIL], c->namain, c->naseg,
+                          r->alanes, &seg0, args, sizeof args / sizeof args[0], ev, nev, "sls_apply");
+}
+
+sls_status_t sls_cl_run_launch(sls_cl_run_t *r, size_t c, sls_cl_stage_t stage, cl_event *ev, size_t *nev)
+{
+  const proj_chunk_t *ch = &r->chunks[c];
+  proj_set_t *s = &r->set[c % r->nsets];
+  const int all = stage == SLS_CL_STAGE_ALL;
+  size_t n0 = 0;
+  sls_status_t st = SLS_OK;
+  if (!nev)
+    nev = &n0;
+  *nev = 0;
+  if ((all || stage == SLS_CL_STAGE_MOMENTS) && (st = launch_moments(r, ch, s, ev, nev)) != SLS_OK)
+    return st;
+  if ((all || stage == SLS_CL_STAGE_SOLVE) && (st = launch_solve(r, ch, s, ev, nev)) != SLS_OK)
+    return st;
+  if ((all || stage == SLS_CL_STAGE_RESIDUAL) && (st = launch_residual(r, ch, s, ev, nev)) != SLS_OK)
+    return st;
+  if ((all || stage == SLS_CL_STAGE_APPLY) && (st = launch_apply(r, ch, s, ev, nev)) != SLS_OK)
+    return st;
+  return st;
+}
+
+/* ------------------------------------------------------------------ */
+/* Download and unpack                                                  */
+
+/* Reads of the results on q after the chunk's last kernel; zero-copy: the
+ * mapped points are made visible by mapping the wrapped output (a no-op
+ * copy on host memory) and the last step blocks. */
+static sls_status_t read_results(sls_cl_run_t *r, const proj_chunk_t *c, proj_set_t *s, cl_command_queue q)
+{
+  const size_t bytes[] = {6 * c->npad * r->rs, SLS_PF_COUNT * c->npad * r->rs, c->np * sizeof(cl_int),
+                          c->np * sizeof(cl_int), c->nseg * r->rs, c->naseg * r->rs, 3 * c->ninner * r->ins};
+  const int dev[] = {PB_MOM, PB_MAP, PB_STATUS, PB_CASE, PB_RPART, PB_ABAD, PB_OUT};
+  void *host[] = {s->mom, s->map, s->status, s->kase, s->rpart, s->abad, s->stage[ST_OUT]};
+  const int nread = r->pipelined ? 7 : 6;
+  sls_status_t st = SLS_OK;
+  int k, last = 0;
+  for (k = 0; k < nread; k++)
+    if (bytes[k])
+      last = k;
+  release_event(&s->down);
+  for (k = 0; k < nread && st == SLS_OK; k++)
+    if (bytes[k])
+      st = sls_cl_check(r->cl,
+                        clEnqueueReadBuffer(q, s->dev[dev[k]], CL_FALSE, 0, bytes[k], host[k], s->kdone ? 1 : 0,
+                                            s->kdone ? &s->kdone : NULL, k == last ? &s->down : NULL),
+                        pb_names[dev[k]]);
+  return st;
+}
+
+static sls_status_t sync_wrapped_output(sls_cl_run_t *r, const proj_chunk_t *c, proj_set_t *s)
+{
+  cl_int err = CL_SUCCESS;
+  void *m;
+  sls_status_t st;
+  if (!s->wrap[ST_OUT])
+    return sls_cl_check(r->cl, clFinish(r->cl->queue), "clFinish");
+  m = clEnqueueMapBuffer(r->cl->queue, s->wrap[ST_OUT], CL_TRUE, CL_MAP_READ, 0, 3 * c->ninner * r->ins, 0, NULL,
+                         NULL, &err);
+  if ((st = sls_cl_check(r->cl, m ? err : CL_MAP_FAILURE, "mapping the mapped points")) != SLS_OK)
+    return st;
+  st = sls_cl_check(r->cl, clEnqueueUnmapMemObject(r->cl->queue, s->wrap[ST_OUT], m, 0, NULL, NULL),
+                    "unmapping the mapped points");
+  return st != SLS_OK ? st : sls_cl_check(r->cl, clFinish(r->cl->queue), "clFinish");
+}
+
+sls_status_t sls_cl_run_download(sls_cl_run_t *r, size_t c)
+{
+  const proj_chunk_t *ch = &r->chunks[c];
+  proj_set_t *s = &r->set[c % r->nsets];
+  sls_status_t st = read_results(r, ch, s, r->pipelined ? r->cl->project->q_down : r->cl->queue);
+  if (st != SLS_OK || r->pipelined)
+    return st;
+  return sync_wrapped_output(r, ch, s);
+}
+
+/* Field f of record plane array a (real_t of rs bytes), problem p. */
+static double field(const void *a, size_t rs, size_t f, size_t stride, size_t p)
+{
+  return rs == sizeof(double) ? ((const double *)a)[f * stride + p] : (double)((const float *)a)[f * stride + p];
+}
+
+/* The frames the device's p, cX (fx) and q, cY (fy) are relative to: the
+ * problem's first points; under the float host shift of G, y was shifted
+ * by the first x point, and the device's first y is what rounding made of
+ * the rest. */
+static void frames_of(const sls_cl_run_t *r, size_t P, double fx[3], double fy[3])
+{
+  const sls_batch_view_t *b = &r->b;
+  const size_t q0 = b->pair_ptr[b->loop_ptr[P]];
+  int a;
+  for (a = 0; a < 3; a++) {
+    fx[a] = b->x[3 * q0 + a];
+    fy[a] = r->host_shift && r->fn == SLS_FUNCTIONAL_G ? b->x[3 * q0 + a] + (double)(float)(b->y[3 * q0 + a] -
+                                                                                              b->x[3 * q0 + a])
+                                                        : b->y[3 * q0 + a];
+  }
+}
+
+/* Problem p of the chunk: its result from the records. */
+static void unpack_problem(const sls_cl_run_t *r, const proj_chunk_t *c, const proj_set_t *s, size_t p)
+{
+  const size_t P = c->p0 + p, rs = r->rs, st = c->npad;
+  sls_result_t *res = &r->results[P];
+  double fx[3], fy[3], pp[3], qq[3], sum = 0;
+  size_t k, a;
+  memset(res, 0, sizeof *res);
+  res->status = (sls_status_t)s->status[p];
+  res->kase = (sls_case_t)s->kase[p];
+  if (res->status != SLS_OK)
+    return;
+  frames_of(r, P, fx, fy);
+  for (k = 0; k < 9; k++)
+    res->A[k] = field(s->map, rs, SLS_PF_A + k, st, p);
+  for (a = 0; a < 3; a++) {
+    res->cX[a] = fx[a] + field(s->mom, rs, SLS_MF_CX + a, st, p);
+    res->cY[a] = fy[a] + field(s->mom, rs, SLS_MF_CY + a, st, p);
+    /* H-user: the caller's vectors as given, not their device rounding */
+    res->uX[a] = r->fn == SLS_FUNCTIONAL_H_USER ? r->b.u[6 * P + a] : field(s->map, rs, SLS_PF_UX + a, st, p);
+    res->uY[a] = r->fn == SLS_FUNCTIONAL_H_USER ? r->b.u[6 * P + 3 + a] : field(s->map, rs, SLS_PF_UY + a, st, p);
+    res->sigma[a] = field(s->map, rs, SLS_PF_SIGMA + a, st, p);
+    pp[a] = fx[a] + field(s->map, rs, SLS_PF_P + a, st, p);
+    qq[a] = fy[a] + field(s->map, rs, SLS_PF_Q + a, st, p);
+  }
+  /* t = q - A p, in double from the unshifted p and q */
+  for (a = 0; a < 3; a++)
+    res->t[a] = qq[a] - (res->A[3 * a] * pp[0] + res->A[3 * a + 1] * pp[1] + res->A[3 * a + 2] * pp[2]);
+  for (k = s->h[PB_PROB_SEG][p]; k < s->h[PB_PROB_SEG][p + 1]; k++)
+    sum += field(s->rpart, rs, 0, 0, k);
+  res->rms = sqrt(sum / (double)prob_pairs(&r->b, P));
+}
+
+/* The mapped points of problems [p0, p1) out of the staging: the float
+ * host shift added back, or the pipelined double copy. */
+static void copy_out(void *ctx, size_t p0, size_t p1)
+{
+  const host_pass_t *hp = ctx;
+  const sls_cl_run_t *r = hp->r;
+  const proj_chunk_t *c = hp->c;
+  const size_t z0 = r->b.inner_ptr[c->p0 + p0], z1 = r->b.inner_ptr[c->p0 + p1];
+  size_t p, i;
+  int a;
+  if (!r->host_shift) {
+    if (z1 > z0)
+      memcpy(r->mapped + 3 * z0, (const double *)hp->s->stage[ST_OUT] + 3 * (z0 - c->zb),
+             3 * (z1 - z0) * sizeof(double));
+    return;
+  }
+  for (p = p0; p < p1; p++) {
+    const size_t P = c->p0 + p;
+    double hx[3], hy[3];
+    host_shift_of(r, P, hx, hy);
+    for (i = r->b.inner_ptr[P]; i < r->b.inner_ptr[P + 1]; i++)
+      for (a = 0; a < 3; a++)
+        r->mapped[3 * i + a] = (double)((const float *)hp->s->stage[ST_OUT])[3 * (i - c->zb) + a] + hy[a];
+  }
+}
+
+/* A problem with a NaN or Inf inner point: bad_value (unless it has too
+ * few points, which the reference says first), all its points NaN. */
+static void mark_bad_inner(const sls_cl_run_t *r, const proj_chunk_t *c, const proj_set_t *s)
+{
+  size_t p, k, i;
+  for (p = 0; p < c->np; p++) {
+    sls_result_t *res = &r->results[c->p0 + p];
+    int bad = 0;
+    for (k = s->prob_aseg[p]; k < s->prob_aseg[p + 1]; k++)
+      bad |= !(field(s->abad, r->rs, 0, 0, k) == 0);
+    if (!bad || res->status == SLS_TOO_FEW_POINTS)
+      continue;
+    memset(res, 0, sizeof *res);
+    res->status = SLS_BAD_VALUE;
+    for (i = 3 * r->b.inner_ptr[c->p0 + p]; i < 3 * r->b.inner_ptr[c->p0 + p + 1]; i++)
+      r->mapped[i] = NAN;
+  }
+}
+
+sls_status_t sls_cl_run_finish(sls_cl_run_t *r, size_t c)
+{
+  const proj_chunk_t *ch = &r->chunks[c];
+  proj_set_t *s = &r->set[c % r->nsets];
+  host_pass_t hp = {r, ch, s};
+  size_t p;
+  int k;
+  if (s->down && clWaitForEvents(1, &s->down) != CL_SUCCESS)
+    return sls_cl_check(r->cl, CL_INVALID_EVENT_WAIT_LIST, "waiting for the results");
+  for (p = 0; p < ch->np; p++)
+    unpack_problem(r, ch, s, p);
+  if (ch->ninner && (r->host_shift || r->pipelined))
+    sls_parallel_for(ch->np, 256, copy_out, &hp);
+  if (ch->ninner)
+    mark_bad_inner(r, ch, s);
+  for (k = 0; k < ST_COUNT; k++)
+    sls_cl_release(&s->wrap[k]);
+  release_events(s);
+  s->chunk = SIZE_MAX;
+  return SLS_OK;
+}
+
+/* ------------------------------------------------------------------ */
+/* The public call                                                      */
+
+/* Chunk by chunk; pipelined, chunk c is finished after chunk c+1 has been
+ * enqueued, so that the host's unpacking and the transfers overlap the
+ * kernels. */
+static sls_status_t run_all(sls_cl_run_t *r)
+{
+  size_t c;
+  sls_status_t st = SLS_OK;
+  for (c = 0; c < r->nchunks && st == SLS_OK; c++) {
+    if ((st = sls_cl_run_upload(r, c)) != SLS_OK || (st = sls_cl_run_launch(r, c, SLS_CL_STAGE_ALL, NULL, NULL)) !=
+        SLS_OK || (st = sls_cl_run_download(r, c)) != SLS_OK)
+      break;
+    if (r->nsets == 1)
+      st = sls_cl_run_finish(r, c);
+    else if (c > 0)
+      st = sls_cl_run_finish(r, c - 1);
+  }
+  if (st == SLS_OK && r->nsets > 1 && r->nchunks > 0)
+    st = sls_cl_run_finish(r, r->nchunks - 1);
+  return st;
+}
+
+/* The call's own log callback (opt->log), when it has one, takes over from
+ * the backend's for the duration of the call. */
+sls_status_t sls_project_opencl(sls_opencl_t *cl, const sls_batch_view_t *b, const sls_options_t *opt,
+                                sls_result_t *results, double *mapped)
+{
+  sls_options_t defaults;
+  sls_cl_log_scope_t scope;
+  sls_cl_run_t *r = NULL;
+  sls_status_t st;
+  if (!cl || !b)
     return SLS_ERR_INVALID_ARGUMENT;
   if (!opt) {
     sls_options_init(&defaults);
     opt = &defaults;
   }
-  cl->staged->st_prog = NULL;
-  if ((st = sls_batch_view_validate(b)) != SLS_OK)
-    return st;
-  P = b->nproblems;
-  fn = (int)opt->functional;
-  if (P == 0 || fn < 0 || fn > SLS_FUNCTIONAL_H_USER || (fn == SLS_FUNCTIONAL_H_USER && !b->u))
-    return SLS_ERR_INVALID_ARGUMENT;
-  if ((st = get_program(cl, opt->precision, &prog)) != SLS_OK)
-    return st;
-  isd = prog->is_double;
-  rs = isd ? sizeof(double) : sizeof(float);
-  o2 = *opt;
-  o2.precision = isd ? SLS_PRECISION_DOUBLE : SLS_PRECISION_FLOAT;
-  nl = b->loop_ptr[P];
-  npairs = b->pair_ptr[nl];
-  ninner = b->inner_ptr[P];
-  npad = pad16(P);
-  cs.np = P;
-  cs.nl = nl;
-  cs.npairs = npairs;
-  cs.ninner = ninner;
-  {
-    unsigned long long bud = cl->global_mem ? cl->global_mem / 2 : (1ull << 30);
-    if (cl->max_alloc && cl->max_alloc < bud)
-      bud = cl->max_alloc;
-    if (chunk_bytes(&cs, rs) > bud || P > SLS_MAX_IDX || nl > SLS_MAX_IDX ||
-        npairs > SLS_MAX_IDX || ninner > SLS_MAX_IDX) {
-      cl_logf(cl, SLS_LOG_ERROR, "staged batch needs more than one chunk");
-      return SLS_ERR_DEVICE_MEMORY;
-    }
-  }
-  free(cl->staged->st_shift);
-  free(cl->staged->st_owner);
-  cl->staged->st_shift = NULL;
-  cl->staged->st_owner = malloc((ninner + 1) * sizeof *cl->staged->st_owner);
-  h_pl = malloc((P + 1) * sizeof *h_pl);
-  h_pi = malloc((P + 1) * sizeof *h_pi);
-  h_lp = malloc((nl + 1) * sizeof *h_lp);
-  h_u = malloc(npad * 6 * rs + 1);
-  if (!cl->staged->st_owner || !h_pl || !h_pi || !h_lp || !h_u) {
-    st = SLS_ERR_NO_MEMORY;
-    goto cleanup;
-  }
-  if ((st = ensure_buffer(cl, B_PROB_LOOP, (P + 1) * 4)) != SLS_OK ||
-      (st = ensure_buffer(cl, B_PROB_INNER, (P + 1) * 4)) != SLS_OK ||
-      (st = ensure_buffer(cl, B_LOOP_PAIR, (nl + 1) * 4)) != SLS_OK ||
-      (st = ensure_buffer(cl, B_OWNER, ninner * 4)) != SLS_OK ||
-      (st = ensure_buffer(cl, B_X, npairs * 3 * rs)) != SLS_OK ||
-      (st = ensure_buffer(cl, B_Y, npairs * 3 * rs)) != SLS_OK ||
-      (st = ensure_buffer(cl, B_Z, ninner * 3 * rs)) != SLS_OK ||
-      (st = ensure_buffer(cl, B_OUT, ninner * 3 * rs)) != SLS_OK ||
-      (st = ensure_buffer(cl, B_U, npad * 6 * rs)) != SLS_OK ||
-      (st = ensure_buffer(cl, B_MOM, npad * SLS_MOM_FIELDS * rs)) != SLS_OK ||
-      (st = ensure_buffer(cl, B_MAP, npad * SLS_MAP_FIELDS * rs)) != SLS_OK ||
-      (st = ensure_buffer(cl, B_STATUS, npad * sizeof(cl_int))) != SLS_OK ||
-      (st = ensure_buffer(cl, B_CASE, npad * sizeof(cl_int))) != SLS_OK)
-    goto cleanup;
-  for (p = 0; p <= P; p++) {
-    h_pl[p] = (cl_uint)b->loop_ptr[p];
-    h_pi[p] = (cl_uint)b->inner_ptr[p];
-  }
-  for (l = 0; l <= nl; l++)
-    h_lp[l] = (cl_uint)b->pair_ptr[l];
-  for (p = 0; p < P; p++)
-    for (i = h_pi[p]; i < h_pi[p + 1]; i++)
-      cl->staged->st_owner[i] = (cl_uint)p;
-  CL_TRY(clEnqueueWriteBuffer(cl->queue, cl->project->buf[B_PROB_LOOP], CL_TRUE, 0, (P + 1) * 4, h_pl, 0,
-                              NULL, NULL), "write problem offsets");
-  CL_TRY(clEnqueueWriteBuffer(cl->queue, cl->project->buf[B_PROB_INNER], CL_TRUE, 0, (P + 1) * 4, h_pi, 0,
-                              NULL, NULL), "write inner offsets");
-  CL_TRY(clEnqueueWriteBuffer(cl->queue, cl->project->buf[B_LOOP_PAIR], CL_TRUE, 0, (nl + 1) * 4, h_lp, 0,
-                              NULL, NULL), "write loop offsets");
-  if (ninner)
-    CL_TRY(clEnqueueWriteBuffer(cl->queue, cl->project->buf[B_OWNER], CL_TRUE, 0, ninner * 4, cl->staged->st_owner,
-                                0, NULL, NULL), "write owners");
-  if (isd) {
-    if (npairs) {
-      CL_TRY(clEnqueueWriteBuffer(cl->queue, cl->project->buf[B_X], CL_TRUE, 0, npairs * 3 * rs, b->x, 0,
-                                  NULL, NULL), "write x");
-      CL_TRY(clEnqueueWriteBuffer(cl->queue, cl->project->buf[B_Y], CL_TRUE, 0, npairs * 3 * rs, b->y, 0,
-                                  NULL, NULL), "write y");
-    }
-    if (ninner)
-      CL_TRY(clEnqueueWriteBuffer(cl->queue, cl->project->buf[B_Z], CL_TRUE, 0, ninner * 3 * rs, b->z, 0,
-                                  NULL, NULL), "write z");
-  } else {
-    /* the per-problem shift of project_chunks */
-    cl->staged->st_shift = calloc(6 * P, sizeof(double));
-    h_x = malloc(npairs * 3 * sizeof(float) + 1);
-    h_y = malloc(npairs * 3 * sizeof(float) + 1);
-    h_z = malloc(ninner * 3 * sizeof(float) + 1);
-    if (!cl->staged->st_shift || !h_x || !h_y || !h_z) {
-      st = SLS_ERR_NO_MEMORY;
-      goto cleanup;
-    }
-    for (p = 0; p < P; p++) {
-      const size_t q0 = b->pair_ptr[b->loop_ptr[p]], q1 = b->pair_ptr[b->loop_ptr[p + 1]];
-      double *sh = cl->staged->st_shift + 6 * p;
-      int a;
-      if (q1 > q0)
-        for (a = 0; a < 3; a++) {
-          sh[a] = b->x[3 * q0 + a];
-          sh[3 + a] = fn == SLS_FUNCTIONAL_G ? b->x[3 * q0 + a] : b->y[3 * q0 + a];
-        }
-      for (i = q0; i < q1; i++)
-        for (a = 0; a < 3; a++) {
-          h_x[3 * i + a] = (float)(b->x[3 * i + a] - sh[a]);
-          h_y[3 * i + a] = (float)(b->y[3 * i + a] - sh[3 + a]);
-        }
-      for (i = b->inner_ptr[p]; i < b->inner_ptr[p + 1]; i++)
-        for (a = 0; a < 3; a++)
-          h_z[3 * i + a] = (float)(b->z[3 * i + a] - sh[a]);
-    }
-    if (npairs) {
-      CL_TRY(clEnqueueWriteBuffer(cl->queue, cl->project->buf[B_X], CL_TRUE, 0, npairs * 3 * rs, h_x, 0,
-                                  NULL, NULL), "write x");
-      CL_TRY(clEnqueueWriteBuffer(cl->queue, cl->project->buf[B_Y], CL_TRUE, 0, npairs * 3 * rs, h_y, 0,
-                                  NULL, NULL), "write y");
-    }
-    if (ninner)
-      CL_TRY(clEnqueueWriteBuffer(cl->queue, cl->project->buf[B_Z], CL_TRUE, 0, ninner * 3 * rs, h_z, 0,
-                                  NULL, NULL), "write z");
-  }
-  {
-    int a;
-    for (p = 0; p < npad; p++)
-      for (a = 0; a < 6; a++) {
-        double v = (fn == SLS_FUNCTIONAL_H_USER && p < P) ? b->u[6 * p + a] : 0.0;
-        if (isd)
-          ((double *)h_u)[a * npad + p] = v;
-        else
-          ((float *)h_u)[a * npad + p] = (float)v;
-      }
-    CL_TRY(clEnqueueWriteBuffer(cl->queue, cl->project->buf[B_U], CL_TRUE, 0, npad * 6 * rs, h_u, 0, NULL,
-                                NULL), "write u");
-  }
-  cl->staged->st_prog = prog;
-  cl->staged->st_np = P;
-  cl->staged->st_ninner = ninner;
-  cl->staged->st_fn = fn;
-  cl->staged->st_tau = sls_options_effective_tau(&o2);
-cleanup:
-  free(h_pl);
-  free(h_pi);
-  free(h_lp);
-  free(h_u);
-  free(h_x);
-  free(h_y);
-  free(h_z);
-  return st;
-}
-
-sls_status_t sls_opencl_stage_run(sls_opencl_t *cl, sls_cl_stage_t stage, double *seconds)
-{
-  sls_status_t st = SLS_OK;
-  cl_uint u_np, u_ninner, u_stride;
-  cl_kernel k;
-  if (!cl || !cl->staged->st_prog)
-    return SLS_ERR_INVALID_ARGUMENT;
-  u_np = (cl_uint)cl->staged->st_np;
-  u_ninner = (cl_uint)cl->staged->st_ninner;
-  u_stride = (cl_uint)pad16(cl->staged->st_np);
-  switch (stage) {
-  case SLS_CL_STAGE_MOMENTS:
-    k = cl->staged->st_prog->k[SLS_CLK_MOMENTS];
-    CL_TRY(args_moments(k, &u_np, &u_stride, cl->project->buf), "set sls_moments args");
-    return timed_launch(cl, k, pad16(cl->staged->st_np), seconds);
-  case SLS_CL_STAGE_SOLVE: {
-    double tau_d = cl->staged->st_tau;
-    float tau_f = (float)cl->staged->st_tau;
-    k = cl->staged->st_prog->k[SLS_CLK_SOLVE_H + cl->staged->st_fn];
-    CL_TRY(args_solve(k, &u_stride, cl->staged->st_prog->is_double, &tau_d, &tau_f, cl->project->buf), "set sls_solve args");
-    return timed_launch(cl, k, pad16(cl->staged->st_np), seconds);
-  }
-  case SLS_CL_STAGE_RESIDUAL:
-    k = cl->staged->st_prog->k[SLS_CLK_RESIDUAL];
-    CL_TRY(args_residual(k, &u_np, &u_stride, cl->project->buf), "set sls_residual args");
-    return timed_launch(cl, k, pad16(cl->staged->st_np), seconds);
-  case SLS_CL_STAGE_APPLY:
-    if (!cl->staged->st_ninner) {
-      if (seconds)
-        *seconds = 0;
-      return SLS_OK;
-    }
-    k = cl->staged->st_prog->k[SLS_CLK_APPLY];
-    CL_TRY(args_apply(k, &u_ninner, &u_stride, cl->project->buf), "set sls_apply args");
-    return timed_launch(cl, k, pad16(cl->staged->st_ninner), seconds);
-  default:
-    return SLS_ERR_INVALID_ARGUMENT;
-  }
-cleanup:
-  return st;
-}
-
-sls_status_t sls_opencl_stage_read(sls_opencl_t *cl, double *mapped, sls_status_t *status)
-{
-  sls_status_t st = SLS_OK;
-  size_t rs, i;
-  void *h = NULL;
-  cl_int *hs = NULL;
-  if (!cl || !cl->staged->st_prog)
-    return SLS_ERR_INVALID_ARGUMENT;
-  rs = cl->staged->st_prog->is_double ? sizeof(double) : sizeof(float);
-  if (mapped && cl->staged->st_ninner) {
-    h = cl->staged->st_prog->is_double ? (void *)mapped : malloc(cl->staged->st_ninner * 3 * rs);
-    if (!h)
-      return SLS_ERR_NO_MEMORY;
-    CL_TRY(clEnqueueReadBuffer(cl->queue, cl->project->buf[B_OUT], CL_TRUE, 0, cl->staged->st_ninner * 3 * rs, h, 0,
-                               NULL, NULL), "read mapped points");
-    if (!cl->staged->st_prog->is_double)
-      for (i = 0; i < cl->staged->st_ninner; i++) {
-        const double *sh = cl->staged->st_shift + 6 * cl->staged->st_owner[i];
-        int a;
-        for (a = 0; a < 3; a++)
-          mapped[3 * i + a] = (double)((const float *)h)[3 * i + a] + sh[3 + a];
-      }
-  }
-  if (status) {
-    hs = malloc(cl->staged->st_np * sizeof *hs + 1);
-    if (!hs) {
-      st = SLS_ERR_NO_MEMORY;
-      goto cleanup;
-    }
-    CL_TRY(clEnqueueReadBuffer(cl->queue, cl->project->buf[B_STATUS], CL_TRUE, 0, cl->staged->st_np * sizeof *hs, hs,
-                               0, NULL, NULL), "read statuses");
-    for (i = 0; i < cl->staged->st_np; i++)
-      status[i] = (sls_status_t)hs[i];
-  }
-cleanup:
-  if (h != (void *)mapped)
-    free(h);
-  free(hs);
-  return st;
-}
-
-sls_status_t sls_opencl_svd3_upload(sls_opencl_t *cl, sls_precision_t precision, size_t n,
-                                    const double *a)
-{
-  const sls_cl_program_t *prog = NULL;
-  sls_status_t st;
-  cl_int err = CL_SUCCESS;
-  size_t rs, i, nb[4];
-  void *h = NULL;
-  int slot, j;
-  if (!cl || !a || n == 0 || n > SLS_MAX_IDX)
-    return SLS_ERR_INVALID_ARGUMENT;
-  if ((st = get_program(cl, precision, &prog)) != SLS_OK)
-    return st;
-  slot = prog->is_double;
-  rs = slot ? sizeof(double) : sizeof(float);
-  cl->staged->svd_n = 0;
-  nb[0] = 9 * n * rs;
-  nb[1] = 3 * n * rs;
-  nb[2] = nb[3] = 9 * n * rs;
-  for (j = 0; j < 4; j++) {
-    if (cl->staged->svd_buf[j])
-      clReleaseMemObject(cl->staged->svd_buf[j]);
-    /* the padded work-items clamp to the last matrix: no padding needed */
-    cl->staged->svd_buf[j] = clCreateBuffer(cl->ctx, CL_MEM_READ_WRITE, nb[j], NULL, &err);
-    if (!cl->staged->svd_buf[j] || err != CL_SUCCESS) {
-      cl->staged->svd_buf[j] = NULL;
-      return map_mem_error(err);
-    }
-  }
-  if (!slot) {
-    h = malloc(nb[0]);
-    if (!h)
-      return SLS_ERR_NO_MEMORY;
-    for (i = 0; i < 9 * n; i++)
-      ((float *)h)[i] = (float)a[i];
-  }
-  CL_TRY(clEnqueueWriteBuffer(cl->queue, cl->staged->svd_buf[0], CL_TRUE, 0, nb[0], slot ? (const void *)a : h,
-                              0, NULL, NULL), "write matrices");
-  cl->staged->svd_n = n;
-  cl->staged->svd_isd = slot;
-cleanup:
-  free(h);
-  return st;
-}
-
-sls_status_t sls_opencl_svd3_run(sls_opencl_t *cl, double *seconds)
-{
-  sls_status_t st = SLS_OK;
-  cl_kernel k;
-  cl_uint un;
-  int j;
-  if (!cl || !cl->staged->svd_n)
-    return SLS_ERR_INVALID_ARGUMENT;
-  k = cl->prog[SLS_CL_PROG_PROJECT][cl->staged->svd_isd ? SLS_CL_DOUBLE : SLS_CL_FLOAT].k[SLS_CLK_SVD3];
-  un = (cl_uint)cl->staged->svd_n;
-  CL_TRY(clSetKernelArg(k, 0, sizeof un, &un), "set arg");
-  for (j = 0; j < 4; j++)
-    CL_TRY(clSetKernelArg(k, (cl_uint)(1 + j), sizeof(cl_mem), &cl->staged->svd_buf[j]), "set arg");
-  return timed_launch(cl, k, pad16(cl->staged->svd_n), seconds);
-cleanup:
-  return st;
-}
-
-sls_status_t sls_opencl_svd3_read(sls_opencl_t *cl, double *s, double *u, double *v)
-{
-  sls_status_t st = SLS_OK;
-  double *dst[3];
-  size_t cnt[3], i, rs;
-  void *h = NULL;
-  int j;
-  if (!cl || !cl->staged->svd_n)
-    return SLS_ERR_INVALID_ARGUMENT;
-  dst[0] = s;
-  dst[1] = u;
-  dst[2] = v;
-  cnt[0] = 3 * cl->staged->svd_n;
-  cnt[1] = cnt[2] = 9 * cl->staged->svd_n;
-  rs = cl->staged->svd_isd ? sizeof(double) : sizeof(float);
-  if (!cl->staged->svd_isd && !(h = malloc(9 * cl->staged->svd_n * sizeof(float))))
-    return SLS_ERR_NO_MEMORY;
-  for (j = 0; j < 3; j++) {
-    if (!dst[j])
-      continue;
-    CL_TRY(clEnqueueReadBuffer(cl->queue, cl->staged->svd_buf[1 + j], CL_TRUE, 0, cnt[j] * rs,
-                               cl->staged->svd_isd ? (void *)dst[j] : h, 0, NULL, NULL), "read svd");
-    if (!cl->staged->svd_isd)
-      for (i = 0; i < cnt[j]; i++)
-        dst[j][i] = ((const float *)h)[i];
-  }
-cleanup:
-  free(h);
+  if (b->nproblems == 0)
+    return check_call(b, opt, results, mapped);
+  sls_cl_log_enter(cl, opt->log, opt->log_user, &scope);
+  if ((st = sls_cl_run_new(cl, b, opt, results, mapped, 0, &r)) == SLS_OK)
+    st = run_all(r);
+  sls_cl_run_free(r);
+  sls_cl_log_leave(cl, &scope);
   return st;
 }

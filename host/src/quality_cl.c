@@ -159,8 +159,8 @@ static sls_status_t launch(sls_quality_cl_t *q, qchunk_t *c)
   /* an explicit work-group size: PoCL would otherwise run up to 4096
    * work-items (32768 hexes) as one work-group on one core; the global
    * size is a multiple of 64 */
-  return sls_cl_launch(cl, k, sls_cl_round_up(nblk, 64), sls_cl_local_size(k, cl->dev, 64), NULL,
-                       "sls_hex_quality");
+  return sls_cl_launch(cl, k, sls_cl_round_up(nblk, 64), sls_cl_local_size(k, cl->dev, 64), 0, NULL,
+                       NULL, "sls_hex_quality");
 }
 
 /* One result array of the chunk through a mapping into out (when not

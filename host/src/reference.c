@@ -265,6 +265,8 @@ static int project_one(const sls_batch_view_t *b, const sls_options_t *opt, doub
   const double *x = b->x + 3 * first, *y = b->y + 3 * first;
   double AF[9], wX[3], UF[9], wF[3], VF[9], A[9];
   double cc[3], ee[3]; /* phi(z) = A (z - cc) + ee */
+  double mx[3], my[3], d[3]; /* mean offsets from the first points; cY - cX */
+  double pr[3], off_x[3], off_y[3]; /* cc - x0; cX - cc; cY - ee */
   int a, c, rF;
 
   memset(r, 0, sizeof *r);
@@ -293,8 +295,14 @@ static int project_one(const sls_batch_view_t *b, const sls_options_t *opt, doub
       sx += x[3 * i + a] - x[a];
       sy += y[3 * i + a] - y[a];
     }
-    r->cX[a] = x[a] + sx / (double)m;
-    r->cY[a] = y[a] + sy / (double)m;
+    mx[a] = sx / (double)m;
+    my[a] = sy / (double)m;
+    r->cX[a] = x[a] + mx[a];
+    r->cY[a] = y[a] + my[a];
+    /* Knupp's shift cY - cX in the shifted frame: the first points'
+     * difference (exact for nearby layers) plus the mean offsets, never the
+     * difference of two large centroids */
+    d[a] = (y[a] - x[a]) + (my[a] - mx[a]);
   }
   for (i = 0; i < m; i++)
     for (a = 0; a < 3; a++) {
@@ -313,6 +321,9 @@ static int project_one(const sls_batch_view_t *b, const sls_options_t *opt, doub
   memcpy(r->sigma, wF, sizeof wF);
   memcpy(cc, r->cX, sizeof cc);
   memcpy(ee, r->cY, sizeof ee);
+  memcpy(pr, mx, sizeof pr);
+  memset(off_x, 0, sizeof off_x);
+  memset(off_y, 0, sizeof off_y);
 
   switch (opt->functional) {
   case SLS_FUNCTIONAL_F:
@@ -372,9 +383,7 @@ static int project_one(const sls_batch_view_t *b, const sls_options_t *opt, doub
   }
   case SLS_FUNCTIONAL_G: {
     /* x~ = x - 2cX + cY = x^ + d, y~ = y - cX = y^ + d, d = cY - cX */
-    double d[3], wG[3], UG[9], VG[9];
-    for (a = 0; a < 3; a++)
-      d[a] = r->cY[a] - r->cX[a];
+    double wG[3], UG[9], VG[9];
     for (a = 0; a < 3; a++)
       for (i = 0; i < m; i++)
         ws->col[(size_t)a * m + i] = ws->xh[3 * i + a] + d[a];
@@ -384,10 +393,13 @@ static int project_one(const sls_batch_view_t *b, const sls_options_t *opt, doub
     }
     svd3_ref(A, tau, UG, wG, VG);
     memcpy(r->sigma, wG, sizeof wG);
-    /* phi_G(z) = A_G (z - 2cX + cY) + cX */
+    /* phi_G(z) = A_G (z - 2cX + cY) + cX; the offsets of the fit's
+     * points from cc and ee are d itself */
     for (a = 0; a < 3; a++) {
       cc[a] = r->cX[a] - d[a];
       ee[a] = r->cX[a];
+      pr[a] = mx[a] - d[a];
+      off_x[a] = off_y[a] = d[a];
     }
     r->kase = SLS_CASE_G;
     break;
@@ -417,13 +429,11 @@ static int project_one(const sls_batch_view_t *b, const sls_options_t *opt, doub
 
   memcpy(r->A, A, sizeof A);
   {
-    double Ac[3], sum = 0, off_x[3], off_y[3];
+    double Ac[3], sum = 0;
     matvec3(A, cc, Ac);
-    for (a = 0; a < 3; a++) {
+    for (a = 0; a < 3; a++)
       r->t[a] = ee[a] - Ac[a];
-      off_x[a] = r->cX[a] - cc[a]; /* x - cc = x^ + off_x */
-      off_y[a] = r->cY[a] - ee[a]; /* y - ee = y^ + off_y */
-    }
+    /* x - cc = x^ + off_x, y - ee = y^ + off_y */
     for (i = 0; i < m; i++) {
       double dx[3], Adx[3];
       for (a = 0; a < 3; a++)
@@ -435,13 +445,13 @@ static int project_one(const sls_batch_view_t *b, const sls_options_t *opt, doub
       }
     }
     r->rms = sqrt(sum / (double)m);
-    /* inner points: A (z - cc) + ee, the difference first so that large
-     * offsets cancel exactly */
+    /* inner points: A (z - cc) + ee, with z - cc = (z - x0) - (cc - x0):
+     * the differences first, so that large offsets cancel exactly */
     for (i = 0; i < nz; i++) {
       const double *z = b->z + 3 * (b->inner_ptr[p] + i);
       double dz[3];
       for (a = 0; a < 3; a++)
-        dz[a] = z[a] - cc[a];
+        dz[a] = (z[a] - x[a]) - pr[a];
       matvec3(A, dz, mapped + 3 * (b->inner_ptr[p] + i));
       for (a = 0; a < 3; a++)
         mapped[3 * (b->inner_ptr[p] + i) + a] += ee[a];

@@ -256,7 +256,7 @@ static sls_status_t launch(sls_opencl_t *cl, const sls_cl_program_t *prog, const
   /* an explicit work-group size: left to itself PoCL makes the whole
    * launch one work-group (one core) when it is this small */
   lsize = sls_cl_local_size(k, cl->dev, 16);
-  return sls_cl_launch(cl, k, gsize, lsize, NULL, "the sweep kernel");
+  return sls_cl_launch(cl, k, gsize, lsize, 0, NULL, NULL, "the sweep kernel");
 }
 
 /* Map the output, add each volume's origin back into out, unmap. */

@@ -95,7 +95,7 @@ if [ $have_device -eq 0 ]; then
   [ "$fails" -eq 0 ] && exit 77
   exit 1
 fi
-msg="common.cl:10:1"
+msg="common.cl:$(($(wc -l <"$KDIR/common.cl") + 1)):1"
 fault kernel-build SWEEPLS_KERNEL_DIR="$WORK/badk"
 msg="does not fit the device memory budget of 1024 bytes"
 fault memory-1k SWEEPLS_DEVICE_MEM_CAP=1k
