@@ -3,9 +3,8 @@
 #define CAT(a, b) CAT_(a, b)
 #define FN(name) CAT(name, SFX)
 
-void FN(sls_bench_moments_)(size_t P, const size_t *loop_ptr, const size_t *pair_ptr,
-                            const size_t *inner_ptr, const R *x, const R *y, const R *z, R *mom,
-                            int *status)
+void FN(sls_bench_moments_)(size_t P, const size_t *loop_ptr, const size_t *pair_ptr, const R *x, const R *y,
+                            R *mom, int *status)
 {
   size_t p, l, i;
   for (p = 0; p < P; p++) {
@@ -31,8 +30,6 @@ void FN(sls_bench_moments_)(size_t P, const size_t *loop_ptr, const size_t *pair
         s[a] += x[3 * i + a] - o[a];
         s[3 + a] += y[3 * i + a] - o[3 + a];
       }
-    for (i = 3 * inner_ptr[p]; i < 3 * inner_ptr[p + 1]; i++)
-      fin &= isfinite(z[i]) != 0;
     if (!fin && st == 0)
       st = 2;
     inv = m ? (R)1 / (R)m : (R)0;
@@ -90,19 +87,22 @@ void FN(sls_bench_moments_)(size_t P, const size_t *loop_ptr, const size_t *pair
 }
 
 void FN(sls_bench_apply_)(size_t P, const size_t *inner_ptr, const R *z, const int *status,
-                          const R *map, R *out)
+                          const R *map, R *out, int *zbad)
 {
   size_t p, i;
   for (p = 0; p < P; p++) {
     const R *m = map + SLS_BENCH_MAP * p;
     const int ok = status[p] == 0;
+    int fin = 1;
     for (i = inner_ptr[p]; i < inner_ptr[p + 1]; i++) {
       const R d0 = z[3 * i] - m[9], d1 = z[3 * i + 1] - m[10], d2 = z[3 * i + 2] - m[11];
       R *o = out + 3 * i;
+      fin &= isfinite(z[3 * i]) && isfinite(z[3 * i + 1]) && isfinite(z[3 * i + 2]);
       o[0] = ok ? m[0] * d0 + m[1] * d1 + m[2] * d2 + m[12] : (R)NAN;
       o[1] = ok ? m[3] * d0 + m[4] * d1 + m[5] * d2 + m[13] : (R)NAN;
       o[2] = ok ? m[6] * d0 + m[7] * d1 + m[8] * d2 + m[14] : (R)NAN;
     }
+    zbad[p] = !fin;
   }
 }
 

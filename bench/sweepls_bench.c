@@ -448,7 +448,7 @@ typedef struct proj_ctx {
   /* scalar: float copies (shifted like the device's), moments, maps */
   float *xf, *yf, *zf, *momf, *mapf, *outf;
   double *momd, *mapd, *outd;
-  int *status;
+  int *status, *zbad;
   int which; /* 0 moments, 1 solve, 2 apply */
   int dbl;
   sls_result_t *res;
@@ -468,11 +468,9 @@ static int run_stage_scalar(void *ctx, double *dev)
   (void)dev;
   if (p->which == 0) {
     if (p->dbl)
-      sls_bench_moments_d(b->nproblems, b->loop_ptr, b->pair_ptr, b->inner_ptr, b->x, b->y, b->z,
-                          p->momd, p->status);
+      sls_bench_moments_d(b->nproblems, b->loop_ptr, b->pair_ptr, b->x, b->y, p->momd, p->status);
     else
-      sls_bench_moments_f(b->nproblems, b->loop_ptr, b->pair_ptr, b->inner_ptr, p->xf, p->yf,
-                          p->zf, p->momf, p->status);
+      sls_bench_moments_f(b->nproblems, b->loop_ptr, b->pair_ptr, p->xf, p->yf, p->momf, p->status);
   } else if (p->which == 1) {
     size_t i;
     /* the solve overwrites the statuses: start each run from the moments' */
@@ -481,9 +479,9 @@ static int run_stage_scalar(void *ctx, double *dev)
     sls_bench_solve_d(b->nproblems, 1e-6, p->momd, p->status, p->mapd);
   } else {
     if (p->dbl)
-      sls_bench_apply_d(b->nproblems, b->inner_ptr, b->z, p->status, p->mapd, p->outd);
+      sls_bench_apply_d(b->nproblems, b->inner_ptr, b->z, p->status, p->mapd, p->outd, p->zbad);
     else
-      sls_bench_apply_f(b->nproblems, b->inner_ptr, p->zf, p->status, p->mapf, p->outf);
+      sls_bench_apply_f(b->nproblems, b->inner_ptr, p->zf, p->status, p->mapf, p->outf, p->zbad);
   }
   return 0;
 }
@@ -498,24 +496,34 @@ static int run_layer(void *ctx, double *dev)
 }
 
 /* Bytes each stage moves per run (compulsory traffic: every input read
- * once, every output written once), for a real of rs bytes. */
-static double moments_bytes(const sls_batch_view_t *b, double rs)
+ * once, every output written once), for reals of rs bytes and coordinates
+ * of ins bytes (the float program reads and writes double coordinates on a
+ * host-memory device). */
+static double moments_bytes(const sls_batch_view_t *b, double rs, double ins)
 {
-  const double P = (double)b->nproblems, np = (double)sls_batch_view_npairs(b),
-               nz = (double)sls_batch_view_ninner(b);
-  return 6 * rs * np + 3 * rs * nz + 4.0 * (2 * P + (double)b->loop_ptr[b->nproblems]) +
-         (30 * rs + 4) * P;
+  const double P = (double)b->nproblems, np = (double)sls_batch_view_npairs(b);
+  return 6 * ins * np + 4.0 * (2 * P + (double)b->loop_ptr[b->nproblems]) + (33 * rs + 4) * P;
 }
 
-static double apply_bytes(const sls_batch_view_t *b, double rs)
+/* z in (checked), mapped out, the map of each problem */
+static double apply_bytes(const sls_batch_view_t *b, double rs, double ins)
 {
   const double P = (double)b->nproblems, nz = (double)sls_batch_view_ninner(b);
-  return (6 * rs + 4) * nz + (15 * rs + 4) * P;
+  return 6 * ins * nz + (15 * rs + 4) * P;
 }
 
 static double solve_bytes(const sls_batch_view_t *b, double rs)
 {
-  return (double)b->nproblems * ((21 + 6 + 3) * rs + 25 * rs + 12);
+  return (double)b->nproblems * ((33 + 6) * rs + 24 * rs + 12);
+}
+
+/* The whole call: the caller's offsets, x, y, z (double) read once, the
+ * mapped points and the results written once. */
+static double layer_bytes(const sls_batch_view_t *b)
+{
+  const double P = (double)b->nproblems, np = (double)sls_batch_view_npairs(b),
+               nz = (double)sls_batch_view_ninner(b), nl = (double)b->loop_ptr[b->nproblems];
+  return 8 * (6 * np + 6 * nz) + 8.0 * (2 * P + nl + 3) + (double)sizeof(sls_result_t) * P;
 }
 
 static void bench_projector(const cfg_t *c, sls_opencl_t *cl, double *t)
@@ -540,6 +548,7 @@ static void bench_projector(const cfg_t *c, sls_opencl_t *cl, double *t)
   sls_options_init(&p.opt);
   p.opt.log = log_cb;
   p.status = malloc(2 * P * sizeof *p.status);
+  p.zbad = malloc(P * sizeof *p.zbad);
   p.momd = malloc(SLS_BENCH_MOM * P * sizeof *p.momd);
   p.mapd = malloc(SLS_BENCH_MAP * P * sizeof *p.mapd);
   p.outd = malloc(3 * nz * sizeof *p.outd + 1);
@@ -552,7 +561,7 @@ static void bench_projector(const cfg_t *c, sls_opencl_t *cl, double *t)
   p.res = malloc(P * sizeof *p.res);
   p.mapped = malloc(3 * nz * sizeof *p.mapped + 1);
   cl_mapped = malloc(3 * nz * sizeof *cl_mapped + 1);
-  if (!p.status || !p.momd || !p.mapd || !p.outd || !p.xf || !p.yf || !p.zf || !p.momf ||
+  if (!p.status || !p.zbad || !p.momd || !p.mapd || !p.outd || !p.xf || !p.yf || !p.zf || !p.momf ||
       !p.mapf || !p.outf || !p.res || !p.mapped || !cl_mapped) {
     note("projector: out of memory");
     goto cleanup;
@@ -578,7 +587,7 @@ static void bench_projector(const cfg_t *c, sls_opencl_t *cl, double *t)
     p.dbl = dbl;
     if (time_it(c, run_stage_scalar, &p, t) == 0)
       add_row("moments", "reference", prec_name(dbl), t, c->reps, (double)np,
-              moments_bytes(&p.v, dbl ? 8 : 4), 1, "pair");
+              moments_bytes(&p.v, dbl ? 8 : 4, dbl ? 8 : 4), 1, "pair");
   }
   p.dbl = 1;
   run_stage_scalar(&p, NULL); /* the double moments again, for the solve */
@@ -603,7 +612,7 @@ static void bench_projector(const cfg_t *c, sls_opencl_t *cl, double *t)
     p.dbl = dbl;
     if (time_it(c, run_stage_scalar, &p, t) == 0)
       add_row("apply", "reference", prec_name(dbl), t, c->reps, (double)nz,
-              apply_bytes(&p.v, dbl ? 8 : 4), 1, "point");
+              apply_bytes(&p.v, dbl ? 8 : 4, dbl ? 8 : 4), 1, "point");
   }
 
   /* OpenCL stages, one kernel at a time on the staged batch */
@@ -618,7 +627,7 @@ static void bench_projector(const cfg_t *c, sls_opencl_t *cl, double *t)
       continue;
     }
     for (s = SLS_CL_STAGE_MOMENTS; s < SLS_CL_STAGE_COUNT; s++) {
-      const double rs = dbl ? 8 : 4;
+      const double rs = dbl ? 8 : 4, ins = (double)sls_opencl_stage_io_bytes(cl);
       p.stage = (sls_cl_stage_t)s;
       if (!names[s]) { /* residual: run once so the map is complete */
         sls_opencl_stage_run(cl, p.stage, NULL);
@@ -630,15 +639,15 @@ static void bench_projector(const cfg_t *c, sls_opencl_t *cl, double *t)
       }
       add_row(names[s], "opencl", prec_name(dbl), t, c->reps,
               s == SLS_CL_STAGE_MOMENTS ? (double)np : s == SLS_CL_STAGE_SOLVE ? (double)P : (double)nz,
-              s == SLS_CL_STAGE_MOMENTS ? moments_bytes(&p.v, rs)
-              : s == SLS_CL_STAGE_SOLVE ? solve_bytes(&p.v, rs) : apply_bytes(&p.v, rs),
+              s == SLS_CL_STAGE_MOMENTS ? moments_bytes(&p.v, rs, ins)
+              : s == SLS_CL_STAGE_SOLVE ? solve_bytes(&p.v, rs) : apply_bytes(&p.v, rs, ins),
               s != SLS_CL_STAGE_SOLVE, units[s]);
     }
     sls_opencl_stage_read(cl, cl_mapped, NULL);
     /* the whole batch as a user runs it */
     if (time_it(c, run_layer, &p, t) == 0) {
       size_t diff = 0;
-      add_row("layer", "opencl", prec_name(dbl), t, c->reps, (double)P, -1, 0, "problem");
+      add_row("layer", "opencl", prec_name(dbl), t, c->reps, (double)P, layer_bytes(&p.v), 1, "problem");
       /* sanity: the staged kernels give the layer's points */
       for (i = 0; i < 3 * nz; i++)
         diff += !(fabs(cl_mapped[i] - p.mapped[i]) <= 1e-12 * (1 + fabs(p.mapped[i])));
@@ -650,7 +659,7 @@ static void bench_projector(const cfg_t *c, sls_opencl_t *cl, double *t)
   p.opt.precision = SLS_PRECISION_DOUBLE;
   if (time_it(c, run_layer, &p, t) == 0) {
     double worst = 0;
-    add_row("layer", "reference", "double", t, c->reps, (double)P, -1, 0, "problem");
+    add_row("layer", "reference", "double", t, c->reps, (double)P, layer_bytes(&p.v), 1, "problem");
     /* sanity: the bench's scalar steps against the reference backend */
     for (i = 0; i < 3 * nz; i++) {
       double d = fabs(p.outd[i] - p.mapped[i]) / (1 + fabs(p.mapped[i]));
@@ -663,6 +672,7 @@ static void bench_projector(const cfg_t *c, sls_opencl_t *cl, double *t)
 cleanup:
   sls_batch_destroy(batch);
   free(p.status);
+  free(p.zbad);
   free(p.momd);
   free(p.mapd);
   free(p.outd);
@@ -1099,15 +1109,20 @@ static const row_t *find(const char *stage, const char *backend, const char *pre
 static void print_targets(void)
 {
   const row_t *a, *b;
-  printf("\ntargets (median figures):\n");
+  printf("\ntargets (median figures of this run):\n");
   if ((a = find("moments", "opencl", "double")))
     printf("  moments opencl double: %.0f%% of memcpy (target >= 70%%)\n", 100 * row_frac(a));
   if ((a = find("apply", "opencl", "double")))
-    printf("  apply   opencl double: %.0f%% of memcpy (target >= 70%%)\n", 100 * row_frac(a));
+    printf("  apply   opencl double: %.0f%% of memcpy (target >= 80%%)\n", 100 * row_frac(a));
   if ((a = find("layer", "opencl", "double")) && (b = find("layer", "reference", "double")))
     printf("  layer   opencl double / reference: %.2fx (target >= 5x)\n", b->med / a->med);
+  if ((a = find("layer", "opencl", "double")))
+    printf("  layer   opencl double: %.0f%% of its bound, %.3g GB read and written once at the memcpy rate "
+           "(target >= 50%%)\n", 100 * row_frac(a), a->bytes * 1e-9);
   if ((a = find("layer", "opencl", "float")) && (b = find("layer", "reference", "double")))
     printf("  layer   opencl float / reference: %.2fx\n", b->med / a->med);
+  if ((a = find("layer", "opencl", "float")) && (b = find("layer", "opencl", "double")))
+    printf("  layer   opencl float / double speed: %.2f (target >= 1 on the CPU device)\n", b->med / a->med);
   if ((a = find("svd3", "opencl", "float")))
     printf("  svd3    opencl float: %.2f ns per SVD (target <= 10 ns)\n", a->med / a->items * 1e9);
   if ((a = find("sweep_rotated", "opencl", "double")) && (b = find("gmsh_extrude", "gmsh", "double")))

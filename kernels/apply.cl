@@ -1,15 +1,14 @@
 /* Applying the fitted maps, as segmented kernels shaped like sls_moments
  * (project_layout.h): the RMS boundary residual (a sum per segment of a
  * problem's pairs; the host adds a problem's segments) and the mapped inner
- * points (a segment per run of a problem's inner points).  Both evaluate
+ * points (tiles over the chunk's inner points, whatever the problems).  Both evaluate
  * phi(z) = A ((z - ox) - p) + q + oy with the differences first, so that a
  * large common offset of the coordinates cancels before it meets A.
  *
  * The inner points are read once per layer batch, here: sls_apply checks
- * them while it maps them, and a segment with a NaN or Inf says so in its
- * flag (the sum of v - v over its coordinates, 0 exactly when all are
- * finite), from which the host gives that problem bad_value and nothing
- * else changes. */
+ * them while it maps them, and a problem with a NaN or Inf says so in its
+ * flag, from which the host gives that problem bad_value and nothing else
+ * changes. */
 
 /* The map of problem p (plane stride `stride`), named. */
 typedef struct sls_map {
@@ -47,17 +46,17 @@ __attribute__((always_inline)) inline void sls_residual_segment(
     __global const uint *loop_pair, __global const in_t *x, __global const in_t *y, __global const real_t *map,
     __global real_t *rpart, __local real_t *red)
 {
-  const uint lid = get_local_id(0), lanes = get_local_size(0), s = seg0 + get_group_id(0);
-  const uint p = seg_prob[s], a = seg_first[s];
-  const uint pfirst = loop_pair[prob_loop[p]], pend = loop_pair[prob_loop[p + 1]];
-  const uint b = min(a + SLS_SEG_K * lanes, pend);
+  const size_t lid = get_local_id(0), lanes = get_local_size(0), s = seg0 + get_group_id(0);
+  const uint p = seg_prob[s];
+  const size_t a = seg_first[s], pfirst = loop_pair[prob_loop[p]], pend = loop_pair[prob_loop[p + 1]];
+  const size_t b = min(a + SLS_SEG_K * lanes, pend), last = npairs - 1;
   const in_t ox0 = x[3 * pfirst], ox1 = x[3 * pfirst + 1], ox2 = x[3 * pfirst + 2];
   const in_t oy0 = y[3 * pfirst], oy1 = y[3 * pfirst + 1], oy2 = y[3 * pfirst + 2];
   const sls_map_t m = sls_map_load(map, p, stride);
   real_t sum = 0;
 #pragma unroll
   for (uint t = 0; t < SLS_SEG_K; t++) {
-    const uint i = a + t * lanes + lid, ic = clamp ? min(i, npairs - 1) : i;
+    const size_t i = a + t * lanes + lid, ic = clamp ? min(i, last) : i;
     const real_t h0 = sls_rel(x, ic, 0, ox0) - m.p0, h1 = sls_rel(x, ic, 1, ox1) - m.p1;
     const real_t h2 = sls_rel(x, ic, 2, ox2) - m.p2;
     const real_t e0 = (sls_rel(y, ic, 0, oy0) - m.q0) - (m.a00 * h0 + m.a01 * h1 + m.a02 * h2);
@@ -66,9 +65,9 @@ __attribute__((always_inline)) inline void sls_residual_segment(
     sum += i < b ? e0 * e0 + e1 * e1 + e2 * e2 : (real_t)0;
   }
   SLS_RED(0, lid) = sum;
-  sls_tree_sum(red, 1);
+  barrier(CLK_LOCAL_MEM_FENCE);
   if (lid == 0)
-    rpart[s] = SLS_RED(0, 0);
+    rpart[s] = sls_field_sum(red, 0);
 }
 
 __kernel void sls_residual(const uint seg0, const uint nseg, const uint npairs, const uint stride,
@@ -92,68 +91,52 @@ __kernel void sls_residual_tail(const uint seg0, const uint nseg, const uint npa
                        red);
 }
 
-/* One segment of a problem's inner points: mapped, and checked.  Points of
- * a problem without a map become NaN.  The problem's origin is its first x
- * point, or 0 for a problem with no pairs (then it has no map either). */
-__attribute__((always_inline)) inline void sls_apply_segment(
-    const uint seg0, const uint ninner, const int clamp, const uint stride,
-    __global const uint *aseg_prob, __global const uint *aseg_first, __global const uint *prob_loop,
-    __global const uint *loop_pair, __global const uint *prob_inner, __global const in_t *x,
-    __global const in_t *y, __global const in_t *z, __global const int *status, __global const real_t *map,
-    __global in_t *out, __global real_t *abad, __local real_t *red)
-{
-  const uint lid = get_local_id(0), lanes = get_local_size(0), s = seg0 + get_group_id(0);
-  const uint p = aseg_prob[s], a = aseg_first[s];
-  const uint b = min(a + SLS_SEG_K * lanes, prob_inner[p + 1]);
-  const uint pfirst = loop_pair[prob_loop[p]], has = loop_pair[prob_loop[p + 1]] > pfirst;
-  const uint po = has ? pfirst : 0;
-  const in_t ox0 = has ? x[3 * po] : 0, ox1 = has ? x[3 * po + 1] : 0, ox2 = has ? x[3 * po + 2] : 0;
-  const in_t oy0 = has ? y[3 * po] : 0, oy1 = has ? y[3 * po + 1] : 0, oy2 = has ? y[3 * po + 2] : 0;
-  const sls_map_t m = sls_map_load(map, p, stride);
-  const int ok = status[p] == SLS_ST_OK;
-  real_t fin = 0;
-#pragma unroll
-  for (uint t = 0; t < SLS_SEG_K; t++) {
-    const uint i = a + t * lanes + lid, ic = clamp ? min(i, ninner - 1) : i;
-    const real_t h0 = sls_rel(z, ic, 0, ox0) - m.p0, h1 = sls_rel(z, ic, 1, ox1) - m.p1;
-    const real_t h2 = sls_rel(z, ic, 2, ox2) - m.p2;
-    const real_t o0 = m.a00 * h0 + m.a01 * h1 + m.a02 * h2 + m.q0;
-    const real_t o1 = m.a10 * h0 + m.a11 * h1 + m.a12 * h2 + m.q1;
-    const real_t o2 = m.a20 * h0 + m.a21 * h1 + m.a22 * h2 + m.q2;
-    const int v = i < b;
-    fin += v ? (h0 - h0) + (h1 - h1) + (h2 - h2) : (real_t)0;
-    if (v) {
-      out[3 * (size_t)i] = ok ? (in_t)o0 + oy0 : (in_t)NAN;
-      out[3 * (size_t)i + 1] = ok ? (in_t)o1 + oy1 : (in_t)NAN;
-      out[3 * (size_t)i + 2] = ok ? (in_t)o2 + oy2 : (in_t)NAN;
-    }
-  }
-  SLS_RED(0, lid) = fin;
-  sls_tree_sum(red, 1);
-  if (lid == 0)
-    abad[s] = SLS_RED(0, 0);
-}
-
-__kernel void sls_apply(const uint seg0, const uint ninner, const uint stride,
-                        __global const uint *aseg_prob, __global const uint *aseg_first,
+/* The mapped inner points: one work-item per point, over the chunk's
+ * inner points in tiles of SLS_APPLY_K * lanes (one tile per work-group,
+ * work-item l taking points first + t lanes + l), so that consecutive
+ * work-items map consecutive points whatever the problems' sizes: on a GPU
+ * the loads are coalesced, on PoCL the work-group walks the arrays as one
+ * stream.  tile_prob[g] is the problem that owns the first point of tile
+ * g; a work-item steps from there to the problem of its own point (the
+ * points of a problem are contiguous).
+ *
+ * Points of a problem without a map become NaN.  The problem's origin is
+ * its first x point, or 0 for a problem with no pairs (then it has no map
+ * either).  A work-item that meets a NaN or Inf stores 1 into its
+ * problem's flag (the host zeroes the flags first): only the value 1 is
+ * ever stored there, so the stores of several work-items agree, and no
+ * reduction is needed for a case that almost never happens. */
+__kernel void sls_apply(const uint ninner, const uint stride, __global const uint *tile_prob,
                         __global const uint *prob_loop, __global const uint *loop_pair,
                         __global const uint *prob_inner, __global const in_t *x, __global const in_t *y,
                         __global const in_t *z, __global const int *status, __global const real_t *map,
-                        __global in_t *out, __global real_t *abad)
+                        __global in_t *out, __global int *zbad)
 {
-  __local real_t red[SLS_SEG_MAX_LANES];
-  sls_apply_segment(seg0, ninner, 0, stride, aseg_prob, aseg_first, prob_loop, loop_pair, prob_inner, x, y,
-                    z, status, map, out, abad, red);
-}
-
-__kernel void sls_apply_tail(const uint seg0, const uint ninner, const uint stride,
-                             __global const uint *aseg_prob, __global const uint *aseg_first,
-                             __global const uint *prob_loop, __global const uint *loop_pair,
-                             __global const uint *prob_inner, __global const in_t *x, __global const in_t *y,
-                             __global const in_t *z, __global const int *status, __global const real_t *map,
-                             __global in_t *out, __global real_t *abad)
-{
-  __local real_t red[SLS_SEG_MAX_LANES];
-  sls_apply_segment(seg0, ninner, 1, stride, aseg_prob, aseg_first, prob_loop, loop_pair, prob_inner, x, y,
-                    z, status, map, out, abad, red);
+  const size_t lid = get_local_id(0), lanes = get_local_size(0);
+  const size_t first = get_group_id(0) * SLS_APPLY_K * lanes;
+  uint p = tile_prob[get_group_id(0)];
+  for (uint t = 0; t < SLS_APPLY_K; t++) {
+    const size_t i = first + t * lanes + lid;
+    if (i >= ninner)
+      break;
+    while (prob_inner[p + 1] <= i)
+      p++;
+    {
+      const uint pfirst = loop_pair[prob_loop[p]], has = loop_pair[prob_loop[p + 1]] > pfirst;
+      const in_t ox0 = has ? x[3 * (size_t)pfirst] : 0, ox1 = has ? x[3 * (size_t)pfirst + 1] : 0;
+      const in_t ox2 = has ? x[3 * (size_t)pfirst + 2] : 0;
+      const in_t oy0 = has ? y[3 * (size_t)pfirst] : 0, oy1 = has ? y[3 * (size_t)pfirst + 1] : 0;
+      const in_t oy2 = has ? y[3 * (size_t)pfirst + 2] : 0;
+      const sls_map_t m = sls_map_load(map, p, stride);
+      const real_t h0 = sls_rel(z, i, 0, ox0) - m.p0, h1 = sls_rel(z, i, 1, ox1) - m.p1;
+      const real_t h2 = sls_rel(z, i, 2, ox2) - m.p2;
+      const int ok = status[p] == SLS_ST_OK;
+      out[3 * i] = ok ? (in_t)(m.a00 * h0 + m.a01 * h1 + m.a02 * h2 + m.q0) + oy0 : (in_t)NAN;
+      out[3 * i + 1] = ok ? (in_t)(m.a10 * h0 + m.a11 * h1 + m.a12 * h2 + m.q1) + oy1 : (in_t)NAN;
+      out[3 * i + 2] = ok ? (in_t)(m.a20 * h0 + m.a21 * h1 + m.a22 * h2 + m.q2) + oy2 : (in_t)NAN;
+      /* v - v is 0 for a finite v and NaN for NaN or Inf (no fast-math) */
+      if (!((h0 - h0) + (h1 - h1) + (h2 - h2) == (real_t)0))
+        zbad[p] = 1;
+    }
+  }
 }

@@ -9,9 +9,9 @@
  * of them.  The trip count SLS_SEG_K is a constant (the loop is unrolled,
  * lanes past the segment's end add zeros through selects), so the code
  * between two barriers is straight-line and uniform across the group.
- * Two passes over the segment, the second from the cache: its centroid
- * (summed in registers, combined once by a tree in local memory), then the
- * moments centred at it (likewise).  The two passes keep the rounding of
+ * Two passes over the segment, the second from a tile in local memory that
+ * the first one filled: its centroid (summed in registers, combined once
+ * through local memory), then the moments centred at it (likewise).  The two passes keep the rounding of
  * the old per-problem kernel: centred sums, not sums of squares less a
  * product of means.
  *
@@ -57,40 +57,71 @@
  * [f * SLS_SEG_MAX_LANES + l]. */
 #define SLS_RED(f, l) red[(f) * SLS_SEG_MAX_LANES + (l)]
 
-/* Sum the first nf fields over the work-group into work-item 0's slots.
- * Every work-item of the group calls it (it holds barriers). */
-__attribute__((always_inline)) inline void sls_tree_sum(__local real_t *red, const uint nf)
+/* The sum over the work-group of field f of red, in 8 independent
+ * partial sums (a single chain of dependent additions would wait on each
+ * one's latency), over SLS_SEG_MAX_LANES slots with the ones past the
+ * group's size masked: a loop bound of get_local_size() inside the
+ * callers' per-field code made PoCL 3.1 miscompile the kernel (stores
+ * through a wrong index; oclgrind found the kernel itself clean), and a
+ * constant trip count is straight-line code anyway.  The callers let
+ * work-item f mod lanes sum field f: one barrier before, and each sum
+ * unit-stride over the group's slots (a tree would need log2(lanes)
+ * barriers for the same arithmetic). */
+__attribute__((always_inline)) inline real_t sls_field_sum(__local const real_t *red, const uint f)
 {
-  const uint lid = get_local_id(0);
-  barrier(CLK_LOCAL_MEM_FENCE);
-  for (uint s = get_local_size(0) >> 1; s > 0; s >>= 1) {
-    if (lid < s)
-      for (uint f = 0; f < nf; f++)
-        SLS_RED(f, lid) += SLS_RED(f, lid + s);
-    barrier(CLK_LOCAL_MEM_FENCE);
+  const uint lanes = get_local_size(0);
+  real_t a0 = 0, a1 = 0, a2 = 0, a3 = 0, a4 = 0, a5 = 0, a6 = 0, a7 = 0;
+#pragma unroll
+  for (uint l = 0; l < SLS_SEG_MAX_LANES; l += 8) {
+    const int on = l < lanes; /* lanes is a multiple of 8 */
+    a0 += on ? SLS_RED(f, l) : (real_t)0;
+    a1 += on ? SLS_RED(f, l + 1) : (real_t)0;
+    a2 += on ? SLS_RED(f, l + 2) : (real_t)0;
+    a3 += on ? SLS_RED(f, l + 3) : (real_t)0;
+    a4 += on ? SLS_RED(f, l + 4) : (real_t)0;
+    a5 += on ? SLS_RED(f, l + 5) : (real_t)0;
+    a6 += on ? SLS_RED(f, l + 6) : (real_t)0;
+    a7 += on ? SLS_RED(f, l + 7) : (real_t)0;
   }
+  return ((a0 + a4) + (a1 + a5)) + ((a2 + a6) + (a3 + a7));
 }
 
-/* A point of the arrays relative to an origin, rounded to real_t. */
-__attribute__((always_inline)) inline real_t sls_rel(__global const in_t *a, uint i, uint c, in_t o)
+/* Coordinate c of point i of an array relative to an origin, rounded to
+ * real_t.  Indices are size_t: a 32-bit index converted late is not
+ * affine to LLVM, and the loads would become gathers. */
+__attribute__((always_inline)) inline real_t sls_rel(__global const in_t *a, size_t i, uint c, in_t o)
 {
-  return (real_t)(a[3 * (size_t)i + c] - o);
+  return (real_t)(a[3 * i + c] - o);
 }
+
+/* The segment's points relative to the problem's origins, staged in local
+ * memory plane by plane: coordinate c of the segment's element j (the one
+ * work-item j % lanes read in trip j / lanes) at [c * SLS_TILE + j], plus
+ * one slot for the element after the segment.  Pass 2 and the pseudo-area
+ * terms read them from there: a pair's successor is the next slot, which
+ * another work-item loaded (no second load from global memory, and the
+ * reads are unit-stride across work-items). */
+#define SLS_TILE (SLS_SEG_K * SLS_SEG_MAX_LANES + 1)
 
 /* One segment: the work-group's segment is seg0 + group id.  clamp: clamp
  * indices to the last pair of the chunk (npairs > 0). */
 __attribute__((always_inline)) inline void sls_moments_segment(
     const uint seg0, const uint nseg, const uint npairs, const int clamp, __global const uint *seg_prob,
     __global const uint *seg_first, __global const uint *prob_loop, __global const uint *loop_pair,
-    __global const in_t *x, __global const in_t *y, __global real_t *part, __local real_t *red)
+    __global const in_t *x, __global const in_t *y, __global real_t *part, __local real_t *red,
+    __local real_t *sums, __local real_t *tx, __local real_t *ty)
 {
-  const uint lid = get_local_id(0), lanes = get_local_size(0), s = seg0 + get_group_id(0);
-  const uint p = seg_prob[s], a = seg_first[s];
-  const uint pfirst = loop_pair[prob_loop[p]], pend = loop_pair[prob_loop[p + 1]];
-  const uint b = min(a + SLS_SEG_K * lanes, pend);
+  const size_t lid = get_local_id(0), lanes = get_local_size(0), s = seg0 + get_group_id(0);
+  const uint p = seg_prob[s];
+  const size_t a = seg_first[s], pfirst = loop_pair[prob_loop[p]], pend = loop_pair[prob_loop[p + 1]];
+  const size_t len = SLS_SEG_K * lanes, b = min(a + len, pend), last = npairs - 1;
+  /* the element after the segment, for the last pseudo-area term */
+  const size_t after = min(a + len, last);
   const in_t ox0 = x[3 * pfirst], ox1 = x[3 * pfirst + 1], ox2 = x[3 * pfirst + 2];
   const in_t oy0 = y[3 * pfirst], oy1 = y[3 * pfirst + 1], oy2 = y[3 * pfirst + 2];
   const real_t n = (real_t)(b - a);
+  const real_t ex0 = sls_rel(x, after, 0, ox0), ex1 = sls_rel(x, after, 1, ox1), ex2 = sls_rel(x, after, 2, ox2);
+  const real_t ey0 = sls_rel(y, after, 0, oy0), ey1 = sls_rel(y, after, 1, oy1), ey2 = sls_rel(y, after, 2, oy2);
   real_t sx0 = 0, sx1 = 0, sx2 = 0, sy0 = 0, sy1 = 0, sy2 = 0, fin = 0;
   real_t mx0, mx1, mx2, my0, my1, my2;
   real_t xx00 = 0, xx01 = 0, xx02 = 0, xx11 = 0, xx12 = 0, xx22 = 0;
@@ -98,13 +129,19 @@ __attribute__((always_inline)) inline void sls_moments_segment(
   real_t qy = 0, ax0 = 0, ax1 = 0, ax2 = 0, ay0 = 0, ay1 = 0, ay2 = 0;
   uint t;
 
-  /* pass 1: the segment's centroid */
+  /* pass 1: the segment's centroid, and the points into the tile */
 #pragma unroll
   for (t = 0; t < SLS_SEG_K; t++) {
-    const uint i = a + t * lanes + lid, ic = clamp ? min(i, npairs - 1) : i;
+    const size_t j = t * lanes + lid, i = a + j, ic = clamp ? min(i, last) : i;
     const int v = i < b;
     const real_t h0 = sls_rel(x, ic, 0, ox0), h1 = sls_rel(x, ic, 1, ox1), h2 = sls_rel(x, ic, 2, ox2);
     const real_t g0 = sls_rel(y, ic, 0, oy0), g1 = sls_rel(y, ic, 1, oy1), g2 = sls_rel(y, ic, 2, oy2);
+    tx[j] = h0;
+    tx[SLS_TILE + j] = h1;
+    tx[2 * SLS_TILE + j] = h2;
+    ty[j] = g0;
+    ty[SLS_TILE + j] = g1;
+    ty[2 * SLS_TILE + j] = g2;
     /* v - v is 0 for a finite v and NaN for NaN or Inf (no fast-math) */
     fin += v ? (h0 - h0) + (h1 - h1) + (h2 - h2) + (g0 - g0) + (g1 - g1) + (g2 - g2) : (real_t)0;
     sx0 += v ? h0 : (real_t)0;
@@ -121,30 +158,29 @@ __attribute__((always_inline)) inline void sls_moments_segment(
   SLS_RED(4, lid) = sy1;
   SLS_RED(5, lid) = sy2;
   SLS_RED(6, lid) = fin;
-  sls_tree_sum(red, 7);
-  mx0 = SLS_RED(0, 0) / n;
-  mx1 = SLS_RED(1, 0) / n;
-  mx2 = SLS_RED(2, 0) / n;
-  my0 = SLS_RED(3, 0) / n;
-  my1 = SLS_RED(4, 0) / n;
-  my2 = SLS_RED(5, 0) / n;
-  fin = SLS_RED(6, 0);
-  barrier(CLK_LOCAL_MEM_FENCE); /* everyone has read the sums before pass 2 reuses red */
+  barrier(CLK_LOCAL_MEM_FENCE);
+  if (lid < 7) /* lanes >= 8 */
+    sums[lid] = sls_field_sum(red, lid);
+  barrier(CLK_LOCAL_MEM_FENCE);
+  mx0 = sums[0] / n;
+  mx1 = sums[1] / n;
+  mx2 = sums[2] / n;
+  my0 = sums[3] / n;
+  my1 = sums[4] / n;
+  my2 = sums[5] / n;
+  fin = sums[6];
 
-  /* pass 2: moments centred at the segment's centroid */
+  /* pass 2: moments centred at the segment's centroid, from the tile */
 #pragma unroll
   for (t = 0; t < SLS_SEG_K; t++) {
-    const uint i = a + t * lanes + lid, ic = clamp ? min(i, npairs - 1) : i;
-    const uint nc = clamp ? min(i + 1, npairs - 1) : i + 1;
-    const int v = i < b, vn = v && i + 1 < pend;
-    const real_t h0 = sls_rel(x, ic, 0, ox0) - mx0, h1 = sls_rel(x, ic, 1, ox1) - mx1;
-    const real_t h2 = sls_rel(x, ic, 2, ox2) - mx2;
-    const real_t g0 = sls_rel(y, ic, 0, oy0) - my0, g1 = sls_rel(y, ic, 1, oy1) - my1;
-    const real_t g2 = sls_rel(y, ic, 2, oy2) - my2;
-    const real_t k0 = sls_rel(x, nc, 0, ox0) - mx0, k1 = sls_rel(x, nc, 1, ox1) - mx1;
-    const real_t k2 = sls_rel(x, nc, 2, ox2) - mx2;
-    const real_t l0 = sls_rel(y, nc, 0, oy0) - my0, l1 = sls_rel(y, nc, 1, oy1) - my1;
-    const real_t l2 = sls_rel(y, nc, 2, oy2) - my2;
+    const size_t j = t * lanes + lid, i = a + j;
+    const int v = i < b, vn = v && i + 1 < pend, tail = j + 1 == len;
+    const real_t h0 = tx[j] - mx0, h1 = tx[SLS_TILE + j] - mx1, h2 = tx[2 * SLS_TILE + j] - mx2;
+    const real_t g0 = ty[j] - my0, g1 = ty[SLS_TILE + j] - my1, g2 = ty[2 * SLS_TILE + j] - my2;
+    const real_t k0 = (tail ? ex0 : tx[j + 1]) - mx0, k1 = (tail ? ex1 : tx[SLS_TILE + j + 1]) - mx1;
+    const real_t k2 = (tail ? ex2 : tx[2 * SLS_TILE + j + 1]) - mx2;
+    const real_t l0 = (tail ? ey0 : ty[j + 1]) - my0, l1 = (tail ? ey1 : ty[SLS_TILE + j + 1]) - my1;
+    const real_t l2 = (tail ? ey2 : ty[2 * SLS_TILE + j + 1]) - my2;
     xx00 += v ? h0 * h0 : (real_t)0;
     xx01 += v ? h0 * h1 : (real_t)0;
     xx02 += v ? h0 * h2 : (real_t)0;
@@ -190,9 +226,17 @@ __attribute__((always_inline)) inline void sls_moments_segment(
   SLS_RED(19, lid) = ay0;
   SLS_RED(20, lid) = ay1;
   SLS_RED(21, lid) = ay2;
-  sls_tree_sum(red, 22);
+  barrier(CLK_LOCAL_MEM_FENCE);
+  /* XX, YX, QY, AX, AY are 22 consecutive fields, in the order of red:
+   * work-item l sums fields l, l + lanes and l + 2 lanes (lanes >= 8) */
+  if (lid < 22)
+    part[(size_t)(SLS_PT_XX + lid) * nseg + s] = sls_field_sum(red, lid);
+  if (lid + lanes < 22)
+    part[(size_t)(SLS_PT_XX + lid + lanes) * nseg + s] = sls_field_sum(red, lid + lanes);
+  if (lid + 2 * lanes < 22)
+    part[(size_t)(SLS_PT_XX + lid + 2 * lanes) * nseg + s] = sls_field_sum(red, lid + 2 * lanes);
   if (lid == 0) {
-    __global real_t *P = part + s;
+    __global real_t *P = part + s; /* the record's planes have nseg entries */
     P[(size_t)SLS_PT_N * nseg] = n;
     P[(size_t)(SLS_PT_MX + 0) * nseg] = mx0;
     P[(size_t)(SLS_PT_MX + 1) * nseg] = mx1;
@@ -200,8 +244,6 @@ __attribute__((always_inline)) inline void sls_moments_segment(
     P[(size_t)(SLS_PT_MY + 0) * nseg] = my0;
     P[(size_t)(SLS_PT_MY + 1) * nseg] = my1;
     P[(size_t)(SLS_PT_MY + 2) * nseg] = my2;
-    for (uint f = 0; f < 22; f++) /* XX, YX, QY, AX, AY: in the order of red */
-      P[(size_t)(SLS_PT_XX + f) * nseg] = SLS_RED(f, 0);
     P[(size_t)SLS_PT_FIN * nseg] = fin;
   }
 }
@@ -211,8 +253,9 @@ __kernel void sls_moments(const uint seg0, const uint nseg, const uint npairs, _
                           __global const uint *loop_pair, __global const in_t *x, __global const in_t *y,
                           __global real_t *part)
 {
-  __local real_t red[22 * SLS_SEG_MAX_LANES];
-  sls_moments_segment(seg0, nseg, npairs, 0, seg_prob, seg_first, prob_loop, loop_pair, x, y, part, red);
+  __local real_t red[22 * SLS_SEG_MAX_LANES], sums[7], tx[3 * SLS_TILE], ty[3 * SLS_TILE];
+  sls_moments_segment(seg0, nseg, npairs, 0, seg_prob, seg_first, prob_loop, loop_pair, x, y, part, red, sums, tx,
+                      ty);
 }
 
 __kernel void sls_moments_tail(const uint seg0, const uint nseg, const uint npairs, __global const uint *seg_prob,
@@ -220,8 +263,9 @@ __kernel void sls_moments_tail(const uint seg0, const uint nseg, const uint npai
                                __global const uint *loop_pair, __global const in_t *x, __global const in_t *y,
                                __global real_t *part)
 {
-  __local real_t red[22 * SLS_SEG_MAX_LANES];
-  sls_moments_segment(seg0, nseg, npairs, 1, seg_prob, seg_first, prob_loop, loop_pair, x, y, part, red);
+  __local real_t red[22 * SLS_SEG_MAX_LANES], sums[7], tx[3 * SLS_TILE], ty[3 * SLS_TILE];
+  sls_moments_segment(seg0, nseg, npairs, 1, seg_prob, seg_first, prob_loop, loop_pair, x, y, part, red, sums, tx,
+                      ty);
 }
 
 #ifdef SLS_DOUBLE

@@ -18,8 +18,7 @@
 #ifndef SLS_PROJECT_LAYOUT_H
 #define SLS_PROJECT_LAYOUT_H
 
-/* Segments: a problem's pairs (and, for sls_apply, its inner points) are
- * cut into runs of SLS_SEG_K * lanes consecutive elements, one run per
+/* Segments: a problem's pairs are cut into runs of SLS_SEG_K * lanes consecutive elements, one run per
  * work-group of `lanes` work-items (the local size, a power of two from 8
  * to SLS_SEG_MAX_LANES, picked by the host from the batch's typical
  * problem).  Work-item l of a group reads elements first + t lanes + l,
@@ -27,7 +26,11 @@
 enum sls_seg_shape {
   SLS_SEG_K = 4,
   SLS_SEG_MIN_LANES = 8,
-  SLS_SEG_MAX_LANES = 64
+  SLS_SEG_MAX_LANES = 64,
+  /* sls_apply: tiles of SLS_APPLY_K * SLS_APPLY_LANES inner points over the
+   * chunk (whatever the problems), one per work-group */
+  SLS_APPLY_K = 4,
+  SLS_APPLY_LANES = 256
 };
 
 /* Partial moments of one segment (sls_moments -> sls_combine): n pairs,

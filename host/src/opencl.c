@@ -39,7 +39,6 @@ static const struct {
   [SLS_CLK_RESIDUAL] = {SLS_CL_PROG_PROJECT, "sls_residual"},
   [SLS_CLK_RESIDUAL_TAIL] = {SLS_CL_PROG_PROJECT, "sls_residual_tail"},
   [SLS_CLK_APPLY] = {SLS_CL_PROG_PROJECT, "sls_apply"},
-  [SLS_CLK_APPLY_TAIL] = {SLS_CL_PROG_PROJECT, "sls_apply_tail"},
   [SLS_CLK_SVD3] = {SLS_CL_PROG_PROJECT, "sls_svd3"},
   [SLS_CLK_SWEEP_INNER] = {SLS_CL_PROG_SWEEP, "sls_sweep_inner"},
   [SLS_CLK_SWEEP_CAPS4] = {SLS_CL_PROG_SWEEP, "sls_sweep_caps4"},

@@ -56,7 +56,6 @@ typedef enum sls_cl_kernel_id {
   SLS_CLK_RESIDUAL,      /* project: per-segment residual sums */
   SLS_CLK_RESIDUAL_TAIL,
   SLS_CLK_APPLY,         /* project: mapped and checked inner points */
-  SLS_CLK_APPLY_TAIL,
   SLS_CLK_SVD3,          /* project: the standalone batched 3x3 SVD */
   SLS_CLK_SWEEP_INNER,   /* sweep: inner nodes, one per work-item */
   SLS_CLK_SWEEP_CAPS4,   /* sweep: caps mode with kept weights, 4 nodes */
@@ -184,8 +183,9 @@ sls_status_t sls_cl_set_args(const sls_opencl_t *cl, cl_kernel k, const sls_cl_a
 sls_status_t sls_cl_launch(const sls_opencl_t *cl, cl_kernel k, size_t gsize, size_t lsize, cl_uint nwait,
                            const cl_event *wait, cl_event *ev, const char *what);
 
-/* Work-group size for a launch whose global size is a multiple of 64: want
- * (a power of two <= 64), halved until the kernel allows it on dev. */
+/* Work-group size for a launch: want (a power of two), halved until the
+ * kernel allows it on dev; the caller makes the global size a multiple of
+ * what it returns (of 64 when want <= 64). */
 size_t sls_cl_local_size(cl_kernel k, cl_device_id dev, size_t want);
 
 /* n rounded up to a multiple of m (m > 0). */

@@ -30,13 +30,13 @@
 
 /* The device buffers of a set, in the order the kernels name them. */
 enum {
-  PB_PROB_LOOP, PB_LOOP_PAIR, PB_PROB_INNER, PB_PROB_SEG, PB_SEG_PROB, PB_SEG_FIRST, PB_ASEG_PROB, PB_ASEG_FIRST,
-  PB_U, PB_X, PB_Y, PB_Z, PB_OUT, PB_PART, PB_RPART, PB_ABAD, PB_MOM, PB_MAP, PB_STATUS, PB_CASE, PB_COUNT
+  PB_PROB_LOOP, PB_LOOP_PAIR, PB_PROB_INNER, PB_PROB_SEG, PB_SEG_PROB, PB_SEG_FIRST, PB_TILE_PROB,
+  PB_U, PB_X, PB_Y, PB_Z, PB_OUT, PB_PART, PB_RPART, PB_ZBAD, PB_MOM, PB_MAP, PB_STATUS, PB_CASE, PB_COUNT
 };
 static const char *const pb_names[PB_COUNT] = {
   "problem loops", "loop pairs", "problem inner points", "problem segments", "segment problems", "segment firsts",
-  "apply segment problems", "apply segment firsts", "user vectors", "x", "y", "z", "mapped points",
-  "partial moments", "partial residuals", "inner point checks", "moments", "maps", "statuses", "cases"};
+  "apply tiles", "user vectors", "x", "y", "z", "mapped points", "partial moments", "partial residuals",
+  "inner point checks", "moments", "maps", "statuses", "cases"};
 /* staging index of x, y, z, out */
 enum { ST_X, ST_Y, ST_Z, ST_OUT, ST_COUNT };
 
@@ -75,17 +75,16 @@ typedef struct proj_chunk {
   size_t p0, lb, ib, zb;         /* first problem, loop, pair, inner point (batch indices) */
   size_t np, npad, nl, npairs, ninner;
   size_t nseg, nmain;            /* pair segments; the first nmain need no clamping */
-  size_t naseg, namain;          /* inner-point segments, likewise */
+  size_t ntiles;                 /* sls_apply's tiles */
 } proj_chunk_t;
 
 /* The host side of a buffer set. */
 typedef struct proj_set {
   size_t chunk; /* the chunk it holds (SIZE_MAX: none) */
   cl_uint *h[PB_U]; /* packed offsets and segments, indexed by PB_* */
-  cl_uint *prob_aseg; /* host only: each problem's first apply segment */
   cl_uint *prob_pair; /* host only: each problem's first pair */
-  void *u, *mom, *map, *rpart, *abad;
-  cl_int *status, *kase;
+  void *u, *mom, *map, *rpart;
+  cl_int *status, *kase, *zbad;
   void *stage[ST_COUNT];  /* x, y, z, out staging; NULL where the caller's arrays serve */
   cl_mem pinned[ST_COUNT]; /* pipelined: the pinned buffers behind stage[] */
   cl_mem wrap[ST_COUNT];   /* zero-copy: the chunk's x, y, z, out over host memory */
@@ -106,7 +105,7 @@ struct sls_cl_run {
   int fn;
   double tau;
   size_t rs, ins; /* bytes of real_t, of in_t */
-  cl_uint lanes, alanes;
+  cl_uint lanes, alanes; /* work-group sizes: moments and residual; apply */
   proj_chunk_t *chunks;
   size_t nchunks, nsets;
   proj_chunk_t max; /* the largest count of each kind over the chunks */
@@ -115,6 +114,7 @@ struct sls_cl_run {
 
 size_t sls_cl_run_nchunks(const sls_cl_run_t *r) { return r->nchunks; }
 int sls_cl_run_pipelined(const sls_cl_run_t *r) { return r->pipelined; }
+size_t sls_cl_run_io_bytes(const sls_cl_run_t *r) { return r->ins; }
 
 /* ------------------------------------------------------------------ */
 /* Planning                                                             */
@@ -156,13 +156,18 @@ static cl_uint pick_lanes(const sls_batch_view_t *b, int inner, int gpu)
 
 static size_t nseg_of(size_t count, cl_uint lanes) { return (count + SLS_SEG_K * lanes - 1) / (SLS_SEG_K * lanes); }
 
+static size_t ntiles_of(size_t ninner, cl_uint alanes)
+{
+  return (ninner + SLS_APPLY_K * alanes - 1) / (SLS_APPLY_K * alanes);
+}
+
 /* Device bytes of a chunk (segment counts included). */
 static size_t chunk_bytes(const sls_cl_run_t *r, const proj_chunk_t *c)
 {
   const size_t npad = sls_cl_round_up(c->np, 64), rs = r->rs;
   return (c->np + 1) * 4 * 3 + (c->nl + 1) * 4 + npad * (6 + SLS_MF_COUNT + SLS_PF_COUNT) * rs + npad * 8 +
          c->npairs * 6 * r->ins + c->ninner * 6 * r->ins + (c->np + 1) * 4 +
-         c->nseg * (8 + (SLS_PT_COUNT + 1) * rs) + c->naseg * (8 + rs) + 1024;
+         c->nseg * (8 + (SLS_PT_COUNT + 1) * rs) + ntiles_of(c->ninner, r->alanes) * 4 + 1024;
 }
 
 static int chunk_add(const sls_cl_run_t *r, proj_chunk_t *c, size_t p)
@@ -173,7 +178,7 @@ static int chunk_add(const sls_cl_run_t *r, proj_chunk_t *c, size_t p)
   c->npairs += prob_pairs(b, p);
   c->ninner += prob_inner(b, p);
   c->nseg += nseg_of(prob_pairs(b, p), r->lanes);
-  c->naseg += nseg_of(prob_inner(b, p), r->alanes);
+  c->ntiles = ntiles_of(c->ninner, r->alanes);
   return c->np <= SLS_MAX_IDX && c->nl <= SLS_MAX_IDX && c->npairs <= SLS_MAX_IDX && c->ninner <= SLS_MAX_IDX;
 }
 
@@ -186,7 +191,7 @@ static void chunk_max(proj_chunk_t *m, const proj_chunk_t *c)
   m->npairs = zmax(m->npairs, c->npairs);
   m->ninner = zmax(m->ninner, c->ninner);
   m->nseg = zmax(m->nseg, c->nseg);
-  m->naseg = zmax(m->naseg, c->naseg);
+  m->ntiles = zmax(m->ntiles, c->ntiles);
 }
 
 /* Greedy runs of whole problems of at most target bytes (a problem alone
@@ -302,21 +307,20 @@ static sls_status_t stage_alloc(sls_cl_run_t *r, proj_set_t *s)
 static sls_status_t host_alloc(sls_cl_run_t *r, proj_set_t *s)
 {
   const proj_chunk_t *m = &r->max;
-  const size_t n[PB_U] = {m->np + 1, m->nl + 1, m->np + 1, m->np + 1, m->nseg, m->nseg, m->naseg, m->naseg};
+  const size_t n[PB_U] = {m->np + 1, m->nl + 1, m->np + 1, m->np + 1, m->nseg, m->nseg, m->ntiles};
   int k;
   for (k = 0; k < PB_U; k++)
     if (!(s->h[k] = malloc((n[k] + 1) * sizeof(cl_uint))))
       return SLS_ERR_NO_MEMORY;
-  s->prob_aseg = malloc((m->np + 1) * sizeof(cl_uint));
   s->prob_pair = malloc((m->np + 1) * sizeof(cl_uint));
   s->u = calloc(1, 6 * m->npad * r->rs + 8);
   s->mom = malloc(6 * m->npad * r->rs + 8);
   s->map = malloc(SLS_PF_COUNT * m->npad * r->rs + 8);
   s->rpart = malloc(m->nseg * r->rs + 8);
-  s->abad = malloc(m->naseg * r->rs + 8);
+  s->zbad = malloc(m->npad * sizeof(cl_int) + 8);
   s->status = malloc(m->npad * sizeof(cl_int) + 8);
   s->kase = malloc(m->npad * sizeof(cl_int) + 8);
-  if (!s->prob_aseg || !s->prob_pair || !s->u || !s->mom || !s->map || !s->rpart || !s->abad || !s->status || !s->kase)
+  if (!s->prob_pair || !s->u || !s->mom || !s->map || !s->rpart || !s->zbad || !s->status || !s->kase)
     return SLS_ERR_NO_MEMORY;
   return stage_alloc(r, s);
 }
@@ -328,9 +332,9 @@ static sls_status_t device_alloc(sls_cl_run_t *r, int si)
   const proj_chunk_t *m = &r->max;
   const size_t u = sizeof(cl_uint), rs = r->rs, ins = r->ins;
   const size_t bytes[PB_COUNT] = {
-    (m->np + 1) * u, (m->nl + 1) * u, (m->np + 1) * u, (m->np + 1) * u, m->nseg * u, m->nseg * u, m->naseg * u,
-    m->naseg * u, 6 * m->npad * rs, 3 * m->npairs * ins, 3 * m->npairs * ins, 3 * m->ninner * ins,
-    3 * m->ninner * ins, SLS_PT_COUNT * m->nseg * rs, m->nseg * rs, m->naseg * rs, SLS_MF_COUNT * m->npad * rs,
+    (m->np + 1) * u, (m->nl + 1) * u, (m->np + 1) * u, (m->np + 1) * u, m->nseg * u, m->nseg * u, m->ntiles * u,
+    6 * m->npad * rs, 3 * m->npairs * ins, 3 * m->npairs * ins, 3 * m->ninner * ins,
+    3 * m->ninner * ins, SLS_PT_COUNT * m->nseg * rs, m->nseg * rs, m->npad * u, SLS_MF_COUNT * m->npad * rs,
     SLS_PF_COUNT * m->npad * rs, m->npad * sizeof(cl_int), m->npad * sizeof(cl_int)};
   sls_cl_buf_t *buf = r->cl->project->buf[si];
   sls_status_t st;
@@ -368,13 +372,12 @@ static void set_free(sls_cl_run_t *r, proj_set_t *s)
   int k;
   for (k = 0; k < PB_U; k++)
     free(s->h[k]);
-  free(s->prob_aseg);
   free(s->prob_pair);
   free(s->u);
   free(s->mom);
   free(s->map);
   free(s->rpart);
-  free(s->abad);
+  free(s->zbad);
   free(s->status);
   free(s->kase);
   for (k = 0; k < ST_COUNT; k++) {
@@ -478,7 +481,7 @@ sls_status_t sls_cl_run_new(sls_opencl_t *cl, const sls_batch_view_t *b, const s
   if ((st = choose_program(r)) != SLS_OK)
     goto free_run;
   r->lanes = pick_lanes(b, 0, cl->is_gpu);
-  r->alanes = pick_lanes(b, 1, cl->is_gpu);
+  r->alanes = (cl_uint)sls_cl_local_size(r->prog->k[SLS_CLK_APPLY], cl->dev, SLS_APPLY_LANES);
   /* budget = min(global / 2, max single allocation, option cap, env cap) */
   budget = sls_cl_memory_budget(cl, opt, &max_alloc);
   r->nsets = r->pipelined ? SLS_NSETS : 1;
@@ -544,6 +547,18 @@ static size_t make_segments(const cl_uint *off, size_t np, cl_uint lanes, size_t
   return k;
 }
 
+/* tile_prob[g]: the problem that owns point g * len (the last problem
+ * with off[p] <= g len). */
+static void make_tiles(const cl_uint *off, size_t np, size_t len, size_t n, cl_uint *tile_prob)
+{
+  size_t g, p = 0;
+  for (g = 0; g * len < n; g++) {
+    while (p + 1 < np && off[p + 1] <= g * len)
+      p++;
+    tile_prob[g] = (cl_uint)p;
+  }
+}
+
 static void pack_offsets(const sls_cl_run_t *r, proj_chunk_t *c, proj_set_t *s)
 {
   const sls_batch_view_t *b = &r->b;
@@ -559,8 +574,7 @@ static void pack_offsets(const sls_cl_run_t *r, proj_chunk_t *c, proj_set_t *s)
     pair_off[p] = h[PB_LOOP_PAIR][h[PB_PROB_LOOP][p]];
   c->nseg = make_segments(pair_off, c->np, r->lanes, c->npairs, 1, h[PB_PROB_SEG], h[PB_SEG_PROB], h[PB_SEG_FIRST],
                           &c->nmain);
-  c->naseg = make_segments(h[PB_PROB_INNER], c->np, r->alanes, c->ninner, 0, s->prob_aseg, h[PB_ASEG_PROB],
-                           h[PB_ASEG_FIRST], &c->namain);
+  make_tiles(h[PB_PROB_INNER], c->np, (size_t)SLS_APPLY_K * r->alanes, c->ninner, h[PB_TILE_PROB]);
   if (r->fn == SLS_FUNCTIONAL_H_USER) /* uX, uY plane by plane */
     for (p = 0; p < c->npad; p++)
       for (k = 0; k < 6; k++) {
@@ -671,7 +685,7 @@ static sls_status_t write_inputs(sls_cl_run_t *r, const proj_chunk_t *c, proj_se
   bytes[PB_PROB_LOOP] = bytes[PB_PROB_INNER] = bytes[PB_PROB_SEG] = (c->np + 1) * u;
   bytes[PB_LOOP_PAIR] = (c->nl + 1) * u;
   bytes[PB_SEG_PROB] = bytes[PB_SEG_FIRST] = c->nseg * u;
-  bytes[PB_ASEG_PROB] = bytes[PB_ASEG_FIRST] = c->naseg * u;
+  bytes[PB_TILE_PROB] = c->ntiles * u;
   bytes[PB_U] = r->fn == SLS_FUNCTIONAL_H_USER ? 6 * c->npad * r->rs : 0;
   for (k = 0; k < PB_U; k++)
     host[k] = s->h[k];
@@ -811,18 +825,24 @@ static sls_status_t launch_residual(sls_cl_run_t *r, const proj_chunk_t *c, proj
                           r->lanes, &seg0, args, sizeof args / sizeof args[0], ev, nev, "sls_residual");
 }
 
+/* The flags start at 0; sls_apply only ever stores 1 into them. */
 static sls_status_t launch_apply(sls_cl_run_t *r, const proj_chunk_t *c, proj_set_t *s, cl_event *ev, size_t *nev)
 {
   const cl_uint ninner = (cl_uint)c->ninner, stride = (cl_uint)c->npad;
+  const cl_int zero = 0;
   const cl_mem *d = s->dev;
-  cl_uint seg0 = 0;
-  const sls_cl_arg_t args[] = {SLS_CL_ARG(seg0), SLS_CL_ARG(ninner), SLS_CL_ARG(stride), SLS_CL_ARG(d[PB_ASEG_PROB]),
-                         SLS_CL_ARG(d[PB_ASEG_FIRST]), SLS_CL_ARG(d[PB_PROB_LOOP]), SLS_CL_ARG(d[PB_LOOP_PAIR]),
-                         SLS_CL_ARG(d[PB_PROB_INNER]), SLS_CL_ARG(d[PB_X]), SLS_CL_ARG(d[PB_Y]), SLS_CL_ARG(d[PB_Z]),
-                         SLS_CL_ARG(d[PB_STATUS]), SLS_CL_ARG(d[PB_MAP]), SLS_CL_ARG(d[PB_OUT]),
-                         SLS_CL_ARG(d[PB_ABAD])};
-  return enqueue_segments(r, s, r->prog->k[SLS_CLK_APPLY], r->prog->k[SLS_CLK_APPLY_TAIL], c->namain, c->naseg,
-                          r->alanes, &seg0, args, sizeof args / sizeof args[0], ev, nev, "sls_apply");
+  cl_kernel k = r->prog->k[SLS_CLK_APPLY];
+  const sls_cl_arg_t args[] = {SLS_CL_ARG(ninner), SLS_CL_ARG(stride), SLS_CL_ARG(d[PB_TILE_PROB]),
+                               SLS_CL_ARG(d[PB_PROB_LOOP]), SLS_CL_ARG(d[PB_LOOP_PAIR]), SLS_CL_ARG(d[PB_PROB_INNER]),
+                               SLS_CL_ARG(d[PB_X]), SLS_CL_ARG(d[PB_Y]), SLS_CL_ARG(d[PB_Z]), SLS_CL_ARG(d[PB_STATUS]),
+                               SLS_CL_ARG(d[PB_MAP]), SLS_CL_ARG(d[PB_OUT]), SLS_CL_ARG(d[PB_ZBAD])};
+  sls_status_t st = sls_cl_check(r->cl,
+                                 clEnqueueFillBuffer(r->cl->queue, d[PB_ZBAD], &zero, sizeof zero, 0,
+                                                     c->npad * sizeof zero, s->up ? 1 : 0, &s->up, NULL),
+                                 "clearing the inner point checks");
+  if (st != SLS_OK || !c->ntiles || (st = sls_cl_set_args(r->cl, k, args, sizeof args / sizeof args[0], "sls_apply")) != SLS_OK)
+    return st;
+  return enqueue(r, s, k, c->ntiles * r->alanes, r->alanes, ev, nev, "sls_apply");
 }
 
 sls_status_t sls_cl_run_launch(sls_cl_run_t *r, size_t c, sls_cl_stage_t stage, cl_event *ev, size_t *nev)
@@ -855,9 +875,9 @@ sls_status_t sls_cl_run_launch(sls_cl_run_t *r, size_t c, sls_cl_stage_t stage, 
 static sls_status_t read_results(sls_cl_run_t *r, const proj_chunk_t *c, proj_set_t *s, cl_command_queue q)
 {
   const size_t bytes[] = {6 * c->npad * r->rs, SLS_PF_COUNT * c->npad * r->rs, c->np * sizeof(cl_int),
-                          c->np * sizeof(cl_int), c->nseg * r->rs, c->naseg * r->rs, 3 * c->ninner * r->ins};
-  const int dev[] = {PB_MOM, PB_MAP, PB_STATUS, PB_CASE, PB_RPART, PB_ABAD, PB_OUT};
-  void *host[] = {s->mom, s->map, s->status, s->kase, s->rpart, s->abad, s->stage[ST_OUT]};
+                          c->np * sizeof(cl_int), c->nseg * r->rs, c->np * sizeof(cl_int), 3 * c->ninner * r->ins};
+  const int dev[] = {PB_MOM, PB_MAP, PB_STATUS, PB_CASE, PB_RPART, PB_ZBAD, PB_OUT};
+  void *host[] = {s->mom, s->map, s->status, s->kase, s->rpart, s->zbad, s->stage[ST_OUT]};
   const int nread = r->pipelined ? 7 : 6;
   sls_status_t st = SLS_OK;
   int k, last = 0;
@@ -986,13 +1006,10 @@ static void copy_out(void *ctx, size_t p0, size_t p1)
  * few points, which the reference says first), all its points NaN. */
 static void mark_bad_inner(const sls_cl_run_t *r, const proj_chunk_t *c, const proj_set_t *s)
 {
-  size_t p, k, i;
+  size_t p, i;
   for (p = 0; p < c->np; p++) {
     sls_result_t *res = &r->results[c->p0 + p];
-    int bad = 0;
-    for (k = s->prob_aseg[p]; k < s->prob_aseg[p + 1]; k++)
-      bad |= !(field(s->abad, r->rs, 0, 0, k) == 0);
-    if (!bad || res->status == SLS_TOO_FEW_POINTS)
+    if (!s->zbad[p] || res->status == SLS_TOO_FEW_POINTS)
       continue;
     memset(res, 0, sizeof *res);
     res->status = SLS_BAD_VALUE;

@@ -41,6 +41,8 @@ sls_status_t sls_cl_run_new(sls_opencl_t *cl, const sls_batch_view_t *b, const s
 size_t sls_cl_run_nchunks(const sls_cl_run_t *r);
 /* 1 when chunks overlap (pipelined transfers). */
 int sls_cl_run_pipelined(const sls_cl_run_t *r);
+/* Bytes of a coordinate in the device's x, y, z and mapped arrays. */
+size_t sls_cl_run_io_bytes(const sls_cl_run_t *r);
 /* Pack chunk c into its set and enqueue the upload. */
 sls_status_t sls_cl_run_upload(sls_cl_run_t *r, size_t c);
 /* Enqueue chunk c's kernels of one stage, or all of them; ev (may be

@@ -105,6 +105,11 @@ sls_status_t sls_opencl_stage_upload(sls_opencl_t *cl, const sls_batch_view_t *b
   return SLS_OK;
 }
 
+size_t sls_opencl_stage_io_bytes(const sls_opencl_t *cl)
+{
+  return cl && cl->staged && cl->staged->run ? sls_cl_run_io_bytes(cl->staged->run) : 0;
+}
+
 sls_status_t sls_opencl_stage_run(sls_opencl_t *cl, sls_cl_stage_t stage, double *seconds)
 {
   cl_event ev[SLS_CL_RUN_MAX_EVENTS];

@@ -25,6 +25,10 @@
  * chunk.  The batch must stay valid while it is staged. */
 sls_status_t sls_opencl_stage_upload(sls_opencl_t *cl, const sls_batch_view_t *b, const sls_options_t *opt);
 
+/* Bytes of a coordinate in the staged batch's device arrays (8 for the
+ * float program on double arrays), 0 when nothing is staged. */
+size_t sls_opencl_stage_io_bytes(const sls_opencl_t *cl);
+
 /* Run one stage of the staged batch once and wait for it; *seconds is the
  * kernels' time (see above). */
 sls_status_t sls_opencl_stage_run(sls_opencl_t *cl, sls_cl_stage_t stage, double *seconds);
