@@ -73,9 +73,9 @@ __attribute__((always_inline)) inline void sls_residual_segment(
 __kernel void sls_residual(const uint seg0, const uint nseg, const uint npairs, const uint stride,
                            __global const uint *seg_prob, __global const uint *seg_first,
                            __global const uint *prob_loop, __global const uint *loop_pair, __global const in_t *x,
-                           __global const in_t *y, __global const real_t *map, __global real_t *rpart)
+                           __global const in_t *y, __global const real_t *map, __global real_t *rpart,
+                           __local real_t *red)
 {
-  __local real_t red[SLS_SEG_MAX_LANES];
   sls_residual_segment(seg0, nseg, npairs, 0, stride, seg_prob, seg_first, prob_loop, loop_pair, x, y, map, rpart,
                        red);
 }
@@ -84,9 +84,8 @@ __kernel void sls_residual_tail(const uint seg0, const uint nseg, const uint npa
                                 __global const uint *seg_prob, __global const uint *seg_first,
                                 __global const uint *prob_loop, __global const uint *loop_pair,
                                 __global const in_t *x, __global const in_t *y, __global const real_t *map,
-                                __global real_t *rpart)
+                                __global real_t *rpart, __local real_t *red)
 {
-  __local real_t red[SLS_SEG_MAX_LANES];
   sls_residual_segment(seg0, nseg, npairs, 1, stride, seg_prob, seg_first, prob_loop, loop_pair, x, y, map, rpart,
                        red);
 }

@@ -248,12 +248,15 @@ __attribute__((always_inline)) inline void sls_moments_segment(
   }
 }
 
+/* The local memory comes as arguments (red: 22 SLS_SEG_MAX_LANES reals,
+ * sums: 8, tx and ty: 3 SLS_TILE each), so that a launch holds only its
+ * own (the simulator adds up a program's kernel-scope local arrays). */
 __kernel void sls_moments(const uint seg0, const uint nseg, const uint npairs, __global const uint *seg_prob,
                           __global const uint *seg_first, __global const uint *prob_loop,
                           __global const uint *loop_pair, __global const in_t *x, __global const in_t *y,
-                          __global real_t *part)
+                          __global real_t *part, __local real_t *red, __local real_t *sums, __local real_t *tx,
+                          __local real_t *ty)
 {
-  __local real_t red[22 * SLS_SEG_MAX_LANES], sums[7], tx[3 * SLS_TILE], ty[3 * SLS_TILE];
   sls_moments_segment(seg0, nseg, npairs, 0, seg_prob, seg_first, prob_loop, loop_pair, x, y, part, red, sums, tx,
                       ty);
 }
@@ -261,9 +264,9 @@ __kernel void sls_moments(const uint seg0, const uint nseg, const uint npairs, _
 __kernel void sls_moments_tail(const uint seg0, const uint nseg, const uint npairs, __global const uint *seg_prob,
                                __global const uint *seg_first, __global const uint *prob_loop,
                                __global const uint *loop_pair, __global const in_t *x, __global const in_t *y,
-                               __global real_t *part)
+                               __global real_t *part, __local real_t *red, __local real_t *sums,
+                               __local real_t *tx, __local real_t *ty)
 {
-  __local real_t red[22 * SLS_SEG_MAX_LANES], sums[7], tx[3 * SLS_TILE], ty[3 * SLS_TILE];
   sls_moments_segment(seg0, nseg, npairs, 1, seg_prob, seg_first, prob_loop, loop_pair, x, y, part, red, sums, tx,
                       ty);
 }

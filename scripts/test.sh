@@ -9,8 +9,9 @@ JOBS=${SWEEPLS_JOBS:-$(nproc 2>/dev/null || echo 2)}
 # The tests also cross-check against other programs: meshio, VTK's
 # vtkMeshQuality (Verdict) and gmsh read what sweepls writes.
 # Hardening (issue 4): clang + compiler-rt for the libFuzzer targets,
-# valgrind for the memcheck test.
-"$ROOT/scripts/setup.sh" python3-numpy python3-meshio python3-vtk9 gmsh clang libclang-rt-14-dev valgrind
+# valgrind for the memcheck test; oclgrind (issue 9) for the kernels under
+# a strict OpenCL simulator.
+"$ROOT/scripts/setup.sh" python3-numpy python3-meshio python3-vtk9 gmsh clang libclang-rt-14-dev valgrind oclgrind
 "$ROOT/scripts/build.sh"
 if [ "${CI:-}" = "true" ]; then
   ndev=$(clinfo -l 2>/dev/null | grep -c 'Device #' || true)
@@ -97,5 +98,17 @@ if [ "${SWEEPLS_HARDENING:-1}" != 0 ] && [ $# -eq 0 ]; then
     fi
     echo "test: fuzz_$t: $(sed -n 's/^stat::number_of_executed_units: *//p' "$work/log") executions, no crash"
   done
+  # every kernel under oclgrind --check-api --data-races: any report fails
+  echo "test: the OpenCL paths of the CLI under oclgrind (tests/oclgrind/run_oclgrind.sh)"
+  set +e
+  sh "$ROOT/tests/oclgrind/run_oclgrind.sh" "$BUILD/sweepls" "$ROOT/tests/data" "$BUILD/oclgrind_work"
+  rc=$?
+  set -e
+  if [ "$rc" -eq 77 ] && [ "${CI:-}" != "true" ]; then
+    echo "test: no oclgrind: the simulator stage was skipped" >&2
+  elif [ "$rc" -ne 0 ]; then
+    echo "test: the oclgrind stage failed (logs in $BUILD/oclgrind_work)" >&2
+    exit 1
+  fi
 fi
 echo "test: all tests passed"

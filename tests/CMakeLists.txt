@@ -102,6 +102,12 @@ add_test(NAME test_no_fp64
           ${CMAKE_CURRENT_SOURCE_DIR}/data/sample.batch ${CMAKE_CURRENT_BINARY_DIR}/no_fp64_work)
 set_tests_properties(test_no_fp64 PROPERTIES SKIP_RETURN_CODE 77 LABELS "cli;opencl")
 
+# --- the projector's transfer paths and segment shapes (issue 9) -----------
+add_test(NAME test_transfers
+  COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_transfers.sh $<TARGET_FILE:sweepls_cli>
+          ${CMAKE_CURRENT_SOURCE_DIR}/oclgrind/make_mix.py ${CMAKE_CURRENT_BINARY_DIR}/transfers_work)
+set_tests_properties(test_transfers PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300 LABELS "cli;opencl")
+
 # --- meshes other programs wrote: gmsh's .msh 4.1 / 2.2 and .vtk (issue 3) --
 add_test(NAME test_read_gmsh
   COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_read_gmsh.sh $<TARGET_FILE:sweepls_cli>

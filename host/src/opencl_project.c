@@ -407,10 +407,16 @@ static sls_status_t transfer_queues(sls_opencl_t *cl)
 /* ------------------------------------------------------------------ */
 /* A run                                                                */
 
-static int forced_pipeline(void)
+/* SWEEPLS_TRANSFER=pipeline or zero-copy overrides what the device's
+ * memory suggests (for tests: either path runs on any device). */
+static int pipelined_transfers(const sls_opencl_t *cl)
 {
   const char *e = getenv("SWEEPLS_TRANSFER");
-  return e && strcmp(e, "pipeline") == 0;
+  if (e && strcmp(e, "pipeline") == 0)
+    return 1;
+  if (e && strcmp(e, "zero-copy") == 0)
+    return 0;
+  return !cl->host_unified;
 }
 
 static sls_status_t check_call(const sls_batch_view_t *b, const sls_options_t *opt, const sls_result_t *results,
@@ -433,7 +439,7 @@ static sls_status_t choose_program(sls_cl_run_t *r)
   const int dbl = sls_cl_runs_double(cl, r->opt.precision);
   sls_options_t o2 = r->opt;
   sls_cl_variant_t v;
-  r->pipelined = !cl->host_unified || forced_pipeline();
+  r->pipelined = pipelined_transfers(cl);
   v = dbl ? SLS_CL_DOUBLE : (cl->has_fp64 && !r->pipelined ? SLS_CL_FLOAT_IO_DOUBLE : SLS_CL_FLOAT);
   r->io_double = v != SLS_CL_FLOAT;
   r->host_shift = v == SLS_CL_FLOAT;
@@ -782,7 +788,11 @@ static sls_status_t launch_moments(sls_cl_run_t *r, const proj_chunk_t *c, proj_
   cl_uint seg0 = 0;
   const sls_cl_arg_t seg[] = {SLS_CL_ARG(seg0), SLS_CL_ARG(nseg), SLS_CL_ARG(npairs), SLS_CL_ARG(d[PB_SEG_PROB]),
                         SLS_CL_ARG(d[PB_SEG_FIRST]), SLS_CL_ARG(d[PB_PROB_LOOP]), SLS_CL_ARG(d[PB_LOOP_PAIR]),
-                        SLS_CL_ARG(d[PB_X]), SLS_CL_ARG(d[PB_Y]), SLS_CL_ARG(d[PB_PART])};
+                        SLS_CL_ARG(d[PB_X]), SLS_CL_ARG(d[PB_Y]), SLS_CL_ARG(d[PB_PART]),
+                        /* local memory: see kernels/moments.cl */
+                        {22 * SLS_SEG_MAX_LANES * r->rs, NULL}, {8 * r->rs, NULL},
+                        {3 * (SLS_SEG_K * SLS_SEG_MAX_LANES + 1) * r->rs, NULL},
+                        {3 * (SLS_SEG_K * SLS_SEG_MAX_LANES + 1) * r->rs, NULL}};
   const sls_cl_arg_t comb[] = {SLS_CL_ARG(np), SLS_CL_ARG(stride), SLS_CL_ARG(nseg), SLS_CL_ARG(lanes),
                                SLS_CL_ARG(d[PB_PROB_LOOP]), SLS_CL_ARG(d[PB_LOOP_PAIR]), SLS_CL_ARG(d[PB_PROB_SEG]),
                                SLS_CL_ARG(d[PB_SEG_FIRST]), SLS_CL_ARG(d[PB_X]), SLS_CL_ARG(d[PB_Y]),
@@ -820,7 +830,7 @@ static sls_status_t launch_residual(sls_cl_run_t *r, const proj_chunk_t *c, proj
   const sls_cl_arg_t args[] = {SLS_CL_ARG(seg0), SLS_CL_ARG(nseg), SLS_CL_ARG(npairs), SLS_CL_ARG(stride),
                          SLS_CL_ARG(d[PB_SEG_PROB]), SLS_CL_ARG(d[PB_SEG_FIRST]), SLS_CL_ARG(d[PB_PROB_LOOP]),
                          SLS_CL_ARG(d[PB_LOOP_PAIR]), SLS_CL_ARG(d[PB_X]), SLS_CL_ARG(d[PB_Y]), SLS_CL_ARG(d[PB_MAP]),
-                         SLS_CL_ARG(d[PB_RPART])};
+                         SLS_CL_ARG(d[PB_RPART]), {SLS_SEG_MAX_LANES * r->rs, NULL}};
   return enqueue_segments(r, s, r->prog->k[SLS_CLK_RESIDUAL], r->prog->k[SLS_CLK_RESIDUAL_TAIL], c->nmain, c->nseg,
                           r->lanes, &seg0, args, sizeof args / sizeof args[0], ev, nev, "sls_residual");
 }
