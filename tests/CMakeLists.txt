@@ -108,6 +108,12 @@ add_test(NAME test_transfers
           ${CMAKE_CURRENT_SOURCE_DIR}/oclgrind/make_mix.py ${CMAKE_CURRENT_BINARY_DIR}/transfers_work)
 set_tests_properties(test_transfers PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300 LABELS "cli;opencl")
 
+# --- G and F far from the origin against exact rationals (issue 9) ---------
+add_test(NAME test_g_exact
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/g_exact.py $<TARGET_FILE:sweepls_cli>
+          ${CMAKE_CURRENT_BINARY_DIR}/g_exact_work)
+set_tests_properties(test_g_exact PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300 LABELS "cli;opencl")
+
 # --- meshes other programs wrote: gmsh's .msh 4.1 / 2.2 and .vtk (issue 3) --
 add_test(NAME test_read_gmsh
   COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_read_gmsh.sh $<TARGET_FILE:sweepls_cli>

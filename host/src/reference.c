@@ -304,10 +304,12 @@ static int project_one(const sls_batch_view_t *b, const sls_options_t *opt, doub
      * difference of two large centroids */
     d[a] = (y[a] - x[a]) + (my[a] - mx[a]);
   }
+  /* centred points in the shifted frame too: x - cX with the rounded
+   * absolute centroid would carry its rounding, eps |cX|, into every point */
   for (i = 0; i < m; i++)
     for (a = 0; a < 3; a++) {
-      ws->xh[3 * i + a] = x[3 * i + a] - r->cX[a];
-      ws->yh[3 * i + a] = y[3 * i + a] - r->cY[a];
+      ws->xh[3 * i + a] = (x[3 * i + a] - x[a]) - mx[a];
+      ws->yh[3 * i + a] = (y[3 * i + a] - y[a]) - my[a];
     }
 
   /* STEP 1: A_F = Y^ U W+ V^T from the SVD of the m x 3 matrix X^^T */
