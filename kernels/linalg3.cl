@@ -244,37 +244,3 @@
     (void)sv_l2;                                                                                \
   } while (0)
 
-/* Standalone batched 3x3 SVD (for the bench and for tests) of n matrices.
- * Every array is plane by plane (structure of arrays): entry (r, c) of
- * matrix i is a[(3 r + c) n + i], likewise U in u and V in v, and singular
- * value k (descending) is s[k n + i].  Consecutive entries of one matrix
- * would be packed by LLVM's SLP vectoriser into short vectors, and then the
- * loop vectoriser that PoCL relies on across work-items gives up ("instruction
- * return type cannot be vectorized"); planes also make every access
- * unit-stride across work-items. */
-__kernel void sls_svd3(const uint n, __global const real_t *a, __global real_t *s,
-                       __global real_t *u, __global real_t *v)
-{
-  /* padded work-items redo the last matrix and store the same values:
-   * a clamp instead of an early return keeps the kernel one basic block */
-  const uint i = min((uint)get_global_id(0), n - 1);
-  real_t s0, s1, s2;
-  real_t u00, u01, u02, u10, u11, u12, u20, u21, u22;
-  real_t v00, v01, v02, v10, v11, v12, v20, v21, v22;
-  {
-    const real_t a00 = a[i], a01 = a[(size_t)n + i], a02 = a[(size_t)2 * n + i];
-    const real_t a10 = a[(size_t)3 * n + i], a11 = a[(size_t)4 * n + i], a12 = a[(size_t)5 * n + i];
-    const real_t a20 = a[(size_t)6 * n + i], a21 = a[(size_t)7 * n + i], a22 = a[(size_t)8 * n + i];
-    SLS_SVD3(a00, a01, a02, a10, a11, a12, a20, a21, a22, s0, s1, s2, u00, u01, u02, u10, u11,
-             u12, u20, u21, u22, v00, v01, v02, v10, v11, v12, v20, v21, v22);
-  }
-  s[i] = s0;
-  s[(size_t)n + i] = s1;
-  s[(size_t)2 * n + i] = s2;
-  u[i] = u00; u[(size_t)n + i] = u01; u[(size_t)2 * n + i] = u02;
-  u[(size_t)3 * n + i] = u10; u[(size_t)4 * n + i] = u11; u[(size_t)5 * n + i] = u12;
-  u[(size_t)6 * n + i] = u20; u[(size_t)7 * n + i] = u21; u[(size_t)8 * n + i] = u22;
-  v[i] = v00; v[(size_t)n + i] = v01; v[(size_t)2 * n + i] = v02;
-  v[(size_t)3 * n + i] = v10; v[(size_t)4 * n + i] = v11; v[(size_t)5 * n + i] = v12;
-  v[(size_t)6 * n + i] = v20; v[(size_t)7 * n + i] = v21; v[(size_t)8 * n + i] = v22;
-}

@@ -73,8 +73,7 @@ __attribute__((always_inline)) inline void sls_solve_one(
   real_t e00, e01, e02, e10, e11, e12, e20, e21, e22;
   real_t f00, f01, f02, f10, f11, f12, f20, f21, f22;
   real_t s0, s1, s2;
-  real_t uu00, uu01, uu02, uu10, uu11, uu12, uu20, uu21, uu22;
-  real_t vv00, vv01, vv02, vv10, vv11, vv12, vv20, vv21, vv22;
+  real_t uu02, uu12, uu22, vv02, vv12, vv22;
   real_t A00, A01, A02, A10, A11, A12, A20, A21, A22;
   real_t pp0 = cx0, pp1 = cx1, pp2 = cx2, q0 = cy0, q1 = cy1, q2 = cy2;
   real_t ux0 = 0, ux1 = 0, ux2 = 0, uy0 = 0, uy1 = 0, uy2 = 0;
@@ -98,8 +97,19 @@ __attribute__((always_inline)) inline void sls_solve_one(
     SLS_MUL_PINV(c00, c01, c02, c10, c11, c12, c20, c21, c22, e00, e01, e02, e10, e11, e12, e20,
                  e21, e22, i0, i1, i2, f00, f01, f02, f10, f11, f12, f20, f21, f22);
   }
-  SLS_SVD3(f00, f01, f02, f10, f11, f12, f20, f21, f22, s0, s1, s2, uu00, uu01, uu02, uu10, uu11,
-           uu12, uu20, uu21, uu22, vv00, vv01, vv02, vv10, vv11, vv12, vv20, vv21, vv22);
+  {
+    /* only the third columns of U and V are used (case 3b) */
+    const sls_svd3_t sv = sls_svd3_of(f00, f01, f02, f10, f11, f12, f20, f21, f22);
+    s0 = sv.s0;
+    s1 = sv.s1;
+    s2 = sv.s2;
+    uu02 = sv.u02;
+    uu12 = sv.u12;
+    uu22 = sv.u22;
+    vv02 = sv.v02;
+    vv12 = sv.v12;
+    vv22 = sv.v22;
+  }
   r = (s0 > (real_t)0) + (s1 > tau * s0) + (s2 > tau * s0);
 
   A00 = f00; A01 = f01; A02 = f02;

@@ -72,6 +72,7 @@
 #include <sweepls/opencl.h>
 #include <sweepls/sweepls.h>
 
+#include "reference_internal.h"
 #include "sls_kernels.h"
 #include "sls_testgen.h"
 
@@ -560,12 +561,17 @@ cleanup:
   return rc;
 }
 
-/* The standalone batched SVD kernel, by invariants. */
-static int check_svd3(sls_opencl_t *cl)
+/* The standalone batched SVD kernel, by invariants: in double the exact
+ * Jacobi route, in float the approximate one of kernels/svd3.cl, whose
+ * singular values are also compared with the reference's double SVD of the
+ * same (float-rounded) matrices.  Tolerances, relative to s1: double
+ * 64 eps for the reconstruction and the orthogonality; float 64 eps_float
+ * (7.6e-6) for both and 16 eps_float for the singular values (measured:
+ * see the printed line and docs/ALGORITHM.md). */
+static int check_svd3(sls_opencl_t *cl, int dbl)
 {
-  static const char *const files[] = {"common.cl", "linalg3.cl", NULL};
+  static const char *const files[] = {"common.cl", "linalg3.cl", "svd3.cl", NULL};
   const size_t n = 20000;
-  const int dbl = sls_opencl_has_fp64(cl);
   const size_t rs = dbl ? sizeof(double) : sizeof(float);
   const double eps = dbl ? 2.220446049250313e-16 : 1.1920929e-7;
   cl_context ctx = sls_opencl_context(cl);
@@ -581,7 +587,7 @@ static int check_svd3(sls_opencl_t *cl)
   cl_int err;
   sls_testgen_rng_t rng;
   size_t i, bad = 0, gsz;
-  double worst_rec = 0, worst_orth = 0;
+  double worst_rec = 0, worst_orth = 0, worst_sv = 0;
   cl_uint un = (cl_uint)n;
   int rc = 1, a, c, j;
 
@@ -684,14 +690,28 @@ static int check_svd3(sls_opencl_t *cl)
     if (s[0] > 0)
       worst_rec = fmax(worst_rec, rec / s[0]);
     worst_orth = fmax(worst_orth, orth);
+    if (!dbl) {
+      double ru[9], rw[3], rv[9], d = 0;
+      sls_reference_svd3(m, 1e-6, ru, rw, rv);
+      for (j = 0; j < 3; j++)
+        d = fmax(d, fabs(s[j] - rw[j]));
+      if (rw[0] > 0)
+        worst_sv = fmax(worst_sv, d / rw[0]);
+      if (!(d <= 16 * eps * rw[0]) && bad++ < 5)
+        fprintf(stderr, "svd3: matrix %zu (type %d): singular values off by %g (s1 %g)\n", i, (int)(i % 5), d,
+                rw[0]);
+    }
     if (!(rec <= 64 * eps * s[0]) || !(orth <= 64 * eps)) {
       if (bad++ < 5)
         fprintf(stderr, "svd3: matrix %zu (type %d): |A - U S V^T| = %g (s1 %g), orthogonality %g\n",
                 i, (int)(i % 5), rec, s[0], orth);
     }
   }
-  printf("sls_svd3 (%s): %zu matrices, max |A - U S V^T|/s1 = %.3g, max orthogonality error %.3g, %zu bad\n",
-         dbl ? "double" : "float", n, worst_rec, worst_orth, bad);
+  printf("sls_svd3 (%s): %zu matrices, max |A - U S V^T|/s1 = %.3g, max orthogonality error %.3g", dbl ? "double" : "float",
+         n, worst_rec, worst_orth);
+  if (!dbl)
+    printf(", max |s_k - s_k(double reference)|/s1 = %.3g", worst_sv);
+  printf(", %zu bad\n", bad);
   rc = bad ? 1 : 0;
   goto cleanup;
 fail_cl:
@@ -774,7 +794,7 @@ int main(int argc, char **argv)
     vc.nproblems = n < 3000 ? n : 3000;
     fails += check_chunking(cl, &vc);
   }
-  fails += check_svd3(cl);
+  fails += (sls_opencl_has_fp64(cl) ? check_svd3(cl, 1) : 0) + check_svd3(cl, 0);
   printf("total wall time %.2f s\n", now_s() - t0);
 cleanup:
   free(info);

@@ -18,8 +18,8 @@
 /* ------------------------------------------------------------------ */
 /* What each program is made of                                         */
 
-static const char *const prog_files[SLS_CL_PROG_COUNT][7] = {
-  [SLS_CL_PROG_PROJECT] = {"common.cl", "project_layout.h", "linalg3.cl", "moments.cl", "solve.cl", "apply.cl", NULL},
+static const char *const prog_files[SLS_CL_PROG_COUNT][8] = {
+  [SLS_CL_PROG_PROJECT] = {"common.cl", "project_layout.h", "linalg3.cl", "svd3.cl", "moments.cl", "solve.cl", "apply.cl", NULL},
   [SLS_CL_PROG_SWEEP] = {"common.cl", "sweep_layout.h", "sweep.cl", NULL},
   [SLS_CL_PROG_QUALITY] = {"common.cl", "quality.cl", NULL},
 };
