@@ -55,8 +55,8 @@ typedef struct cfg {
 } cfg_t;
 
 /* --only groups: svd3 (svd3, numpy_svd), projector (moments, solve, apply,
- * layer), sweep (correction, sweep, sweep_write), peers (gmsh_extrude,
- * sweep_rotated). */
+ * layer, and the transfers), transfers (devcopy, h2d, d2h), sweep
+ * (correction, sweep, sweep_write), peers (gmsh_extrude, sweep_rotated). */
 static int want(const cfg_t *c, const char *group)
 {
   const char *p = c->only;
@@ -109,6 +109,7 @@ typedef struct row {
 static row_t rows[128];
 static int nrows;
 static double memcpy_gbps;
+static double layer_in_bytes; /* of layer_bytes: what goes to the device */
 
 static double now_s(void)
 {
@@ -284,6 +285,98 @@ static void bench_memcpy(const cfg_t *c, size_t bytes, double *t)
   }
   free(m.src);
   free(m.dst);
+}
+
+/* ------------------------------------------------------------------ */
+/* device bandwidths: a copy kernel, host to device, device to host     */
+
+typedef struct xfer_ctx {
+  sls_opencl_t *cl;
+  cl_kernel k;
+  cl_mem a, b, pin;
+  void *host; /* the pinned buffer, mapped */
+  size_t bytes;
+  int which; /* 0 copy kernel, 1 host to device, 2 device to host */
+} xfer_ctx_t;
+
+static int run_xfer(void *ctx, double *dev)
+{
+  xfer_ctx_t *x = ctx;
+  cl_command_queue q = sls_opencl_queue(x->cl);
+  cl_event ev = NULL;
+  cl_ulong t0 = 0, t1 = 0;
+  cl_int err;
+  size_t g = x->bytes / 64;
+  if (x->which == 0)
+    err = clEnqueueNDRangeKernel(q, x->k, 1, NULL, &g, NULL, 0, NULL, &ev);
+  else if (x->which == 1)
+    err = clEnqueueWriteBuffer(q, x->a, CL_FALSE, 0, x->bytes, x->host, 0, NULL, &ev);
+  else
+    err = clEnqueueReadBuffer(q, x->b, CL_FALSE, 0, x->bytes, x->host, 0, NULL, &ev);
+  if (err != CL_SUCCESS || clWaitForEvents(1, &ev) != CL_SUCCESS)
+    return 1;
+  if (clGetEventProfilingInfo(ev, CL_PROFILING_COMMAND_START, sizeof t0, &t0, NULL) == CL_SUCCESS &&
+      clGetEventProfilingInfo(ev, CL_PROFILING_COMMAND_END, sizeof t1, &t1, NULL) == CL_SUCCESS && t1 > t0)
+    *dev = 1e-9 * (double)(t1 - t0);
+  clReleaseEvent(ev);
+  return 0;
+}
+
+/* devcopy: a kernel copying a buffer of the layer's input size on the
+ * device (the device's own copy bandwidth, read + written); h2d / d2h:
+ * the same bytes from / to pinned host memory (what a layer's transfers
+ * can reach).  On a CPU device all three are memory copies. */
+static void bench_transfers(const cfg_t *c, sls_opencl_t *cl, double *t)
+{
+  static const char *src = "__kernel void sls_bench_copy(__global const float16 *a, __global float16 *b)"
+                           "{ const size_t i = get_global_id(0); b[i] = a[i]; }";
+  xfer_ctx_t x;
+  cl_context ctx = sls_opencl_context(cl);
+  cl_device_id dev = sls_opencl_device(cl);
+  cl_program prog = NULL;
+  cl_int err;
+  memset(&x, 0, sizeof x);
+  x.cl = cl;
+  x.bytes = (6 * c->P * c->m + 3 * c->P * c->q) * sizeof(double) / 64 * 64;
+  prog = clCreateProgramWithSource(ctx, 1, &src, NULL, &err);
+  if (!prog || clBuildProgram(prog, 1, &dev, "", NULL, NULL) != CL_SUCCESS ||
+      !(x.k = clCreateKernel(prog, "sls_bench_copy", &err)))
+    goto cleanup;
+  x.a = clCreateBuffer(ctx, CL_MEM_READ_WRITE, x.bytes, NULL, &err);
+  x.b = clCreateBuffer(ctx, CL_MEM_READ_WRITE, x.bytes, NULL, &err);
+  x.pin = clCreateBuffer(ctx, CL_MEM_READ_WRITE | CL_MEM_ALLOC_HOST_PTR, x.bytes, NULL, &err);
+  if (!x.a || !x.b || !x.pin)
+    goto cleanup;
+  x.host = clEnqueueMapBuffer(sls_opencl_queue(cl), x.pin, CL_TRUE, CL_MAP_READ | CL_MAP_WRITE, 0, x.bytes, 0,
+                              NULL, NULL, &err);
+  if (!x.host || clSetKernelArg(x.k, 0, sizeof x.a, &x.a) != CL_SUCCESS ||
+      clSetKernelArg(x.k, 1, sizeof x.b, &x.b) != CL_SUCCESS)
+    goto cleanup;
+  memset(x.host, 1, x.bytes);
+  for (x.which = 0; x.which < 3; x.which++) {
+    static const char *const names[] = {"devcopy", "h2d", "d2h"};
+    if (time_it(c, run_xfer, &x, t) == 0)
+      add_row(names[x.which], "opencl", "-", t, c->reps, (double)x.bytes, (x.which ? 1.0 : 2.0) * (double)x.bytes,
+              0, "B");
+    else
+      note("%s did not run", names[x.which]);
+  }
+cleanup:
+  if (!x.k)
+    note("devcopy: the copy kernel did not build");
+  if (x.host)
+    clEnqueueUnmapMemObject(sls_opencl_queue(cl), x.pin, x.host, 0, NULL, NULL);
+  clFinish(sls_opencl_queue(cl));
+  if (x.pin)
+    clReleaseMemObject(x.pin);
+  if (x.a)
+    clReleaseMemObject(x.a);
+  if (x.b)
+    clReleaseMemObject(x.b);
+  if (x.k)
+    clReleaseKernel(x.k);
+  if (prog)
+    clReleaseProgram(prog);
 }
 
 /* ------------------------------------------------------------------ */
@@ -523,7 +616,8 @@ static double layer_bytes(const sls_batch_view_t *b)
 {
   const double P = (double)b->nproblems, np = (double)sls_batch_view_npairs(b),
                nz = (double)sls_batch_view_ninner(b), nl = (double)b->loop_ptr[b->nproblems];
-  return 8 * (6 * np + 6 * nz) + 8.0 * (2 * P + nl + 3) + (double)sizeof(sls_result_t) * P;
+  layer_in_bytes = 8 * (6 * np + 3 * nz) + 8.0 * (2 * P + nl + 3);
+  return layer_in_bytes + 8 * 3 * nz + (double)sizeof(sls_result_t) * P;
 }
 
 static void bench_projector(const cfg_t *c, sls_opencl_t *cl, double *t)
@@ -1125,6 +1219,18 @@ static void print_targets(void)
     printf("  layer   opencl float / double speed: %.2f (target >= 1 on the CPU device)\n", b->med / a->med);
   if ((a = find("svd3", "opencl", "float")))
     printf("  svd3    opencl float: %.2f ns per SVD (target <= 10 ns)\n", a->med / a->items * 1e9);
+  if ((a = find("moments", "opencl", "double")) && (b = find("devcopy", "opencl", "-")))
+    printf("  moments opencl double: %.0f%% of the device's copy kernel (target >= 60%% on a GPU)\n",
+           100 * row_gbps(a) / row_gbps(b));
+  {
+    const row_t *h = find("h2d", "opencl", "-"), *d = find("d2h", "opencl", "-");
+    if ((a = find("layer", "opencl", "double")) && h && d && layer_in_bytes > 0) {
+      /* inputs up, outputs down, overlapping (full duplex): the larger of the two times */
+      const double bound = fmax(layer_in_bytes / (row_gbps(h) * 1e9), (a->bytes - layer_in_bytes) / (row_gbps(d) * 1e9));
+      printf("  layer   opencl double end to end: %.0f%% of the host-device copy bandwidth (target >= 70%% on a GPU)\n",
+             100 * bound / a->med);
+    }
+  }
   if ((a = find("sweep_rotated", "opencl", "double")) && (b = find("gmsh_extrude", "gmsh", "double")))
     printf("  sweep_rotated vs gmsh_extrude: %.2fx faster (target >= 5x)\n", b->med / a->med);
 }
@@ -1133,7 +1239,7 @@ static void usage(FILE *f)
 {
   fputs("usage: sweepls-bench [--size tiny|small|medium|large] [--reps N] [--json FILE]\n"
         "                     [--no-peers] [--device I] [--cli PATH] [--peers-dir DIR]\n"
-        "                     [--tmpdir DIR] [--only svd3,projector,sweep,peers]\n"
+        "                     [--tmpdir DIR] [--only svd3,projector,transfers,sweep,peers]\n"
         "Times the projector stages (svd3, moments, solve, apply, layer), the boundary\n"
         "correction and whole sweeps for the reference and opencl backends in double and\n"
         "float, the memcpy bandwidth, and the peers (gmsh, sweepls sweep, numpy) when present.\n"
@@ -1225,6 +1331,8 @@ int main(int argc, char **argv)
    * points in double */
   largest = (6 * c.P * c.m + 6 * c.P * c.q) * sizeof(double);
   bench_memcpy(&c, largest, t);
+  if (cl && (want(&c, "projector") || want(&c, "transfers")))
+    bench_transfers(&c, cl, t);
   if (want(&c, "svd3"))
     bench_svd3(&c, cl, t);
   if (want(&c, "projector"))
