@@ -105,34 +105,63 @@ __kernel void sls_residual_tail(const uint seg0, const uint nseg, const uint npa
  * problem's flag (the host zeroes the flags first): only the value 1 is
  * ever stored there, so the stores of several work-items agree, and no
  * reduction is needed for a case that almost never happens. */
-__kernel void sls_apply(const uint ninner, const uint stride, __global const uint *tile_prob,
-                        __global const uint *prob_loop, __global const uint *loop_pair,
-                        __global const uint *prob_inner, __global const in_t *x, __global const in_t *y,
-                        __global const in_t *z, __global const int *status, __global const real_t *map,
-                        __global in_t *out, __global int *zbad)
+/* What sls_apply needs of problem p: its map, its origins, whether it has
+ * a map at all. */
+typedef struct sls_apply_prob {
+  sls_map_t m;
+  in_t ox0, ox1, ox2, oy0, oy1, oy2;
+  int ok;
+} sls_apply_prob_t;
+
+__attribute__((always_inline)) inline sls_apply_prob_t sls_apply_load(
+    uint p, uint stride, __global const uint *prob_loop, __global const uint *loop_pair, __global const in_t *x,
+    __global const in_t *y, __global const int *status, __global const real_t *map)
+{
+  sls_apply_prob_t a;
+  const size_t pfirst = loop_pair[prob_loop[p]];
+  const int has = loop_pair[prob_loop[p + 1]] > pfirst;
+  a.m = sls_map_load(map, p, stride);
+  a.ox0 = has ? x[3 * pfirst] : 0;
+  a.ox1 = has ? x[3 * pfirst + 1] : 0;
+  a.ox2 = has ? x[3 * pfirst + 2] : 0;
+  a.oy0 = has ? y[3 * pfirst] : 0;
+  a.oy1 = has ? y[3 * pfirst + 1] : 0;
+  a.oy2 = has ? y[3 * pfirst + 2] : 0;
+  a.ok = status[p] == SLS_ST_OK;
+  return a;
+}
+
+/* The problem's map and origins are loaded once and kept in registers
+ * until the points reach the next problem (the compiler cannot keep them
+ * itself: the stores to out might alias the map). */
+__kernel void sls_apply(const uint ninner, const uint stride, __global const uint *restrict tile_prob,
+                        __global const uint *restrict prob_loop, __global const uint *restrict loop_pair,
+                        __global const uint *restrict prob_inner, __global const in_t *restrict x,
+                        __global const in_t *restrict y, __global const in_t *restrict z,
+                        __global const int *restrict status, __global const real_t *restrict map,
+                        __global in_t *restrict out, __global int *restrict zbad)
 {
   const size_t lid = get_local_id(0), lanes = get_local_size(0);
   const size_t first = get_group_id(0) * SLS_APPLY_K * lanes;
   uint p = tile_prob[get_group_id(0)];
+  uint pend = prob_inner[p + 1];
+  sls_apply_prob_t a = sls_apply_load(p, stride, prob_loop, loop_pair, x, y, status, map);
   for (uint t = 0; t < SLS_APPLY_K; t++) {
     const size_t i = first + t * lanes + lid;
     if (i >= ninner)
       break;
-    while (prob_inner[p + 1] <= i)
-      p++;
+    if (pend <= i) {
+      do
+        pend = prob_inner[++p + 1];
+      while (pend <= i);
+      a = sls_apply_load(p, stride, prob_loop, loop_pair, x, y, status, map);
+    }
     {
-      const uint pfirst = loop_pair[prob_loop[p]], has = loop_pair[prob_loop[p + 1]] > pfirst;
-      const in_t ox0 = has ? x[3 * (size_t)pfirst] : 0, ox1 = has ? x[3 * (size_t)pfirst + 1] : 0;
-      const in_t ox2 = has ? x[3 * (size_t)pfirst + 2] : 0;
-      const in_t oy0 = has ? y[3 * (size_t)pfirst] : 0, oy1 = has ? y[3 * (size_t)pfirst + 1] : 0;
-      const in_t oy2 = has ? y[3 * (size_t)pfirst + 2] : 0;
-      const sls_map_t m = sls_map_load(map, p, stride);
-      const real_t h0 = sls_rel(z, i, 0, ox0) - m.p0, h1 = sls_rel(z, i, 1, ox1) - m.p1;
-      const real_t h2 = sls_rel(z, i, 2, ox2) - m.p2;
-      const int ok = status[p] == SLS_ST_OK;
-      out[3 * i] = ok ? (in_t)(m.a00 * h0 + m.a01 * h1 + m.a02 * h2 + m.q0) + oy0 : (in_t)NAN;
-      out[3 * i + 1] = ok ? (in_t)(m.a10 * h0 + m.a11 * h1 + m.a12 * h2 + m.q1) + oy1 : (in_t)NAN;
-      out[3 * i + 2] = ok ? (in_t)(m.a20 * h0 + m.a21 * h1 + m.a22 * h2 + m.q2) + oy2 : (in_t)NAN;
+      const real_t h0 = sls_rel(z, i, 0, a.ox0) - a.m.p0, h1 = sls_rel(z, i, 1, a.ox1) - a.m.p1;
+      const real_t h2 = sls_rel(z, i, 2, a.ox2) - a.m.p2;
+      out[3 * i] = a.ok ? (in_t)(a.m.a00 * h0 + a.m.a01 * h1 + a.m.a02 * h2 + a.m.q0) + a.oy0 : (in_t)NAN;
+      out[3 * i + 1] = a.ok ? (in_t)(a.m.a10 * h0 + a.m.a11 * h1 + a.m.a12 * h2 + a.m.q1) + a.oy1 : (in_t)NAN;
+      out[3 * i + 2] = a.ok ? (in_t)(a.m.a20 * h0 + a.m.a21 * h1 + a.m.a22 * h2 + a.m.q2) + a.oy2 : (in_t)NAN;
       /* v - v is 0 for a finite v and NaN for NaN or Inf (no fast-math) */
       if (!((h0 - h0) + (h1 - h1) + (h2 - h2) == (real_t)0))
         zbad[p] = 1;
