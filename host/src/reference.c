@@ -254,212 +254,261 @@ static void fail(sls_result_t *r, sls_status_t st)
   r->kase = k;
 }
 
+/* The frame of one problem: its first points x0, y0 (x, y point at them),
+ * the centroids' offsets from them, Knupp's shift. */
+typedef struct ref_frame {
+  const double *x, *y;
+  size_t m, first;
+  double mx[3], my[3]; /* cX - x0, cY - y0 */
+  double d[3];         /* cY - cX */
+} ref_frame_t;
+
+/* The map phi(z) = A (z - cc) + ee of a problem, with what its residual and
+ * its inner points need: pr = cc - x0, and the offsets of the fit's points,
+ * x - cc = x^ + off_x, y - ee = y^ + off_y. */
+typedef struct ref_map {
+  double A[9], cc[3], ee[3], pr[3], off_x[3], off_y[3];
+} ref_map_t;
+
+/* too_few_points, bad_value or ok, in the reference's order. */
+static sls_status_t check_input(const sls_batch_view_t *b, const sls_options_t *opt, size_t p, const ref_frame_t *f)
+{
+  const size_t nz = b->inner_ptr[p + 1] - b->inner_ptr[p];
+  size_t l;
+  if (b->loop_ptr[p + 1] == b->loop_ptr[p] || f->m < 3)
+    return SLS_TOO_FEW_POINTS;
+  for (l = b->loop_ptr[p]; l < b->loop_ptr[p + 1]; l++)
+    if (b->pair_ptr[l + 1] - b->pair_ptr[l] < 3)
+      return SLS_TOO_FEW_POINTS;
+  if (!all_finite(f->x, 3 * f->m) || !all_finite(f->y, 3 * f->m) ||
+      (nz && !all_finite(b->z + 3 * b->inner_ptr[p], 3 * nz)) ||
+      (opt->functional == SLS_FUNCTIONAL_H_USER && (!b->u || !all_finite(b->u + 6 * p, 6))))
+    return SLS_BAD_VALUE;
+  return SLS_OK;
+}
+
+/* Centroids as first point + mean offset, so large offsets cost nothing;
+ * Knupp's shift cY - cX in the shifted frame too: the first points'
+ * difference (exact for nearby layers) plus the mean offsets, never the
+ * difference of two large centroids; and the centred points as
+ * (x - x0) - (cX - x0): x - cX with the rounded absolute centroid would
+ * carry its rounding, eps |cX|, into every point. */
+static void centre(ref_frame_t *f, ref_ws_t *ws, sls_result_t *r)
+{
+  const double *x = f->x, *y = f->y;
+  size_t i;
+  int a;
+  for (a = 0; a < 3; a++) {
+    double sx = 0, sy = 0;
+    for (i = 0; i < f->m; i++) {
+      sx += x[3 * i + a] - x[a];
+      sy += y[3 * i + a] - y[a];
+    }
+    f->mx[a] = sx / (double)f->m;
+    f->my[a] = sy / (double)f->m;
+    r->cX[a] = x[a] + f->mx[a];
+    r->cY[a] = y[a] + f->my[a];
+    f->d[a] = (y[a] - x[a]) + (f->my[a] - f->mx[a]);
+  }
+  for (i = 0; i < f->m; i++)
+    for (a = 0; a < 3; a++) {
+      ws->xh[3 * i + a] = (x[3 * i + a] - x[a]) - f->mx[a];
+      ws->yh[3 * i + a] = (y[3 * i + a] - y[a]) - f->my[a];
+    }
+}
+
+/* Table 1, STEP 3 and 4: uX, uY from the pseudo-normals (3a) or the SVD of
+ * A_F (3b), then A = A_F (I - uX uX^T) + uY uX^T. */
+static sls_status_t fit_h(const sls_batch_view_t *b, size_t p, const ref_ws_t *ws, const ref_frame_t *f, double tau,
+                          const double AF[9], const double UF[9], const double VF[9], int rF, sls_result_t *r,
+                          ref_map_t *mp)
+{
+  double aX[3], aY[3], sX, sY, nX[3], nY[3], ux[3], uy[3];
+  int a, c;
+  if (rF <= 1) {
+    r->kase = SLS_CASE_3C;
+    return SLS_DEGENERATE;
+  }
+  pseudo_area(b, p, ws->xh, f->first, aX, &sX);
+  pseudo_area(b, p, ws->yh, f->first, aY, &sY);
+  if (!(sqrt(dot3(aX, aX)) > tau * sX) || !(sqrt(dot3(aY, aY)) > tau * sY))
+    return SLS_NO_PSEUDO_NORMAL;
+  normalise(aX, nX);
+  normalise(aY, nY);
+  if (rF == 3) { /* STEP 3a */
+    memcpy(ux, nX, sizeof ux);
+    memcpy(uy, nY, sizeof uy);
+    r->kase = SLS_CASE_3A;
+  } else { /* STEP 3b: kernel of A_F and the complement of its range */
+    double sx, sy;
+    for (a = 0; a < 3; a++) {
+      ux[a] = VF[3 * a + 2];
+      uy[a] = UF[3 * a + 2];
+    }
+    sx = dot3(ux, nX);
+    sy = dot3(uy, nY);
+    if (fabs(sx) < SLS_ORIENTATION_MIN || fabs(sy) < SLS_ORIENTATION_MIN)
+      return SLS_NO_ORIENTATION;
+    for (a = 0; a < 3; a++) {
+      ux[a] = sx < 0 ? -ux[a] : ux[a];
+      uy[a] = sy < 0 ? -uy[a] : uy[a];
+    }
+    r->kase = SLS_CASE_3B;
+  }
+  /* STEP 4: A = A_F (I - uX uX^T) + uY uX^T */
+  for (a = 0; a < 3; a++) {
+    double afu = AF[3 * a] * ux[0] + AF[3 * a + 1] * ux[1] + AF[3 * a + 2] * ux[2];
+    for (c = 0; c < 3; c++)
+      mp->A[3 * a + c] = AF[3 * a + c] - afu * ux[c] + uy[a] * ux[c];
+  }
+  memcpy(r->uX, ux, sizeof ux);
+  memcpy(r->uY, uy, sizeof uy);
+  return SLS_OK;
+}
+
+/* G (eq. 7): the least squares of y~ = y^ + d on x~ = x^ + d. */
+static sls_status_t fit_g(ref_ws_t *ws, const ref_frame_t *f, double tau, sls_result_t *r, ref_map_t *mp)
+{
+  double wG[3], UG[9], VG[9];
+  size_t i;
+  int a;
+  for (a = 0; a < 3; a++)
+    for (i = 0; i < f->m; i++)
+      ws->col[(size_t)a * f->m + i] = ws->xh[3 * i + a] + f->d[a];
+  if (lsq_fit(ws->col, f->m, f->m, ws->yh, f->d, NULL, tau, mp->A, wG) < 3)
+    return SLS_SINGULAR;
+  svd3_ref(mp->A, tau, UG, wG, VG);
+  memcpy(r->sigma, wG, sizeof wG);
+  /* phi_G(z) = A_G (z - 2cX + cY) + cX; the offsets of the fit's points
+   * from cc and ee are d itself */
+  for (a = 0; a < 3; a++) {
+    mp->cc[a] = r->cX[a] - f->d[a];
+    mp->ee[a] = r->cX[a];
+    mp->pr[a] = f->mx[a] - f->d[a];
+    mp->off_x[a] = mp->off_y[a] = f->d[a];
+  }
+  r->kase = SLS_CASE_G;
+  return SLS_OK;
+}
+
+/* H with the caller's uX, uY (eq. 8): the least squares over the m pairs
+ * plus the pair (uX, uY). */
+static sls_status_t fit_hu(const sls_batch_view_t *b, size_t p, ref_ws_t *ws, const ref_frame_t *f, double tau,
+                           sls_result_t *r, ref_map_t *mp)
+{
+  const double *ux = b->u + 6 * p, *uy = b->u + 6 * p + 3;
+  const size_t m = f->m;
+  double wH[3];
+  size_t i;
+  int a;
+  for (a = 0; a < 3; a++) {
+    for (i = 0; i < m; i++)
+      ws->col[(size_t)a * (m + 1) + i] = ws->xh[3 * i + a];
+    ws->col[(size_t)a * (m + 1) + m] = ux[a];
+  }
+  if (lsq_fit(ws->col, m + 1, m + 1, ws->yh, NULL, uy, tau, mp->A, wH) < 3)
+    return SLS_SINGULAR;
+  memcpy(r->uX, ux, 3 * sizeof(double));
+  memcpy(r->uY, uy, 3 * sizeof(double));
+  r->kase = SLS_CASE_H_USER;
+  return SLS_OK;
+}
+
+/* t, the RMS residual and the mapped inner points of a map. */
+static void finish(const sls_batch_view_t *b, size_t p, const ref_ws_t *ws, const ref_frame_t *f,
+                   const ref_map_t *mp, sls_result_t *r, double *mapped)
+{
+  const size_t nz = b->inner_ptr[p + 1] - b->inner_ptr[p];
+  double Ac[3], sum = 0;
+  size_t i;
+  int a;
+  memcpy(r->A, mp->A, sizeof r->A);
+  matvec3(mp->A, mp->cc, Ac);
+  for (a = 0; a < 3; a++)
+    r->t[a] = mp->ee[a] - Ac[a];
+  for (i = 0; i < f->m; i++) {
+    double dx[3], Adx[3];
+    for (a = 0; a < 3; a++)
+      dx[a] = ws->xh[3 * i + a] + mp->off_x[a];
+    matvec3(mp->A, dx, Adx);
+    for (a = 0; a < 3; a++) {
+      double e = ws->yh[3 * i + a] + mp->off_y[a] - Adx[a];
+      sum += e * e;
+    }
+  }
+  r->rms = sqrt(sum / (double)f->m);
+  /* inner points: A (z - cc) + ee, with z - cc = (z - x0) - (cc - x0):
+   * the differences first, so that large offsets cancel exactly */
+  for (i = 0; i < nz; i++) {
+    const double *z = b->z + 3 * (b->inner_ptr[p] + i);
+    double *o = mapped + 3 * (b->inner_ptr[p] + i), dz[3];
+    for (a = 0; a < 3; a++)
+      dz[a] = (z[a] - f->x[a]) - mp->pr[a];
+    matvec3(mp->A, dz, o);
+    for (a = 0; a < 3; a++)
+      o[a] += mp->ee[a];
+  }
+  r->status = SLS_OK;
+}
+
 /* One problem.  Returns -1 on allocation failure, else 0 (outcome in r). */
 static int project_one(const sls_batch_view_t *b, const sls_options_t *opt, double tau, size_t p,
                        ref_ws_t *ws, sls_result_t *r, double *mapped)
 {
-  size_t first = b->pair_ptr[b->loop_ptr[p]];
-  size_t last = b->pair_ptr[b->loop_ptr[p + 1]];
-  size_t m = last - first, i, l;
-  size_t nz = b->inner_ptr[p + 1] - b->inner_ptr[p];
-  const double *x = b->x + 3 * first, *y = b->y + 3 * first;
-  double AF[9], wX[3], UF[9], wF[3], VF[9], A[9];
-  double cc[3], ee[3]; /* phi(z) = A (z - cc) + ee */
-  double mx[3], my[3], d[3]; /* mean offsets from the first points; cY - cX */
-  double pr[3], off_x[3], off_y[3]; /* cc - x0; cX - cc; cY - ee */
-  int a, c, rF;
-
+  ref_frame_t f;
+  ref_map_t mp;
+  double AF[9], wX[3], UF[9], wF[3], VF[9];
+  sls_status_t st;
+  size_t i;
+  int a, rF;
   memset(r, 0, sizeof *r);
-  if (b->loop_ptr[p + 1] == b->loop_ptr[p] || m < 3) {
-    fail(r, SLS_TOO_FEW_POINTS);
+  f.first = b->pair_ptr[b->loop_ptr[p]];
+  f.m = b->pair_ptr[b->loop_ptr[p + 1]] - f.first;
+  f.x = b->x + 3 * f.first;
+  f.y = b->y + 3 * f.first;
+  if ((st = check_input(b, opt, p, &f)) != SLS_OK) {
+    fail(r, st);
     return 0;
   }
-  for (l = b->loop_ptr[p]; l < b->loop_ptr[p + 1]; l++)
-    if (b->pair_ptr[l + 1] - b->pair_ptr[l] < 3) {
-      fail(r, SLS_TOO_FEW_POINTS);
-      return 0;
-    }
-  if (!all_finite(x, 3 * m) || !all_finite(y, 3 * m) ||
-      (nz && !all_finite(b->z + 3 * b->inner_ptr[p], 3 * nz)) ||
-      (opt->functional == SLS_FUNCTIONAL_H_USER && (!b->u || !all_finite(b->u + 6 * p, 6)))) {
-    fail(r, SLS_BAD_VALUE);
-    return 0;
-  }
-  if (ws_reserve(ws, m + 1))
+  if (ws_reserve(ws, f.m + 1))
     return -1;
-
-  /* centroids as first point + mean offset, so large offsets cost nothing */
-  for (a = 0; a < 3; a++) {
-    double sx = 0, sy = 0;
-    for (i = 0; i < m; i++) {
-      sx += x[3 * i + a] - x[a];
-      sy += y[3 * i + a] - y[a];
-    }
-    mx[a] = sx / (double)m;
-    my[a] = sy / (double)m;
-    r->cX[a] = x[a] + mx[a];
-    r->cY[a] = y[a] + my[a];
-    /* Knupp's shift cY - cX in the shifted frame: the first points'
-     * difference (exact for nearby layers) plus the mean offsets, never the
-     * difference of two large centroids */
-    d[a] = (y[a] - x[a]) + (my[a] - mx[a]);
-  }
-  /* centred points in the shifted frame too: x - cX with the rounded
-   * absolute centroid would carry its rounding, eps |cX|, into every point */
-  for (i = 0; i < m; i++)
-    for (a = 0; a < 3; a++) {
-      ws->xh[3 * i + a] = (x[3 * i + a] - x[a]) - mx[a];
-      ws->yh[3 * i + a] = (y[3 * i + a] - y[a]) - my[a];
-    }
-
+  centre(&f, ws, r);
   /* STEP 1: A_F = Y^ U W+ V^T from the SVD of the m x 3 matrix X^^T */
   for (a = 0; a < 3; a++)
-    for (i = 0; i < m; i++)
-      ws->col[(size_t)a * m + i] = ws->xh[3 * i + a];
-  lsq_fit(ws->col, m, m, ws->yh, NULL, NULL, tau, AF, wX);
+    for (i = 0; i < f.m; i++)
+      ws->col[(size_t)a * f.m + i] = ws->xh[3 * i + a];
+  lsq_fit(ws->col, f.m, f.m, ws->yh, NULL, NULL, tau, AF, wX);
   /* STEP 2: SVD of A_F */
   svd3_ref(AF, tau, UF, wF, VF);
   rF = rank_of(wF, tau);
   memcpy(r->sigma, wF, sizeof wF);
-  memcpy(cc, r->cX, sizeof cc);
-  memcpy(ee, r->cY, sizeof ee);
-  memcpy(pr, mx, sizeof pr);
-  memset(off_x, 0, sizeof off_x);
-  memset(off_y, 0, sizeof off_y);
-
+  memcpy(mp.A, AF, sizeof AF);
+  memcpy(mp.cc, r->cX, sizeof mp.cc);
+  memcpy(mp.ee, r->cY, sizeof mp.ee);
+  memcpy(mp.pr, f.mx, sizeof mp.pr);
+  memset(mp.off_x, 0, sizeof mp.off_x);
+  memset(mp.off_y, 0, sizeof mp.off_y);
   switch (opt->functional) {
   case SLS_FUNCTIONAL_F:
-    if (rF <= 1) {
-      fail(r, SLS_DEGENERATE);
-      return 0;
-    }
-    memcpy(A, AF, sizeof A);
     r->kase = SLS_CASE_F;
+    st = rF <= 1 ? SLS_DEGENERATE : SLS_OK;
     break;
-  case SLS_FUNCTIONAL_H: {
-    double aX[3], aY[3], sX, sY, nX[3], nY[3], ux[3], uy[3];
-    if (rF <= 1) {
-      r->kase = SLS_CASE_3C;
-      fail(r, SLS_DEGENERATE);
-      return 0;
-    }
-    pseudo_area(b, p, ws->xh, first, aX, &sX);
-    pseudo_area(b, p, ws->yh, first, aY, &sY);
-    if (!(sqrt(dot3(aX, aX)) > tau * sX) || !(sqrt(dot3(aY, aY)) > tau * sY)) {
-      fail(r, SLS_NO_PSEUDO_NORMAL);
-      return 0;
-    }
-    normalise(aX, nX);
-    normalise(aY, nY);
-    if (rF == 3) { /* STEP 3a */
-      memcpy(ux, nX, sizeof ux);
-      memcpy(uy, nY, sizeof uy);
-      r->kase = SLS_CASE_3A;
-    } else { /* STEP 3b: kernel of A_F and the complement of its range */
-      double sx, sy;
-      for (a = 0; a < 3; a++) {
-        ux[a] = VF[3 * a + 2];
-        uy[a] = UF[3 * a + 2];
-      }
-      sx = dot3(ux, nX);
-      sy = dot3(uy, nY);
-      if (fabs(sx) < SLS_ORIENTATION_MIN || fabs(sy) < SLS_ORIENTATION_MIN) {
-        fail(r, SLS_NO_ORIENTATION);
-        return 0;
-      }
-      for (a = 0; a < 3; a++) {
-        ux[a] = sx < 0 ? -ux[a] : ux[a];
-        uy[a] = sy < 0 ? -uy[a] : uy[a];
-      }
-      r->kase = SLS_CASE_3B;
-    }
-    /* STEP 4: A = A_F (I - uX uX^T) + uY uX^T */
-    for (a = 0; a < 3; a++) {
-      double afu = AF[3 * a] * ux[0] + AF[3 * a + 1] * ux[1] + AF[3 * a + 2] * ux[2];
-      for (c = 0; c < 3; c++)
-        A[3 * a + c] = AF[3 * a + c] - afu * ux[c] + uy[a] * ux[c];
-    }
-    memcpy(r->uX, ux, sizeof ux);
-    memcpy(r->uY, uy, sizeof uy);
+  case SLS_FUNCTIONAL_H:
+    st = fit_h(b, p, ws, &f, tau, AF, UF, VF, rF, r, &mp);
     break;
-  }
-  case SLS_FUNCTIONAL_G: {
-    /* x~ = x - 2cX + cY = x^ + d, y~ = y - cX = y^ + d, d = cY - cX */
-    double wG[3], UG[9], VG[9];
-    for (a = 0; a < 3; a++)
-      for (i = 0; i < m; i++)
-        ws->col[(size_t)a * m + i] = ws->xh[3 * i + a] + d[a];
-    if (lsq_fit(ws->col, m, m, ws->yh, d, NULL, tau, A, wG) < 3) {
-      fail(r, SLS_SINGULAR);
-      return 0;
-    }
-    svd3_ref(A, tau, UG, wG, VG);
-    memcpy(r->sigma, wG, sizeof wG);
-    /* phi_G(z) = A_G (z - 2cX + cY) + cX; the offsets of the fit's
-     * points from cc and ee are d itself */
-    for (a = 0; a < 3; a++) {
-      cc[a] = r->cX[a] - d[a];
-      ee[a] = r->cX[a];
-      pr[a] = mx[a] - d[a];
-      off_x[a] = off_y[a] = d[a];
-    }
-    r->kase = SLS_CASE_G;
+  case SLS_FUNCTIONAL_G:
+    st = fit_g(ws, &f, tau, r, &mp);
     break;
-  }
-  case SLS_FUNCTIONAL_H_USER: {
-    /* eq. 8: least squares over the m pairs plus the pair (uX, uY) */
-    const double *ux = b->u + 6 * p, *uy = b->u + 6 * p + 3;
-    double wH[3];
-    for (a = 0; a < 3; a++) {
-      for (i = 0; i < m; i++)
-        ws->col[(size_t)a * (m + 1) + i] = ws->xh[3 * i + a];
-      ws->col[(size_t)a * (m + 1) + m] = ux[a];
-    }
-    if (lsq_fit(ws->col, m + 1, m + 1, ws->yh, NULL, uy, tau, A, wH) < 3) {
-      fail(r, SLS_SINGULAR);
-      return 0;
-    }
-    memcpy(r->uX, ux, 3 * sizeof(double));
-    memcpy(r->uY, uy, 3 * sizeof(double));
-    r->kase = SLS_CASE_H_USER;
+  case SLS_FUNCTIONAL_H_USER:
+    st = fit_hu(b, p, ws, &f, tau, r, &mp);
     break;
-  }
   default:
-    fail(r, SLS_ERR_INVALID_ARGUMENT);
-    return 0;
+    st = SLS_ERR_INVALID_ARGUMENT;
   }
-
-  memcpy(r->A, A, sizeof A);
-  {
-    double Ac[3], sum = 0;
-    matvec3(A, cc, Ac);
-    for (a = 0; a < 3; a++)
-      r->t[a] = ee[a] - Ac[a];
-    /* x - cc = x^ + off_x, y - ee = y^ + off_y */
-    for (i = 0; i < m; i++) {
-      double dx[3], Adx[3];
-      for (a = 0; a < 3; a++)
-        dx[a] = ws->xh[3 * i + a] + off_x[a];
-      matvec3(A, dx, Adx);
-      for (a = 0; a < 3; a++) {
-        double e = ws->yh[3 * i + a] + off_y[a] - Adx[a];
-        sum += e * e;
-      }
-    }
-    r->rms = sqrt(sum / (double)m);
-    /* inner points: A (z - cc) + ee, with z - cc = (z - x0) - (cc - x0):
-     * the differences first, so that large offsets cancel exactly */
-    for (i = 0; i < nz; i++) {
-      const double *z = b->z + 3 * (b->inner_ptr[p] + i);
-      double dz[3];
-      for (a = 0; a < 3; a++)
-        dz[a] = (z[a] - x[a]) - pr[a];
-      matvec3(A, dz, mapped + 3 * (b->inner_ptr[p] + i));
-      for (a = 0; a < 3; a++)
-        mapped[3 * (b->inner_ptr[p] + i) + a] += ee[a];
-    }
-  }
-  r->status = SLS_OK;
+  if (st != SLS_OK)
+    fail(r, st);
+  else
+    finish(b, p, ws, &f, &mp, r, mapped);
   return 0;
 }
 
