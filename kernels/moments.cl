@@ -105,31 +105,17 @@ __attribute__((always_inline)) inline real_t sls_rel(__global const in_t *a, siz
 
 /* One segment: the work-group's segment is seg0 + group id.  clamp: clamp
  * indices to the last pair of the chunk (npairs > 0). */
-__attribute__((always_inline)) inline void sls_moments_segment(
-    const uint seg0, const uint nseg, const uint npairs, const int clamp, __global const uint *seg_prob,
-    __global const uint *seg_first, __global const uint *prob_loop, __global const uint *loop_pair,
-    __global const in_t *x, __global const in_t *y, __global real_t *part, __local real_t *red,
-    __local real_t *sums, __local real_t *tx, __local real_t *ty)
+/* Pass 1 of a segment: its points relative to the origins into the tile,
+ * and this work-item's sums of them (and of v - v) into red. */
+__attribute__((always_inline)) inline void sls_pass1(const size_t a, const size_t b, const size_t last, const int clamp,
+                                                     const in_t ox0, const in_t ox1, const in_t ox2, const in_t oy0,
+                                                     const in_t oy1, const in_t oy2, __global const in_t *x,
+                                                     __global const in_t *y, __local real_t *red, __local real_t *tx,
+                                                     __local real_t *ty)
 {
-  const size_t lid = get_local_id(0), lanes = get_local_size(0), s = seg0 + get_group_id(0);
-  const uint p = seg_prob[s];
-  const size_t a = seg_first[s], pfirst = loop_pair[prob_loop[p]], pend = loop_pair[prob_loop[p + 1]];
-  const size_t len = SLS_SEG_K * lanes, b = min(a + len, pend), last = npairs - 1;
-  /* the element after the segment, for the last pseudo-area term */
-  const size_t after = min(a + len, last);
-  const in_t ox0 = x[3 * pfirst], ox1 = x[3 * pfirst + 1], ox2 = x[3 * pfirst + 2];
-  const in_t oy0 = y[3 * pfirst], oy1 = y[3 * pfirst + 1], oy2 = y[3 * pfirst + 2];
-  const real_t n = (real_t)(b - a);
-  const real_t ex0 = sls_rel(x, after, 0, ox0), ex1 = sls_rel(x, after, 1, ox1), ex2 = sls_rel(x, after, 2, ox2);
-  const real_t ey0 = sls_rel(y, after, 0, oy0), ey1 = sls_rel(y, after, 1, oy1), ey2 = sls_rel(y, after, 2, oy2);
+  const size_t lid = get_local_id(0), lanes = get_local_size(0);
   real_t sx0 = 0, sx1 = 0, sx2 = 0, sy0 = 0, sy1 = 0, sy2 = 0, fin = 0;
-  real_t mx0, mx1, mx2, my0, my1, my2;
-  real_t xx00 = 0, xx01 = 0, xx02 = 0, xx11 = 0, xx12 = 0, xx22 = 0;
-  real_t yx00 = 0, yx01 = 0, yx02 = 0, yx10 = 0, yx11 = 0, yx12 = 0, yx20 = 0, yx21 = 0, yx22 = 0;
-  real_t qy = 0, ax0 = 0, ax1 = 0, ax2 = 0, ay0 = 0, ay1 = 0, ay2 = 0;
   uint t;
-
-  /* pass 1: the segment's centroid, and the points into the tile */
 #pragma unroll
   for (t = 0; t < SLS_SEG_K; t++) {
     const size_t j = t * lanes + lid, i = a + j, ic = clamp ? min(i, last) : i;
@@ -158,19 +144,24 @@ __attribute__((always_inline)) inline void sls_moments_segment(
   SLS_RED(4, lid) = sy1;
   SLS_RED(5, lid) = sy2;
   SLS_RED(6, lid) = fin;
-  barrier(CLK_LOCAL_MEM_FENCE);
-  if (lid < 7) /* lanes >= 8 */
-    sums[lid] = sls_field_sum(red, lid);
-  barrier(CLK_LOCAL_MEM_FENCE);
-  mx0 = sums[0] / n;
-  mx1 = sums[1] / n;
-  mx2 = sums[2] / n;
-  my0 = sums[3] / n;
-  my1 = sums[4] / n;
-  my2 = sums[5] / n;
-  fin = sums[6];
+}
 
-  /* pass 2: moments centred at the segment's centroid, from the tile */
+/* Pass 2 of a segment: the moments centred at its centroid (mx, my), from
+ * the tile; e: the element after the segment, for the last pseudo-area
+ * term; this work-item's sums into red. */
+__attribute__((always_inline)) inline void sls_pass2(const size_t a, const size_t b, const size_t pend,
+                                                     const real_t mx0, const real_t mx1, const real_t mx2,
+                                                     const real_t my0, const real_t my1, const real_t my2,
+                                                     const real_t ex0, const real_t ex1, const real_t ex2,
+                                                     const real_t ey0, const real_t ey1, const real_t ey2,
+                                                     __local real_t *red, __local const real_t *tx,
+                                                     __local const real_t *ty)
+{
+  const size_t lid = get_local_id(0), lanes = get_local_size(0), len = SLS_SEG_K * lanes;
+  real_t xx00 = 0, xx01 = 0, xx02 = 0, xx11 = 0, xx12 = 0, xx22 = 0;
+  real_t yx00 = 0, yx01 = 0, yx02 = 0, yx10 = 0, yx11 = 0, yx12 = 0, yx20 = 0, yx21 = 0, yx22 = 0;
+  real_t qy = 0, ax0 = 0, ax1 = 0, ax2 = 0, ay0 = 0, ay1 = 0, ay2 = 0;
+  uint t;
 #pragma unroll
   for (t = 0; t < SLS_SEG_K; t++) {
     const size_t j = t * lanes + lid, i = a + j;
@@ -226,6 +217,43 @@ __attribute__((always_inline)) inline void sls_moments_segment(
   SLS_RED(19, lid) = ay0;
   SLS_RED(20, lid) = ay1;
   SLS_RED(21, lid) = ay2;
+}
+
+__attribute__((always_inline)) inline void sls_moments_segment(
+    const uint seg0, const uint nseg, const uint npairs, const int clamp, __global const uint *seg_prob,
+    __global const uint *seg_first, __global const uint *prob_loop, __global const uint *loop_pair,
+    __global const in_t *x, __global const in_t *y, __global real_t *part, __local real_t *red,
+    __local real_t *sums, __local real_t *tx, __local real_t *ty)
+{
+  const size_t lid = get_local_id(0), lanes = get_local_size(0), s = seg0 + get_group_id(0);
+  const uint p = seg_prob[s];
+  const size_t a = seg_first[s], pfirst = loop_pair[prob_loop[p]], pend = loop_pair[prob_loop[p + 1]];
+  const size_t len = SLS_SEG_K * lanes, b = min(a + len, pend), last = npairs - 1;
+  /* the element after the segment, for the last pseudo-area term */
+  const size_t after = min(a + len, last);
+  const in_t ox0 = x[3 * pfirst], ox1 = x[3 * pfirst + 1], ox2 = x[3 * pfirst + 2];
+  const in_t oy0 = y[3 * pfirst], oy1 = y[3 * pfirst + 1], oy2 = y[3 * pfirst + 2];
+  const real_t n = (real_t)(b - a);
+  const real_t ex0 = sls_rel(x, after, 0, ox0), ex1 = sls_rel(x, after, 1, ox1), ex2 = sls_rel(x, after, 2, ox2);
+  const real_t ey0 = sls_rel(y, after, 0, oy0), ey1 = sls_rel(y, after, 1, oy1), ey2 = sls_rel(y, after, 2, oy2);
+  real_t mx0, mx1, mx2, my0, my1, my2, fin;
+
+  /* pass 1: the segment's centroid, and the points into the tile */
+  sls_pass1(a, b, last, clamp, ox0, ox1, ox2, oy0, oy1, oy2, x, y, red, tx, ty);
+  barrier(CLK_LOCAL_MEM_FENCE);
+  if (lid < 7) /* lanes >= 8 */
+    sums[lid] = sls_field_sum(red, lid);
+  barrier(CLK_LOCAL_MEM_FENCE);
+  mx0 = sums[0] / n;
+  mx1 = sums[1] / n;
+  mx2 = sums[2] / n;
+  my0 = sums[3] / n;
+  my1 = sums[4] / n;
+  my2 = sums[5] / n;
+  fin = sums[6];
+
+  /* pass 2: moments centred at the segment's centroid, from the tile */
+  sls_pass2(a, b, pend, mx0, mx1, mx2, my0, my1, my2, ex0, ex1, ex2, ey0, ey1, ey2, red, tx, ty);
   barrier(CLK_LOCAL_MEM_FENCE);
   /* XX, YX, QY, AX, AY are 22 consecutive fields, in the order of red:
    * work-item l sums fields l, l + lanes and l + 2 lanes (lanes >= 8) */
