@@ -620,13 +620,106 @@ static double layer_bytes(const sls_batch_view_t *b)
   return layer_in_bytes + 8 * 3 * nz + (double)sizeof(sls_result_t) * P;
 }
 
+/* The bench-only scalar steps: moments and apply in both precisions, solve
+ * in double (the map of the float apply is the double one rounded). */
+static void bench_projector_scalar(const cfg_t *c, proj_ctx_t *pp, double *t)
+{
+  proj_ctx_t p = *pp;
+  const size_t P = p.v.nproblems, np = sls_batch_view_npairs(&p.v), nz = sls_batch_view_ninner(&p.v);
+  size_t i;
+  int dbl;
+  p.which = 0;
+  for (dbl = 1; dbl >= 0; dbl--) {
+    p.dbl = dbl;
+    if (time_it(c, run_stage_scalar, &p, t) == 0)
+      add_row("moments", "reference", prec_name(dbl), t, c->reps, (double)np,
+              moments_bytes(&p.v, dbl ? 8 : 4, dbl ? 8 : 4), 1, "pair");
+  }
+  p.dbl = 1;
+  run_stage_scalar(&p, NULL); /* the double moments again, for the solve */
+  memcpy(p.status + P, p.status, P * sizeof *p.status);
+  p.which = 1;
+  if (time_it(c, run_stage_scalar, &p, t) == 0)
+    add_row("solve", "reference", "double", t, c->reps, (double)P, solve_bytes(&p.v, 8), 0,
+            "problem");
+  for (i = 0; i < SLS_BENCH_MAP * P; i++)
+    p.mapf[i] = (float)p.mapd[i];
+  for (i = 0; i < P; i++) {
+    /* the float map in the shifted frame: p and q less the shifts */
+    const size_t q0 = p.v.pair_ptr[p.v.loop_ptr[i]];
+    int a;
+    for (a = 0; a < 3; a++) {
+      p.mapf[SLS_BENCH_MAP * i + 9 + a] = (float)(p.mapd[SLS_BENCH_MAP * i + 9 + a] - p.v.x[3 * q0 + a]);
+      p.mapf[SLS_BENCH_MAP * i + 12 + a] = (float)(p.mapd[SLS_BENCH_MAP * i + 12 + a] - p.v.y[3 * q0 + a]);
+    }
+  }
+  p.which = 2;
+  for (dbl = 1; dbl >= 0; dbl--) {
+    p.dbl = dbl;
+    if (time_it(c, run_stage_scalar, &p, t) == 0)
+      add_row("apply", "reference", prec_name(dbl), t, c->reps, (double)nz,
+              apply_bytes(&p.v, dbl ? 8 : 4, dbl ? 8 : 4), 1, "point");
+  }
+
+  *pp = p;
+}
+
+/* The OpenCL stages one kernel at a time on the staged batch, then the
+ * whole call as a user runs it, in double and float. */
+static void bench_projector_opencl(const cfg_t *c, sls_opencl_t *cl, proj_ctx_t *pp, double *cl_mapped, double *t)
+{
+  proj_ctx_t p = *pp;
+  const size_t P = p.v.nproblems, np = sls_batch_view_npairs(&p.v), nz = sls_batch_view_ninner(&p.v);
+  size_t i;
+  int dbl;
+  for (dbl = 1; cl && dbl >= 0; dbl--) {
+    static const char *const names[] = {"moments", "solve", NULL, "apply"};
+    static const char *const units[] = {"pair", "problem", NULL, "point"};
+    int s;
+    p.opt.precision = dbl ? SLS_PRECISION_DOUBLE : SLS_PRECISION_FLOAT;
+    p.cl = cl;
+    if (sls_opencl_stage_upload(cl, &p.v, &p.opt) != SLS_OK) {
+      note("opencl %s: the staged batch did not upload", prec_name(dbl));
+      continue;
+    }
+    for (s = SLS_CL_STAGE_MOMENTS; s < SLS_CL_STAGE_COUNT; s++) {
+      const double rs = dbl ? 8 : 4, ins = (double)sls_opencl_stage_io_bytes(cl);
+      p.stage = (sls_cl_stage_t)s;
+      if (!names[s]) { /* residual: run once so the map is complete */
+        sls_opencl_stage_run(cl, p.stage, NULL);
+        continue;
+      }
+      if (time_it(c, run_stage_cl, &p, t) != 0) {
+        note("opencl %s stage %s failed", prec_name(dbl), names[s]);
+        break;
+      }
+      add_row(names[s], "opencl", prec_name(dbl), t, c->reps,
+              s == SLS_CL_STAGE_MOMENTS ? (double)np : s == SLS_CL_STAGE_SOLVE ? (double)P : (double)nz,
+              s == SLS_CL_STAGE_MOMENTS ? moments_bytes(&p.v, rs, ins)
+              : s == SLS_CL_STAGE_SOLVE ? solve_bytes(&p.v, rs) : apply_bytes(&p.v, rs, ins),
+              s != SLS_CL_STAGE_SOLVE, units[s]);
+    }
+    sls_opencl_stage_read(cl, cl_mapped, NULL);
+    /* the whole batch as a user runs it */
+    if (time_it(c, run_layer, &p, t) == 0) {
+      size_t diff = 0;
+      add_row("layer", "opencl", prec_name(dbl), t, c->reps, (double)P, layer_bytes(&p.v), 1, "problem");
+      /* sanity: the staged kernels give the layer's points */
+      for (i = 0; i < 3 * nz; i++)
+        diff += !(fabs(cl_mapped[i] - p.mapped[i]) <= 1e-12 * (1 + fabs(p.mapped[i])));
+      if (diff)
+        note("layer opencl %s: %zu staged coordinates differ from the layer's", prec_name(dbl), diff);
+    }
+  }
+  *pp = p;
+}
+
 static void bench_projector(const cfg_t *c, sls_opencl_t *cl, double *t)
 {
   sls_batch_t *batch = NULL;
   proj_ctx_t p;
   size_t P, np, nz, i, l;
   double *cl_mapped = NULL;
-  int dbl;
   memset(&p, 0, sizeof p);
   if (sls_batch_new(&batch) != SLS_OK ||
       sls_testgen_uniform(batch, c->P, c->m, c->q, 2026) != SLS_OK) {
@@ -674,81 +767,8 @@ static void bench_projector(const cfg_t *c, sls_opencl_t *cl, double *t)
         p.zf[3 * l + a] = (float)(p.v.z[3 * l + a] - p.v.x[3 * q0 + a]);
   }
 
-  /* scalar reference steps: moments and apply in both precisions, solve in
-   * double (the map of the float apply is the double one rounded) */
-  p.which = 0;
-  for (dbl = 1; dbl >= 0; dbl--) {
-    p.dbl = dbl;
-    if (time_it(c, run_stage_scalar, &p, t) == 0)
-      add_row("moments", "reference", prec_name(dbl), t, c->reps, (double)np,
-              moments_bytes(&p.v, dbl ? 8 : 4, dbl ? 8 : 4), 1, "pair");
-  }
-  p.dbl = 1;
-  run_stage_scalar(&p, NULL); /* the double moments again, for the solve */
-  memcpy(p.status + P, p.status, P * sizeof *p.status);
-  p.which = 1;
-  if (time_it(c, run_stage_scalar, &p, t) == 0)
-    add_row("solve", "reference", "double", t, c->reps, (double)P, solve_bytes(&p.v, 8), 0,
-            "problem");
-  for (i = 0; i < SLS_BENCH_MAP * P; i++)
-    p.mapf[i] = (float)p.mapd[i];
-  for (i = 0; i < P; i++) {
-    /* the float map in the shifted frame: p and q less the shifts */
-    const size_t q0 = p.v.pair_ptr[p.v.loop_ptr[i]];
-    int a;
-    for (a = 0; a < 3; a++) {
-      p.mapf[SLS_BENCH_MAP * i + 9 + a] = (float)(p.mapd[SLS_BENCH_MAP * i + 9 + a] - p.v.x[3 * q0 + a]);
-      p.mapf[SLS_BENCH_MAP * i + 12 + a] = (float)(p.mapd[SLS_BENCH_MAP * i + 12 + a] - p.v.y[3 * q0 + a]);
-    }
-  }
-  p.which = 2;
-  for (dbl = 1; dbl >= 0; dbl--) {
-    p.dbl = dbl;
-    if (time_it(c, run_stage_scalar, &p, t) == 0)
-      add_row("apply", "reference", prec_name(dbl), t, c->reps, (double)nz,
-              apply_bytes(&p.v, dbl ? 8 : 4, dbl ? 8 : 4), 1, "point");
-  }
-
-  /* OpenCL stages, one kernel at a time on the staged batch */
-  for (dbl = 1; cl && dbl >= 0; dbl--) {
-    static const char *const names[] = {"moments", "solve", NULL, "apply"};
-    static const char *const units[] = {"pair", "problem", NULL, "point"};
-    int s;
-    p.opt.precision = dbl ? SLS_PRECISION_DOUBLE : SLS_PRECISION_FLOAT;
-    p.cl = cl;
-    if (sls_opencl_stage_upload(cl, &p.v, &p.opt) != SLS_OK) {
-      note("opencl %s: the staged batch did not upload", prec_name(dbl));
-      continue;
-    }
-    for (s = SLS_CL_STAGE_MOMENTS; s < SLS_CL_STAGE_COUNT; s++) {
-      const double rs = dbl ? 8 : 4, ins = (double)sls_opencl_stage_io_bytes(cl);
-      p.stage = (sls_cl_stage_t)s;
-      if (!names[s]) { /* residual: run once so the map is complete */
-        sls_opencl_stage_run(cl, p.stage, NULL);
-        continue;
-      }
-      if (time_it(c, run_stage_cl, &p, t) != 0) {
-        note("opencl %s stage %s failed", prec_name(dbl), names[s]);
-        break;
-      }
-      add_row(names[s], "opencl", prec_name(dbl), t, c->reps,
-              s == SLS_CL_STAGE_MOMENTS ? (double)np : s == SLS_CL_STAGE_SOLVE ? (double)P : (double)nz,
-              s == SLS_CL_STAGE_MOMENTS ? moments_bytes(&p.v, rs, ins)
-              : s == SLS_CL_STAGE_SOLVE ? solve_bytes(&p.v, rs) : apply_bytes(&p.v, rs, ins),
-              s != SLS_CL_STAGE_SOLVE, units[s]);
-    }
-    sls_opencl_stage_read(cl, cl_mapped, NULL);
-    /* the whole batch as a user runs it */
-    if (time_it(c, run_layer, &p, t) == 0) {
-      size_t diff = 0;
-      add_row("layer", "opencl", prec_name(dbl), t, c->reps, (double)P, layer_bytes(&p.v), 1, "problem");
-      /* sanity: the staged kernels give the layer's points */
-      for (i = 0; i < 3 * nz; i++)
-        diff += !(fabs(cl_mapped[i] - p.mapped[i]) <= 1e-12 * (1 + fabs(p.mapped[i])));
-      if (diff)
-        note("layer opencl %s: %zu staged coordinates differ from the layer's", prec_name(dbl), diff);
-    }
-  }
+  bench_projector_scalar(c, &p, t);
+  bench_projector_opencl(c, cl, &p, cl_mapped, t);
   p.cl = NULL;
   p.opt.precision = SLS_PRECISION_DOUBLE;
   if (time_it(c, run_layer, &p, t) == 0) {
