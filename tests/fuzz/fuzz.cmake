@@ -9,7 +9,7 @@ endif()
 set(SWEEPLS_FUZZ_FLAGS -fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer -g)
 add_library(sweepls_fuzzlib STATIC ${SWEEPLS_LIB_SOURCES} ${SWEEPLS_KERNELS_C})
 target_include_directories(sweepls_fuzzlib PUBLIC ${PROJECT_SOURCE_DIR}/host/include
-                           PRIVATE ${PROJECT_SOURCE_DIR}/host/src)
+                           PRIVATE ${PROJECT_SOURCE_DIR}/host/src ${PROJECT_SOURCE_DIR}/kernels)
 target_compile_definitions(sweepls_fuzzlib PUBLIC CL_TARGET_OPENCL_VERSION=120)
 target_compile_options(sweepls_fuzzlib PRIVATE -fsanitize=fuzzer-no-link ${SWEEPLS_FUZZ_FLAGS})
 target_link_libraries(sweepls_fuzzlib PUBLIC OpenCL::OpenCL ${SWEEPLS_LIBM})
