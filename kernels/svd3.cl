@@ -14,7 +14,12 @@
  * against the double route: docs/ALGORITHM.md, section 1 (svd3).  Used in
  * float only; the double programs keep the exact Jacobi of linalg3.cl. */
 
-#define SLS_FJ_SWEEPS 6
+/* Sweeps: 2 with approximate rotations, then 2 with exact ones (the
+ * approximate ones alone converge linearly and need 6 sweeps for this
+ * accuracy, and 6 unrolled sweeps overflow the 32 KB instruction cache of
+ * the CPU PoCL runs on: 240 ns per SVD instead of 58). */
+#define SLS_FJ_SWEEPS 2
+#define SLS_FJ_EXACT_SWEEPS 2
 /* tan^2(pi/8) = 3 - 2 sqrt 2: beyond this the half-angle is clamped to pi/8 */
 #define SLS_TAN2_PI8 0.17157287525381
 #define SLS_COS_PI8 0.92387953251129
@@ -70,6 +75,35 @@ __attribute__((always_inline)) inline void sls_fjrot(real_t *app, real_t *aqq, r
   *app = c * c * p + 2 * c * s * pq + s * s * q;
   *aqq = s * s * p - 2 * c * s * pq + c * c * q;
   *apq = (c * c - s * s) * pq + c * s * (q - p);
+  *arp = c * rp + s * rq;
+  *arq = c * rq - s * rp;
+  x = *v0p;
+  *v0p = c * x + s * *v0q;
+  *v0q = c * *v0q - s * x;
+  x = *v1p;
+  *v1p = c * x + s * *v1q;
+  *v1q = c * *v1q - s * x;
+  x = *v2p;
+  *v2p = c * x + s * *v2q;
+  *v2q = c * *v2q - s * x;
+}
+
+/* The same rotation with the exact Jacobi angle (the smaller root of
+ * tan 2 theta = 2 apq / (app - aqq), t = tan theta), from three reciprocal
+ * square roots and no division: 1/(|d| + r) = rsqrt(|d| + r)^2. */
+__attribute__((always_inline)) inline void sls_fjrot_exact(real_t *app, real_t *aqq, real_t *apq, real_t *arp,
+                                                           real_t *arq, real_t *v0p, real_t *v1p, real_t *v2p,
+                                                           real_t *v0q, real_t *v1q, real_t *v2q)
+{
+  const real_t d = *app - *aqq, pq = *apq, n2 = d * d + 4 * pq * pq;
+  const real_t r = n2 * sls_rsqrt(n2), den = SLS_ABS(d) + r, rd = sls_rsqrt(den);
+  const real_t t = den > (real_t)SLS_FG_TINY ? 2 * pq * (d < 0 ? (real_t)-1 : (real_t)1) * rd * rd : (real_t)0;
+  const real_t c = sls_rsqrt(1 + t * t), s = t * c;
+  const real_t p = *app, q = *aqq, rp = *arp, rq = *arq;
+  real_t x;
+  *app = p + t * pq;
+  *aqq = q - t * pq;
+  *apq = 0;
   *arp = c * rp + s * rq;
   *arq = c * rq - s * rp;
   x = *v0p;
@@ -189,6 +223,12 @@ __attribute__((always_inline)) inline sls_svd3_t sls_svd3_fast(real_t a00, real_
     sls_fjrot(&s00, &s11, &s01, &s02, &s12, &o.v00, &o.v10, &o.v20, &o.v01, &o.v11, &o.v21);
     sls_fjrot(&s00, &s22, &s02, &s01, &s12, &o.v00, &o.v10, &o.v20, &o.v02, &o.v12, &o.v22);
     sls_fjrot(&s11, &s22, &s12, &s01, &s02, &o.v01, &o.v11, &o.v21, &o.v02, &o.v12, &o.v22);
+  }
+#pragma unroll
+  for (int k = 0; k < SLS_FJ_EXACT_SWEEPS; k++) {
+    sls_fjrot_exact(&s00, &s11, &s01, &s02, &s12, &o.v00, &o.v10, &o.v20, &o.v01, &o.v11, &o.v21);
+    sls_fjrot_exact(&s00, &s22, &s02, &s01, &s12, &o.v00, &o.v10, &o.v20, &o.v02, &o.v12, &o.v22);
+    sls_fjrot_exact(&s11, &s22, &s12, &s01, &s02, &o.v01, &o.v11, &o.v21, &o.v02, &o.v12, &o.v22);
   }
   sls_orthonormalize(&o.v00, &o.v10, &o.v20, &o.v01, &o.v11, &o.v21, &o.v02, &o.v12, &o.v22);
   /* B = A V (scaled), columns sorted by length */
