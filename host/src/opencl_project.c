@@ -509,6 +509,17 @@ free_run:
   return st;
 }
 
+sls_status_t sls_cl_run_sync(sls_cl_run_t *r)
+{
+  const struct sls_cl_project *p = r->cl->project;
+  sls_status_t st = sls_cl_check(r->cl, clFinish(r->cl->queue), "clFinish");
+  if (st == SLS_OK && p && p->q_up)
+    st = sls_cl_check(r->cl, clFinish(p->q_up), "clFinish (uploads)");
+  if (st == SLS_OK && p && p->q_down)
+    st = sls_cl_check(r->cl, clFinish(p->q_down), "clFinish (downloads)");
+  return st;
+}
+
 void sls_cl_run_free(sls_cl_run_t *r)
 {
   size_t s;

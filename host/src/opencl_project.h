@@ -53,6 +53,8 @@ sls_status_t sls_cl_run_launch(sls_cl_run_t *r, size_t c, sls_cl_stage_t stage, 
 sls_status_t sls_cl_run_download(sls_cl_run_t *r, size_t c);
 /* Wait for chunk c's download and unpack it. */
 sls_status_t sls_cl_run_finish(sls_cl_run_t *r, size_t c);
+/* Wait until every command the run enqueued (on every queue) is done. */
+sls_status_t sls_cl_run_sync(sls_cl_run_t *r);
 /* Waits for everything the run enqueued, then frees it. */
 void sls_cl_run_free(sls_cl_run_t *r);
 

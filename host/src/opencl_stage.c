@@ -98,7 +98,7 @@ sls_status_t sls_opencl_stage_upload(sls_opencl_t *cl, const sls_batch_view_t *b
   }
   if ((st = sls_cl_run_new(cl, b, opt, s->results, s->mapped, 1, &s->run)) != SLS_OK ||
       (st = sls_cl_run_upload(s->run, 0)) != SLS_OK ||
-      (st = sls_cl_check(cl, clFinish(cl->queue), "uploading the staged batch")) != SLS_OK) {
+      (st = sls_cl_run_sync(s->run)) != SLS_OK) {
     unstage(s);
     return st;
   }
