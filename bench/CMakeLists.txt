@@ -1,5 +1,5 @@
 # sweepls-bench (issue 5).  The bench links the static library and uses its
-# internal headers (host/src: opencl_internal.h, reference_internal.h,
+# internal headers (host/src: opencl_stage.h, reference_internal.h,
 # sweep_internal.h) and the tests' random batches (tests/sls_testgen.c).
 add_executable(sweepls_bench sweepls_bench.c bench_scalar.c ${PROJECT_SOURCE_DIR}/tests/sls_testgen.c)
 set_target_properties(sweepls_bench PROPERTIES OUTPUT_NAME sweepls-bench)
