@@ -9,12 +9,13 @@ JOBS=${SWEEPLS_JOBS:-$(nproc 2>/dev/null || echo 2)}
 # The tests also cross-check against other programs: meshio, VTK's
 # vtkMeshQuality (Verdict) and gmsh read what sweepls writes.
 # Hardening (issue 4): clang + compiler-rt for the libFuzzer targets,
-# valgrind for the memcheck test.
+# valgrind for the memcheck test; oclgrind (issue 9) for the kernels under
+# a strict OpenCL simulator.
 # The Python package's tests (tests/python): pytest, matplotlib for the
 # report's pictures, chromium to look at the report, python3-venv and git
 # for the pip install from a clean clone (scikit-build-core from PyPI);
 # python3-gmsh builds the models of tests/model and test_sweep_models.py.
-"$ROOT/scripts/setup.sh" python3-numpy python3-meshio python3-vtk9 gmsh clang libclang-rt-14-dev valgrind \
+"$ROOT/scripts/setup.sh" python3-numpy python3-meshio python3-vtk9 gmsh clang libclang-rt-14-dev valgrind oclgrind \
   python3-pytest python3-matplotlib python3-venv git chromium python3-gmsh
 "$ROOT/scripts/build.sh"
 if [ "${CI:-}" = "true" ]; then
@@ -102,5 +103,17 @@ if [ "${SWEEPLS_HARDENING:-1}" != 0 ] && [ $# -eq 0 ]; then
     fi
     echo "test: fuzz_$t: $(sed -n 's/^stat::number_of_executed_units: *//p' "$work/log") executions, no crash"
   done
+  # every kernel under oclgrind --check-api --data-races: any report fails
+  echo "test: the OpenCL paths of the CLI under oclgrind (tests/oclgrind/run_oclgrind.sh)"
+  set +e
+  sh "$ROOT/tests/oclgrind/run_oclgrind.sh" "$BUILD/sweepls" "$ROOT/tests/data" "$BUILD/oclgrind_work"
+  rc=$?
+  set -e
+  if [ "$rc" -eq 77 ] && [ "${CI:-}" != "true" ]; then
+    echo "test: no oclgrind: the simulator stage was skipped" >&2
+  elif [ "$rc" -ne 0 ]; then
+    echo "test: the oclgrind stage failed (logs in $BUILD/oclgrind_work)" >&2
+    exit 1
+  fi
 fi
 echo "test: all tests passed"
