@@ -8,6 +8,7 @@
 
 #include <sweepls/gen.h>
 #include <sweepls/mesh_io.h>
+#include <sweepls/msh.h>
 #include <sweepls/opencl.h>
 #include <sweepls/sweep.h>
 #include <sweepls/sweepls.h>
@@ -56,7 +57,8 @@ typedef struct cfg {
 
 /* --only groups: svd3 (svd3, numpy_svd), projector (moments, solve, apply,
  * layer, and the transfers), transfers (devcopy, h2d, d2h), sweep
- * (correction, sweep, sweep_write), peers (gmsh_extrude, sweep_rotated). */
+ * (correction, sweep, sweep_write), peers (gmsh_extrude, sweep_rotated), model (model,
+ * model_read, gmsh_read: the rotated volume as a gmsh boundary mesh). */
 static int want(const cfg_t *c, const char *group)
 {
   const char *p = c->only;
@@ -1068,6 +1070,53 @@ static void bench_peers_mesh(const cfg_t *c, double *t)
   remove(out);
 }
 
+/* The rotated volume as a gmsh model (bench/peers/rotated_model.geo, its
+ * boundary meshed by gmsh once): `sweepls sweep MODEL.msh -o OUT.msh`
+ * end to end (model), sweepls's .msh reader in this process (model_read)
+ * and gmsh's API opening the same file in its process (gmsh_read). */
+static int time_model_read(void *ctx, double *dev)
+{
+  sls_msh_t *m = NULL;
+  (void)dev;
+  if (sls_msh_read_file((const char *)ctx, log_cb, NULL, &m) != SLS_OK)
+    return -1;
+  sls_msh_destroy(m);
+  return 0;
+}
+
+static void bench_model(const cfg_t *c, double *t)
+{
+  char model[1024], out[1024], cmd[4096];
+  const double nhex = (double)c->rot_res * c->rot_res * c->rot_layers;
+  int got;
+  if (!have_exec("/usr/bin/gmsh") || !have_exec(c->cli)) {
+    note("model: needs /usr/bin/gmsh (to mesh the model's boundary) and the CLI %s; stage skipped", c->cli);
+    return;
+  }
+  snprintf(model, sizeof model, "%s/sweepls-bench-model-%ld.msh", c->tmpdir, (long)getpid());
+  snprintf(out, sizeof out, "%s/sweepls-bench-model-out-%ld.msh", c->tmpdir, (long)getpid());
+  snprintf(cmd, sizeof cmd,
+           "/usr/bin/gmsh %s/rotated_model.geo -2 -format msh41 -o %s -setnumber res %d -setnumber layers %d "
+           "> /dev/null 2>&1", c->peers_dir, model, c->rot_res, c->rot_layers);
+  if (system(cmd) != 0) {
+    note("model: '%s' failed", cmd);
+    goto done;
+  }
+  snprintf(cmd, sizeof cmd, "%s sweep --backend opencl %s -o %s > /dev/null 2>&1", c->cli, model, out);
+  if (time_command(c, cmd, t) == 0)
+    add_row("model", "opencl", "double", t, c->reps, nhex, -1, 0, "hex");
+  if (time_it(c, time_model_read, model, t) == 0)
+    add_row("model_read", "sweepls", "-", t, c->reps, 1, -1, 0, "file");
+  snprintf(cmd, sizeof cmd, "/usr/bin/python3 %s/gmsh_read.py %s %d 2>/dev/null", c->peers_dir, model, c->reps);
+  if ((got = read_peer_times(cmd, t, c->reps)) == c->reps)
+    add_row("gmsh_read", "gmsh", "-", t, got, 1, -1, 0, "file");
+  else
+    note("gmsh_read: the gmsh peer did not run (%s)", cmd);
+done:
+  remove(model);
+  remove(out);
+}
+
 /* ------------------------------------------------------------------ */
 /* output                                                              */
 
@@ -1253,16 +1302,21 @@ static void print_targets(void)
   }
   if ((a = find("sweep_rotated", "opencl", "double")) && (b = find("gmsh_extrude", "gmsh", "double")))
     printf("  sweep_rotated vs gmsh_extrude: %.2fx faster (target >= 5x)\n", b->med / a->med);
+  if ((a = find("model", "opencl", "double")) && (b = find("gmsh_extrude", "gmsh", "double")))
+    printf("  model (gmsh boundary mesh, end to end) vs gmsh_extrude: %.2fx faster (target >= 5x)\n", b->med / a->med);
+  if ((a = find("model_read", "sweepls", "-")) && (b = find("gmsh_read", "gmsh", "-")))
+    printf("  model_read vs gmsh_read: %.2fx (target >= 1: no slower than gmsh reading it)\n", b->med / a->med);
 }
 
 static void usage(FILE *f)
 {
   fputs("usage: sweepls-bench [--size tiny|small|medium|large] [--reps N] [--json FILE]\n"
         "                     [--no-peers] [--device I] [--cli PATH] [--peers-dir DIR]\n"
-        "                     [--tmpdir DIR] [--only svd3,projector,transfers,sweep,peers]\n"
+        "                     [--tmpdir DIR] [--only svd3,projector,transfers,sweep,peers,model]\n"
         "Times the projector stages (svd3, moments, solve, apply, layer), the boundary\n"
         "correction and whole sweeps for the reference and opencl backends in double and\n"
-        "float, the memcpy bandwidth, and the peers (gmsh, sweepls sweep, numpy) when present.\n"
+        "float, the memcpy bandwidth, the peers (gmsh, sweepls sweep, numpy) and the gmsh\n"
+        "model stage (the rotated volume as a boundary mesh) when gmsh is present.\n"
         "Default size medium (P 20000, m 256, q 1024), 5 repetitions after a warm-up.\n",
         f);
 }
@@ -1361,6 +1415,8 @@ int main(int argc, char **argv)
     bench_sweep(&c, cl, t);
   if (c.peers && want(&c, "peers"))
     bench_peers_mesh(&c, t);
+  if (c.peers && want(&c, "model"))
+    bench_model(&c, t);
 
   printf("sweepls-bench %s, size %s (P %zu, m %zu, q %zu), %d reps; cpu %s (%ld cores); "
          "opencl %s\nmemcpy %.2f GB/s (read + written, %zu-byte buffer)\n\n",

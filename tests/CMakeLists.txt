@@ -120,7 +120,9 @@ add_test(NAME test_read_gmsh
           ${PROJECT_SOURCE_DIR}/bench/peers/rotated.geo ${CMAKE_CURRENT_BINARY_DIR}/read_gmsh_work)
 set_tests_properties(test_read_gmsh PROPERTIES SKIP_RETURN_CODE 77 LABELS "cli;peers")
 
-# --- gmsh models (issue 8): built with gmsh's Python API, swept, checked --
+# --- gmsh models (issue 8): the .msh model reader and writer; models built
+# with gmsh's Python API, swept, checked ------------------------------------
+sls_add_test(test_msh_io SOURCES test_msh_io.c ARGS ${CMAKE_CURRENT_SOURCE_DIR}/data TIMEOUT 120)
 foreach(be reference opencl)
   add_test(NAME test_models_${be}
     COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/model/test_models.py $<TARGET_FILE:sweepls_cli>

@@ -147,6 +147,55 @@ bad:
   return SLS_ERR_PARSE;
 }
 
+/* Clinger's fast path: a decimal whose digits make an integer of at most
+ * 2^53 and whose power of ten is within 10^+-22 is that integer times or
+ * over an exact power of ten: one correctly rounded operation, the same
+ * double strtod gives.  0 when the token is not of that kind (strtod
+ * reads it). */
+static int fast_double(const char *s, size_t n, double *out)
+{
+  static const double p10[23] = {1e0,  1e1,  1e2,  1e3,  1e4,  1e5,  1e6,  1e7,  1e8,  1e9,  1e10, 1e11,
+                                 1e12, 1e13, 1e14, 1e15, 1e16, 1e17, 1e18, 1e19, 1e20, 1e21, 1e22};
+  uint64_t mant = 0;
+  size_t i = 0;
+  int neg = 0, e = 0, digits = 0, esign = 1, ex = 0, any = 0;
+  if (i < n && (s[i] == '-' || s[i] == '+'))
+    neg = s[i++] == '-';
+  for (; i < n && s[i] >= '0' && s[i] <= '9'; i++, any = 1)
+    if (mant || s[i] != '0') {
+      if (++digits > 19)
+        return 0;
+      mant = 10 * mant + (uint64_t)(s[i] - '0');
+    }
+  if (i < n && s[i] == '.')
+    for (i++; i < n && s[i] >= '0' && s[i] <= '9'; i++, any = 1) {
+      e--;
+      if (mant || s[i] != '0') {
+        if (++digits > 19)
+          return 0;
+        mant = 10 * mant + (uint64_t)(s[i] - '0');
+      }
+    }
+  if (!any)
+    return 0;
+  if (i < n && (s[i] == 'e' || s[i] == 'E')) {
+    int d = 0;
+    if (++i < n && (s[i] == '-' || s[i] == '+'))
+      esign = s[i++] == '-' ? -1 : 1;
+    for (; i < n && s[i] >= '0' && s[i] <= '9' && ex < 10000; i++, d = 1)
+      ex = 10 * ex + (s[i] - '0');
+    if (!d)
+      return 0;
+    e += esign * ex;
+  }
+  if (i != n || mant > ((uint64_t)1 << 53) || e < -22 || e > 22)
+    return 0;
+  *out = e >= 0 ? (double)mant * p10[e] : (double)mant / p10[-e];
+  if (neg)
+    *out = -*out;
+  return 1;
+}
+
 static sls_status_t a_double(mp_t *p, const char *what, double *out)
 {
   const char *s;
@@ -155,6 +204,8 @@ static sls_status_t a_double(mp_t *p, const char *what, double *out)
   double v;
   if (!n)
     goto bad;
+  if (fast_double(s, n, out))
+    return SLS_OK;
   errno = 0;
   v = strtod(s, &end); /* the buffer is NUL-terminated; the token ends at blank */
   if (end != s + n || !isfinite(v))
@@ -777,45 +828,89 @@ static void where_msg(const mp_t *p, size_t where, char *buf, size_t cap)
     snprintf(buf, cap, "%s:%zu", p->name, where);
 }
 
+/* Node tag -> index: a direct table when the tags are dense (gmsh numbers
+ * nodes 1..N), else a sorted (tag, index) list searched by bisection. */
+typedef struct taglook {
+  size_t *direct, ndirect; /* direct[tag] or (size_t)-1 */
+  tagidx_t *sorted;
+  size_t n;
+} taglook_t;
+
+static size_t look(const taglook_t *L, size_t tag)
+{
+  if (L->direct)
+    return tag < L->ndirect ? L->direct[tag] : (size_t)-1;
+  return find_tag(L->sorted, L->n, tag);
+}
+
+/* The table; a tag twice is an error (*dup gets it). */
+static sls_status_t build_look(const sls_msh_t *m, taglook_t *L, size_t *dup)
+{
+  size_t i, mx = 0;
+  memset(L, 0, sizeof *L);
+  L->n = m->nnodes;
+  for (i = 0; i < m->nnodes; i++)
+    mx = m->node_tag[i] > mx ? m->node_tag[i] : mx;
+  if (mx < 4 * m->nnodes + 1024) {
+    L->ndirect = mx + 1;
+    if (!(L->direct = malloc(L->ndirect * sizeof *L->direct)))
+      return SLS_ERR_NO_MEMORY;
+    for (i = 0; i < L->ndirect; i++)
+      L->direct[i] = (size_t)-1;
+    for (i = 0; i < m->nnodes; i++) {
+      if (L->direct[m->node_tag[i]] != (size_t)-1) {
+        *dup = m->node_tag[i];
+        return SLS_ERR_PARSE;
+      }
+      L->direct[m->node_tag[i]] = i;
+    }
+    return SLS_OK;
+  }
+  if (!(L->sorted = malloc((m->nnodes ? m->nnodes : 1) * sizeof *L->sorted)))
+    return SLS_ERR_NO_MEMORY;
+  for (i = 0; i < m->nnodes; i++) {
+    L->sorted[i].tag = m->node_tag[i];
+    L->sorted[i].idx = i;
+  }
+  qsort(L->sorted, m->nnodes, sizeof *L->sorted, cmp_tagidx);
+  for (i = 1; i < m->nnodes; i++)
+    if (L->sorted[i].tag == L->sorted[i - 1].tag) {
+      *dup = L->sorted[i].tag;
+      return SLS_ERR_PARSE;
+    }
+  return SLS_OK;
+}
+
 /* Element and periodic node tags -> node indices. */
 static sls_status_t resolve_tags(mp_t *p)
 {
   sls_msh_t *m = p->m;
-  tagidx_t *t = malloc((m->nnodes ? m->nnodes : 1) * sizeof *t);
-  sls_status_t st = SLS_ERR_PARSE;
-  size_t i, b;
+  taglook_t L;
+  size_t i, b, dup = 0;
   char w[320];
-  if (!t)
-    return SLS_ERR_NO_MEMORY;
-  for (i = 0; i < m->nnodes; i++) {
-    t[i].tag = m->node_tag[i];
-    t[i].idx = i;
-  }
-  qsort(t, m->nnodes, sizeof *t, cmp_tagidx);
-  for (i = 1; i < m->nnodes; i++)
-    if (t[i].tag == t[i - 1].tag) {
-      sls_io_logf(p->log, p->user, SLS_LOG_ERROR, "%s: node tag %zu appears twice", p->name, t[i].tag);
-      goto done;
-    }
-  for (b = 0; b < m->nblocks; b++) {
+  sls_status_t st = build_look(m, &L, &dup);
+  if (st == SLS_ERR_PARSE)
+    sls_io_logf(p->log, p->user, SLS_LOG_ERROR, "%s: node tag %zu appears twice", p->name, dup);
+  for (b = 0; st == SLS_OK && b < m->nblocks; b++) {
     sls_msh_block_t *bl = &m->blocks[b];
     for (i = 0; i < bl->count * bl->nper; i++) {
-      size_t idx = find_tag(t, m->nnodes, bl->nodes[i]);
+      size_t idx = look(&L, bl->nodes[i]);
       if (idx == (size_t)-1) {
         where_msg(p, bl->where, w, sizeof w);
         sls_io_logf(p->log, p->user, SLS_LOG_ERROR,
                     "%s: element %zu of the block of entity (%d, %d) uses node tag %zu, which no node has", w,
                     bl->etag[i / bl->nper], bl->dim, bl->tag, bl->nodes[i]);
-        goto done;
+        st = SLS_ERR_PARSE;
+        break;
       }
       bl->nodes[i] = idx;
     }
   }
-  for (b = 0; b < m->nperiodic; b++) {
+  for (b = 0; st == SLS_OK && b < m->nperiodic; b++) {
     sls_msh_periodic_t *l = &m->periodic[b];
     size_t k, j = 0;
     for (k = 0; k < l->npairs; k++) { /* pairs naming nodes the file lacks are dropped */
-      size_t a = find_tag(t, m->nnodes, l->pairs[2 * k]), c = find_tag(t, m->nnodes, l->pairs[2 * k + 1]);
+      size_t a = look(&L, l->pairs[2 * k]), c = look(&L, l->pairs[2 * k + 1]);
       if (a == (size_t)-1 || c == (size_t)-1)
         continue;
       l->pairs[2 * j] = a;
@@ -824,9 +919,8 @@ static sls_status_t resolve_tags(mp_t *p)
     }
     l->npairs = j;
   }
-  st = SLS_OK;
-done:
-  free(t);
+  free(L.direct);
+  free(L.sorted);
   return st;
 }
 
@@ -936,40 +1030,45 @@ static sls_status_t parse(mp_t *p)
   return SLS_OK;
 }
 
-sls_status_t sls_msh_read_memory(const char *data, size_t len, const char *name, sls_log_fn log, void *log_user,
+/* Parse len bytes at buf, which has a NUL at buf[len]. */
+static sls_status_t parse_buffer(const char *buf, size_t len, const char *name, sls_log_fn log, void *log_user,
                                  sls_msh_t **out)
 {
   mp_t p;
   sls_status_t st;
-  char *copy;
-  if (!out || (len && !data))
-    return SLS_ERR_INVALID_ARGUMENT;
-  *out = NULL;
   memset(&p, 0, sizeof p);
   p.name = name ? name : "<input>";
   p.log = log;
   p.user = log_user;
-  copy = malloc(len + 1);
-  if (!copy)
-    return SLS_ERR_NO_MEMORY;
-  if (len)
-    memcpy(copy, data, len);
-  copy[len] = '\0';
-  p.buf = copy;
+  p.buf = buf;
   p.len = len;
-  if ((st = sls_msh_new(p.name, &p.m)) != SLS_OK) {
-    free(copy);
+  if ((st = sls_msh_new(p.name, &p.m)) != SLS_OK)
     return st;
-  }
   p.m->has_entities = 0;
-  st = parse(&p);
-  free(copy);
-  if (st != SLS_OK) {
+  if ((st = parse(&p)) != SLS_OK) {
     sls_msh_destroy(p.m);
     return st;
   }
   *out = p.m;
   return SLS_OK;
+}
+
+sls_status_t sls_msh_read_memory(const char *data, size_t len, const char *name, sls_log_fn log, void *log_user,
+                                 sls_msh_t **out)
+{
+  sls_status_t st;
+  char *copy;
+  if (!out || (len && !data))
+    return SLS_ERR_INVALID_ARGUMENT;
+  *out = NULL;
+  if (!(copy = malloc(len + 1))) /* the parser wants a NUL after the last byte */
+    return SLS_ERR_NO_MEMORY;
+  if (len)
+    memcpy(copy, data, len);
+  copy[len] = '\0';
+  st = parse_buffer(copy, len, name, log, log_user, out);
+  free(copy);
+  return st;
 }
 
 sls_status_t sls_msh_read_stream(FILE *f, const char *name, sls_log_fn log, void *log_user, sls_msh_t **out)
@@ -980,12 +1079,12 @@ sls_status_t sls_msh_read_stream(FILE *f, const char *name, sls_log_fn log, void
   if (!f || !out)
     return SLS_ERR_INVALID_ARGUMENT;
   *out = NULL;
-  do {
-    if (sls_grow((void **)&buf, &cap, len + 65536, 1)) {
+  do { /* read whole into one buffer, parsed in place (no copy) */
+    if (sls_grow((void **)&buf, &cap, len + 65536 + 1, 1)) {
       free(buf);
       return SLS_ERR_NO_MEMORY;
     }
-    got = fread(buf + len, 1, cap - len, f);
+    got = fread(buf + len, 1, cap - len - 1, f);
     len += got;
   } while (got > 0);
   if (ferror(f)) {
@@ -993,7 +1092,8 @@ sls_status_t sls_msh_read_stream(FILE *f, const char *name, sls_log_fn log, void
     free(buf);
     return SLS_ERR_IO;
   }
-  st = sls_msh_read_memory(buf, len, name, log, log_user, out);
+  buf[len] = '\0';
+  st = parse_buffer(buf, len, name, log, log_user, out);
   free(buf);
   return st;
 }
