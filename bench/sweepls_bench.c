@@ -8,6 +8,7 @@
 
 #include <sweepls/gen.h>
 #include <sweepls/mesh_io.h>
+#include <sweepls/msh.h>
 #include <sweepls/opencl.h>
 #include <sweepls/sweep.h>
 #include <sweepls/sweepls.h>
@@ -23,7 +24,7 @@
 #include <unistd.h>
 
 #include "bench_scalar.h"
-#include "opencl_internal.h"
+#include "opencl_stage.h"
 #include "reference_internal.h"
 #include "sls_testgen.h"
 #include "sweep_internal.h"
@@ -55,8 +56,9 @@ typedef struct cfg {
 } cfg_t;
 
 /* --only groups: svd3 (svd3, numpy_svd), projector (moments, solve, apply,
- * layer), sweep (correction, sweep, sweep_write), peers (gmsh_extrude,
- * sweep_rotated). */
+ * layer, and the transfers), transfers (devcopy, h2d, d2h), sweep
+ * (correction, sweep, sweep_write), peers (gmsh_extrude, sweep_rotated), model (model,
+ * model_read, gmsh_read: the rotated volume as a gmsh boundary mesh). */
 static int want(const cfg_t *c, const char *group)
 {
   const char *p = c->only;
@@ -109,6 +111,7 @@ typedef struct row {
 static row_t rows[128];
 static int nrows;
 static double memcpy_gbps;
+static double layer_in_bytes; /* of layer_bytes: what goes to the device */
 
 static double now_s(void)
 {
@@ -287,6 +290,98 @@ static void bench_memcpy(const cfg_t *c, size_t bytes, double *t)
 }
 
 /* ------------------------------------------------------------------ */
+/* device bandwidths: a copy kernel, host to device, device to host     */
+
+typedef struct xfer_ctx {
+  sls_opencl_t *cl;
+  cl_kernel k;
+  cl_mem a, b, pin;
+  void *host; /* the pinned buffer, mapped */
+  size_t bytes;
+  int which; /* 0 copy kernel, 1 host to device, 2 device to host */
+} xfer_ctx_t;
+
+static int run_xfer(void *ctx, double *dev)
+{
+  xfer_ctx_t *x = ctx;
+  cl_command_queue q = sls_opencl_queue(x->cl);
+  cl_event ev = NULL;
+  cl_ulong t0 = 0, t1 = 0;
+  cl_int err;
+  size_t g = x->bytes / 64;
+  if (x->which == 0)
+    err = clEnqueueNDRangeKernel(q, x->k, 1, NULL, &g, NULL, 0, NULL, &ev);
+  else if (x->which == 1)
+    err = clEnqueueWriteBuffer(q, x->a, CL_FALSE, 0, x->bytes, x->host, 0, NULL, &ev);
+  else
+    err = clEnqueueReadBuffer(q, x->b, CL_FALSE, 0, x->bytes, x->host, 0, NULL, &ev);
+  if (err != CL_SUCCESS || clWaitForEvents(1, &ev) != CL_SUCCESS)
+    return 1;
+  if (clGetEventProfilingInfo(ev, CL_PROFILING_COMMAND_START, sizeof t0, &t0, NULL) == CL_SUCCESS &&
+      clGetEventProfilingInfo(ev, CL_PROFILING_COMMAND_END, sizeof t1, &t1, NULL) == CL_SUCCESS && t1 > t0)
+    *dev = 1e-9 * (double)(t1 - t0);
+  clReleaseEvent(ev);
+  return 0;
+}
+
+/* devcopy: a kernel copying a buffer of the layer's input size on the
+ * device (the device's own copy bandwidth, read + written); h2d / d2h:
+ * the same bytes from / to pinned host memory (what a layer's transfers
+ * can reach).  On a CPU device all three are memory copies. */
+static void bench_transfers(const cfg_t *c, sls_opencl_t *cl, double *t)
+{
+  static const char *src = "__kernel void sls_bench_copy(__global const float16 *a, __global float16 *b)"
+                           "{ const size_t i = get_global_id(0); b[i] = a[i]; }";
+  xfer_ctx_t x;
+  cl_context ctx = sls_opencl_context(cl);
+  cl_device_id dev = sls_opencl_device(cl);
+  cl_program prog = NULL;
+  cl_int err;
+  memset(&x, 0, sizeof x);
+  x.cl = cl;
+  x.bytes = (6 * c->P * c->m + 3 * c->P * c->q) * sizeof(double) / 64 * 64;
+  prog = clCreateProgramWithSource(ctx, 1, &src, NULL, &err);
+  if (!prog || clBuildProgram(prog, 1, &dev, "", NULL, NULL) != CL_SUCCESS ||
+      !(x.k = clCreateKernel(prog, "sls_bench_copy", &err)))
+    goto cleanup;
+  x.a = clCreateBuffer(ctx, CL_MEM_READ_WRITE, x.bytes, NULL, &err);
+  x.b = clCreateBuffer(ctx, CL_MEM_READ_WRITE, x.bytes, NULL, &err);
+  x.pin = clCreateBuffer(ctx, CL_MEM_READ_WRITE | CL_MEM_ALLOC_HOST_PTR, x.bytes, NULL, &err);
+  if (!x.a || !x.b || !x.pin)
+    goto cleanup;
+  x.host = clEnqueueMapBuffer(sls_opencl_queue(cl), x.pin, CL_TRUE, CL_MAP_READ | CL_MAP_WRITE, 0, x.bytes, 0,
+                              NULL, NULL, &err);
+  if (!x.host || clSetKernelArg(x.k, 0, sizeof x.a, &x.a) != CL_SUCCESS ||
+      clSetKernelArg(x.k, 1, sizeof x.b, &x.b) != CL_SUCCESS)
+    goto cleanup;
+  memset(x.host, 1, x.bytes);
+  for (x.which = 0; x.which < 3; x.which++) {
+    static const char *const names[] = {"devcopy", "h2d", "d2h"};
+    if (time_it(c, run_xfer, &x, t) == 0)
+      add_row(names[x.which], "opencl", "-", t, c->reps, (double)x.bytes, (x.which ? 1.0 : 2.0) * (double)x.bytes,
+              0, "B");
+    else
+      note("%s did not run", names[x.which]);
+  }
+cleanup:
+  if (!x.k)
+    note("devcopy: the copy kernel did not build");
+  if (x.host)
+    clEnqueueUnmapMemObject(sls_opencl_queue(cl), x.pin, x.host, 0, NULL, NULL);
+  clFinish(sls_opencl_queue(cl));
+  if (x.pin)
+    clReleaseMemObject(x.pin);
+  if (x.a)
+    clReleaseMemObject(x.a);
+  if (x.b)
+    clReleaseMemObject(x.b);
+  if (x.k)
+    clReleaseKernel(x.k);
+  if (prog)
+    clReleaseProgram(prog);
+}
+
+/* ------------------------------------------------------------------ */
 /* svd3                                                                */
 
 typedef struct svd_ctx {
@@ -448,7 +543,7 @@ typedef struct proj_ctx {
   /* scalar: float copies (shifted like the device's), moments, maps */
   float *xf, *yf, *zf, *momf, *mapf, *outf;
   double *momd, *mapd, *outd;
-  int *status;
+  int *status, *zbad;
   int which; /* 0 moments, 1 solve, 2 apply */
   int dbl;
   sls_result_t *res;
@@ -468,11 +563,9 @@ static int run_stage_scalar(void *ctx, double *dev)
   (void)dev;
   if (p->which == 0) {
     if (p->dbl)
-      sls_bench_moments_d(b->nproblems, b->loop_ptr, b->pair_ptr, b->inner_ptr, b->x, b->y, b->z,
-                          p->momd, p->status);
+      sls_bench_moments_d(b->nproblems, b->loop_ptr, b->pair_ptr, b->x, b->y, p->momd, p->status);
     else
-      sls_bench_moments_f(b->nproblems, b->loop_ptr, b->pair_ptr, b->inner_ptr, p->xf, p->yf,
-                          p->zf, p->momf, p->status);
+      sls_bench_moments_f(b->nproblems, b->loop_ptr, b->pair_ptr, p->xf, p->yf, p->momf, p->status);
   } else if (p->which == 1) {
     size_t i;
     /* the solve overwrites the statuses: start each run from the moments' */
@@ -481,9 +574,9 @@ static int run_stage_scalar(void *ctx, double *dev)
     sls_bench_solve_d(b->nproblems, 1e-6, p->momd, p->status, p->mapd);
   } else {
     if (p->dbl)
-      sls_bench_apply_d(b->nproblems, b->inner_ptr, b->z, p->status, p->mapd, p->outd);
+      sls_bench_apply_d(b->nproblems, b->inner_ptr, b->z, p->status, p->mapd, p->outd, p->zbad);
     else
-      sls_bench_apply_f(b->nproblems, b->inner_ptr, p->zf, p->status, p->mapf, p->outf);
+      sls_bench_apply_f(b->nproblems, b->inner_ptr, p->zf, p->status, p->mapf, p->outf, p->zbad);
   }
   return 0;
 }
@@ -498,87 +591,51 @@ static int run_layer(void *ctx, double *dev)
 }
 
 /* Bytes each stage moves per run (compulsory traffic: every input read
- * once, every output written once), for a real of rs bytes. */
-static double moments_bytes(const sls_batch_view_t *b, double rs)
+ * once, every output written once), for reals of rs bytes and coordinates
+ * of ins bytes (the float program reads and writes double coordinates on a
+ * host-memory device). */
+static double moments_bytes(const sls_batch_view_t *b, double rs, double ins)
 {
-  const double P = (double)b->nproblems, np = (double)sls_batch_view_npairs(b),
-               nz = (double)sls_batch_view_ninner(b);
-  return 6 * rs * np + 3 * rs * nz + 4.0 * (2 * P + (double)b->loop_ptr[b->nproblems]) +
-         (30 * rs + 4) * P;
+  const double P = (double)b->nproblems, np = (double)sls_batch_view_npairs(b);
+  return 6 * ins * np + 4.0 * (2 * P + (double)b->loop_ptr[b->nproblems]) + (33 * rs + 4) * P;
 }
 
-static double apply_bytes(const sls_batch_view_t *b, double rs)
+/* z in (checked), mapped out, the map of each problem */
+static double apply_bytes(const sls_batch_view_t *b, double rs, double ins)
 {
   const double P = (double)b->nproblems, nz = (double)sls_batch_view_ninner(b);
-  return (6 * rs + 4) * nz + (15 * rs + 4) * P;
+  return 6 * ins * nz + (15 * rs + 4) * P;
 }
 
 static double solve_bytes(const sls_batch_view_t *b, double rs)
 {
-  return (double)b->nproblems * ((21 + 6 + 3) * rs + 25 * rs + 12);
+  return (double)b->nproblems * ((33 + 6) * rs + 24 * rs + 12);
 }
 
-static void bench_projector(const cfg_t *c, sls_opencl_t *cl, double *t)
+/* The whole call: the caller's offsets, x, y, z (double) read once, the
+ * mapped points and the results written once. */
+static double layer_bytes(const sls_batch_view_t *b)
 {
-  sls_batch_t *batch = NULL;
-  proj_ctx_t p;
-  size_t P, np, nz, i, l;
-  double *cl_mapped = NULL;
-  int dbl;
-  memset(&p, 0, sizeof p);
-  if (sls_batch_new(&batch) != SLS_OK ||
-      sls_testgen_uniform(batch, c->P, c->m, c->q, 2026) != SLS_OK) {
-    note("projector: cannot generate the batch");
-    goto cleanup;
-  }
-  p.v = sls_batch_view(batch);
-  P = p.v.nproblems;
-  np = sls_batch_view_npairs(&p.v);
-  nz = sls_batch_view_ninner(&p.v);
-  note("projector batch: P %zu, m %zu, q %zu (%zu pairs, %zu inner points)", P, c->m, c->q, np,
-       nz);
-  sls_options_init(&p.opt);
-  p.opt.log = log_cb;
-  p.status = malloc(2 * P * sizeof *p.status);
-  p.momd = malloc(SLS_BENCH_MOM * P * sizeof *p.momd);
-  p.mapd = malloc(SLS_BENCH_MAP * P * sizeof *p.mapd);
-  p.outd = malloc(3 * nz * sizeof *p.outd + 1);
-  p.xf = malloc(3 * np * sizeof *p.xf);
-  p.yf = malloc(3 * np * sizeof *p.yf);
-  p.zf = malloc(3 * nz * sizeof *p.zf + 1);
-  p.momf = malloc(SLS_BENCH_MOM * P * sizeof *p.momf);
-  p.mapf = malloc(SLS_BENCH_MAP * P * sizeof *p.mapf);
-  p.outf = malloc(3 * nz * sizeof *p.outf + 1);
-  p.res = malloc(P * sizeof *p.res);
-  p.mapped = malloc(3 * nz * sizeof *p.mapped + 1);
-  cl_mapped = malloc(3 * nz * sizeof *cl_mapped + 1);
-  if (!p.status || !p.momd || !p.mapd || !p.outd || !p.xf || !p.yf || !p.zf || !p.momf ||
-      !p.mapf || !p.outf || !p.res || !p.mapped || !cl_mapped) {
-    note("projector: out of memory");
-    goto cleanup;
-  }
-  /* float copies shifted by each problem's first point, as the device's */
-  for (i = 0; i < P; i++) {
-    const size_t q0 = p.v.pair_ptr[p.v.loop_ptr[i]], q1 = p.v.pair_ptr[p.v.loop_ptr[i + 1]];
-    int a;
-    for (l = q0; l < q1; l++)
-      for (a = 0; a < 3; a++) {
-        p.xf[3 * l + a] = (float)(p.v.x[3 * l + a] - p.v.x[3 * q0 + a]);
-        p.yf[3 * l + a] = (float)(p.v.y[3 * l + a] - p.v.y[3 * q0 + a]);
-      }
-    for (l = p.v.inner_ptr[i]; l < p.v.inner_ptr[i + 1]; l++)
-      for (a = 0; a < 3; a++)
-        p.zf[3 * l + a] = (float)(p.v.z[3 * l + a] - p.v.x[3 * q0 + a]);
-  }
+  const double P = (double)b->nproblems, np = (double)sls_batch_view_npairs(b),
+               nz = (double)sls_batch_view_ninner(b), nl = (double)b->loop_ptr[b->nproblems];
+  layer_in_bytes = 8 * (6 * np + 3 * nz) + 8.0 * (2 * P + nl + 3);
+  return layer_in_bytes + 8 * 3 * nz + (double)sizeof(sls_result_t) * P;
+}
 
-  /* scalar reference steps: moments and apply in both precisions, solve in
-   * double (the map of the float apply is the double one rounded) */
+/* The bench-only scalar steps: moments and apply in both precisions, solve
+ * in double (the map of the float apply is the double one rounded). */
+static void bench_projector_scalar(const cfg_t *c, proj_ctx_t *pp, double *t)
+{
+  proj_ctx_t p = *pp;
+  const size_t P = p.v.nproblems, np = sls_batch_view_npairs(&p.v), nz = sls_batch_view_ninner(&p.v);
+  size_t i;
+  int dbl;
   p.which = 0;
   for (dbl = 1; dbl >= 0; dbl--) {
     p.dbl = dbl;
     if (time_it(c, run_stage_scalar, &p, t) == 0)
       add_row("moments", "reference", prec_name(dbl), t, c->reps, (double)np,
-              moments_bytes(&p.v, dbl ? 8 : 4), 1, "pair");
+              moments_bytes(&p.v, dbl ? 8 : 4, dbl ? 8 : 4), 1, "pair");
   }
   p.dbl = 1;
   run_stage_scalar(&p, NULL); /* the double moments again, for the solve */
@@ -603,10 +660,20 @@ static void bench_projector(const cfg_t *c, sls_opencl_t *cl, double *t)
     p.dbl = dbl;
     if (time_it(c, run_stage_scalar, &p, t) == 0)
       add_row("apply", "reference", prec_name(dbl), t, c->reps, (double)nz,
-              apply_bytes(&p.v, dbl ? 8 : 4), 1, "point");
+              apply_bytes(&p.v, dbl ? 8 : 4, dbl ? 8 : 4), 1, "point");
   }
 
-  /* OpenCL stages, one kernel at a time on the staged batch */
+  *pp = p;
+}
+
+/* The OpenCL stages one kernel at a time on the staged batch, then the
+ * whole call as a user runs it, in double and float. */
+static void bench_projector_opencl(const cfg_t *c, sls_opencl_t *cl, proj_ctx_t *pp, double *cl_mapped, double *t)
+{
+  proj_ctx_t p = *pp;
+  const size_t P = p.v.nproblems, np = sls_batch_view_npairs(&p.v), nz = sls_batch_view_ninner(&p.v);
+  size_t i;
+  int dbl;
   for (dbl = 1; cl && dbl >= 0; dbl--) {
     static const char *const names[] = {"moments", "solve", NULL, "apply"};
     static const char *const units[] = {"pair", "problem", NULL, "point"};
@@ -618,7 +685,7 @@ static void bench_projector(const cfg_t *c, sls_opencl_t *cl, double *t)
       continue;
     }
     for (s = SLS_CL_STAGE_MOMENTS; s < SLS_CL_STAGE_COUNT; s++) {
-      const double rs = dbl ? 8 : 4;
+      const double rs = dbl ? 8 : 4, ins = (double)sls_opencl_stage_io_bytes(cl);
       p.stage = (sls_cl_stage_t)s;
       if (!names[s]) { /* residual: run once so the map is complete */
         sls_opencl_stage_run(cl, p.stage, NULL);
@@ -630,15 +697,15 @@ static void bench_projector(const cfg_t *c, sls_opencl_t *cl, double *t)
       }
       add_row(names[s], "opencl", prec_name(dbl), t, c->reps,
               s == SLS_CL_STAGE_MOMENTS ? (double)np : s == SLS_CL_STAGE_SOLVE ? (double)P : (double)nz,
-              s == SLS_CL_STAGE_MOMENTS ? moments_bytes(&p.v, rs)
-              : s == SLS_CL_STAGE_SOLVE ? solve_bytes(&p.v, rs) : apply_bytes(&p.v, rs),
+              s == SLS_CL_STAGE_MOMENTS ? moments_bytes(&p.v, rs, ins)
+              : s == SLS_CL_STAGE_SOLVE ? solve_bytes(&p.v, rs) : apply_bytes(&p.v, rs, ins),
               s != SLS_CL_STAGE_SOLVE, units[s]);
     }
     sls_opencl_stage_read(cl, cl_mapped, NULL);
     /* the whole batch as a user runs it */
     if (time_it(c, run_layer, &p, t) == 0) {
       size_t diff = 0;
-      add_row("layer", "opencl", prec_name(dbl), t, c->reps, (double)P, -1, 0, "problem");
+      add_row("layer", "opencl", prec_name(dbl), t, c->reps, (double)P, layer_bytes(&p.v), 1, "problem");
       /* sanity: the staged kernels give the layer's points */
       for (i = 0; i < 3 * nz; i++)
         diff += !(fabs(cl_mapped[i] - p.mapped[i]) <= 1e-12 * (1 + fabs(p.mapped[i])));
@@ -646,11 +713,69 @@ static void bench_projector(const cfg_t *c, sls_opencl_t *cl, double *t)
         note("layer opencl %s: %zu staged coordinates differ from the layer's", prec_name(dbl), diff);
     }
   }
+  *pp = p;
+}
+
+static void bench_projector(const cfg_t *c, sls_opencl_t *cl, double *t)
+{
+  sls_batch_t *batch = NULL;
+  proj_ctx_t p;
+  size_t P, np, nz, i, l;
+  double *cl_mapped = NULL;
+  memset(&p, 0, sizeof p);
+  if (sls_batch_new(&batch) != SLS_OK ||
+      sls_testgen_uniform(batch, c->P, c->m, c->q, 2026) != SLS_OK) {
+    note("projector: cannot generate the batch");
+    goto cleanup;
+  }
+  p.v = sls_batch_view(batch);
+  P = p.v.nproblems;
+  np = sls_batch_view_npairs(&p.v);
+  nz = sls_batch_view_ninner(&p.v);
+  note("projector batch: P %zu, m %zu, q %zu (%zu pairs, %zu inner points)", P, c->m, c->q, np,
+       nz);
+  sls_options_init(&p.opt);
+  p.opt.log = log_cb;
+  p.status = malloc(2 * P * sizeof *p.status);
+  p.zbad = malloc(P * sizeof *p.zbad);
+  p.momd = malloc(SLS_BENCH_MOM * P * sizeof *p.momd);
+  p.mapd = malloc(SLS_BENCH_MAP * P * sizeof *p.mapd);
+  p.outd = malloc(3 * nz * sizeof *p.outd + 1);
+  p.xf = malloc(3 * np * sizeof *p.xf);
+  p.yf = malloc(3 * np * sizeof *p.yf);
+  p.zf = malloc(3 * nz * sizeof *p.zf + 1);
+  p.momf = malloc(SLS_BENCH_MOM * P * sizeof *p.momf);
+  p.mapf = malloc(SLS_BENCH_MAP * P * sizeof *p.mapf);
+  p.outf = malloc(3 * nz * sizeof *p.outf + 1);
+  p.res = malloc(P * sizeof *p.res);
+  p.mapped = malloc(3 * nz * sizeof *p.mapped + 1);
+  cl_mapped = malloc(3 * nz * sizeof *cl_mapped + 1);
+  if (!p.status || !p.zbad || !p.momd || !p.mapd || !p.outd || !p.xf || !p.yf || !p.zf || !p.momf ||
+      !p.mapf || !p.outf || !p.res || !p.mapped || !cl_mapped) {
+    note("projector: out of memory");
+    goto cleanup;
+  }
+  /* float copies shifted by each problem's first point, as the device's */
+  for (i = 0; i < P; i++) {
+    const size_t q0 = p.v.pair_ptr[p.v.loop_ptr[i]], q1 = p.v.pair_ptr[p.v.loop_ptr[i + 1]];
+    int a;
+    for (l = q0; l < q1; l++)
+      for (a = 0; a < 3; a++) {
+        p.xf[3 * l + a] = (float)(p.v.x[3 * l + a] - p.v.x[3 * q0 + a]);
+        p.yf[3 * l + a] = (float)(p.v.y[3 * l + a] - p.v.y[3 * q0 + a]);
+      }
+    for (l = p.v.inner_ptr[i]; l < p.v.inner_ptr[i + 1]; l++)
+      for (a = 0; a < 3; a++)
+        p.zf[3 * l + a] = (float)(p.v.z[3 * l + a] - p.v.x[3 * q0 + a]);
+  }
+
+  bench_projector_scalar(c, &p, t);
+  bench_projector_opencl(c, cl, &p, cl_mapped, t);
   p.cl = NULL;
   p.opt.precision = SLS_PRECISION_DOUBLE;
   if (time_it(c, run_layer, &p, t) == 0) {
     double worst = 0;
-    add_row("layer", "reference", "double", t, c->reps, (double)P, -1, 0, "problem");
+    add_row("layer", "reference", "double", t, c->reps, (double)P, layer_bytes(&p.v), 1, "problem");
     /* sanity: the bench's scalar steps against the reference backend */
     for (i = 0; i < 3 * nz; i++) {
       double d = fabs(p.outd[i] - p.mapped[i]) / (1 + fabs(p.mapped[i]));
@@ -663,6 +788,7 @@ static void bench_projector(const cfg_t *c, sls_opencl_t *cl, double *t)
 cleanup:
   sls_batch_destroy(batch);
   free(p.status);
+  free(p.zbad);
   free(p.momd);
   free(p.mapd);
   free(p.outd);
@@ -944,6 +1070,53 @@ static void bench_peers_mesh(const cfg_t *c, double *t)
   remove(out);
 }
 
+/* The rotated volume as a gmsh model (bench/peers/rotated_model.geo, its
+ * boundary meshed by gmsh once): `sweepls sweep MODEL.msh -o OUT.msh`
+ * end to end (model), sweepls's .msh reader in this process (model_read)
+ * and gmsh's API opening the same file in its process (gmsh_read). */
+static int time_model_read(void *ctx, double *dev)
+{
+  sls_msh_t *m = NULL;
+  (void)dev;
+  if (sls_msh_read_file((const char *)ctx, log_cb, NULL, &m) != SLS_OK)
+    return -1;
+  sls_msh_destroy(m);
+  return 0;
+}
+
+static void bench_model(const cfg_t *c, double *t)
+{
+  char model[1024], out[1024], cmd[4096];
+  const double nhex = (double)c->rot_res * c->rot_res * c->rot_layers;
+  int got;
+  if (!have_exec("/usr/bin/gmsh") || !have_exec(c->cli)) {
+    note("model: needs /usr/bin/gmsh (to mesh the model's boundary) and the CLI %s; stage skipped", c->cli);
+    return;
+  }
+  snprintf(model, sizeof model, "%s/sweepls-bench-model-%ld.msh", c->tmpdir, (long)getpid());
+  snprintf(out, sizeof out, "%s/sweepls-bench-model-out-%ld.msh", c->tmpdir, (long)getpid());
+  snprintf(cmd, sizeof cmd,
+           "/usr/bin/gmsh %s/rotated_model.geo -2 -format msh41 -o %s -setnumber res %d -setnumber layers %d "
+           "> /dev/null 2>&1", c->peers_dir, model, c->rot_res, c->rot_layers);
+  if (system(cmd) != 0) {
+    note("model: '%s' failed", cmd);
+    goto done;
+  }
+  snprintf(cmd, sizeof cmd, "%s sweep --backend opencl %s -o %s > /dev/null 2>&1", c->cli, model, out);
+  if (time_command(c, cmd, t) == 0)
+    add_row("model", "opencl", "double", t, c->reps, nhex, -1, 0, "hex");
+  if (time_it(c, time_model_read, model, t) == 0)
+    add_row("model_read", "sweepls", "-", t, c->reps, 1, -1, 0, "file");
+  snprintf(cmd, sizeof cmd, "/usr/bin/python3 %s/gmsh_read.py %s %d 2>/dev/null", c->peers_dir, model, c->reps);
+  if ((got = read_peer_times(cmd, t, c->reps)) == c->reps)
+    add_row("gmsh_read", "gmsh", "-", t, got, 1, -1, 0, "file");
+  else
+    note("gmsh_read: the gmsh peer did not run (%s)", cmd);
+done:
+  remove(model);
+  remove(out);
+}
+
 /* ------------------------------------------------------------------ */
 /* output                                                              */
 
@@ -1099,29 +1272,51 @@ static const row_t *find(const char *stage, const char *backend, const char *pre
 static void print_targets(void)
 {
   const row_t *a, *b;
-  printf("\ntargets (median figures):\n");
+  printf("\ntargets (median figures of this run):\n");
   if ((a = find("moments", "opencl", "double")))
     printf("  moments opencl double: %.0f%% of memcpy (target >= 70%%)\n", 100 * row_frac(a));
   if ((a = find("apply", "opencl", "double")))
-    printf("  apply   opencl double: %.0f%% of memcpy (target >= 70%%)\n", 100 * row_frac(a));
+    printf("  apply   opencl double: %.0f%% of memcpy (target >= 80%%)\n", 100 * row_frac(a));
   if ((a = find("layer", "opencl", "double")) && (b = find("layer", "reference", "double")))
     printf("  layer   opencl double / reference: %.2fx (target >= 5x)\n", b->med / a->med);
+  if ((a = find("layer", "opencl", "double")))
+    printf("  layer   opencl double: %.0f%% of its bound, %.3g GB read and written once at the memcpy rate "
+           "(target >= 50%%)\n", 100 * row_frac(a), a->bytes * 1e-9);
   if ((a = find("layer", "opencl", "float")) && (b = find("layer", "reference", "double")))
     printf("  layer   opencl float / reference: %.2fx\n", b->med / a->med);
+  if ((a = find("layer", "opencl", "float")) && (b = find("layer", "opencl", "double")))
+    printf("  layer   opencl float / double speed: %.2f (target >= 1 on the CPU device)\n", b->med / a->med);
   if ((a = find("svd3", "opencl", "float")))
     printf("  svd3    opencl float: %.2f ns per SVD (target <= 10 ns)\n", a->med / a->items * 1e9);
+  if ((a = find("moments", "opencl", "double")) && (b = find("devcopy", "opencl", "-")))
+    printf("  moments opencl double: %.0f%% of the device's copy kernel (target >= 60%% on a GPU)\n",
+           100 * row_gbps(a) / row_gbps(b));
+  {
+    const row_t *h = find("h2d", "opencl", "-"), *d = find("d2h", "opencl", "-");
+    if ((a = find("layer", "opencl", "double")) && h && d && layer_in_bytes > 0) {
+      /* inputs up, outputs down, overlapping (full duplex): the larger of the two times */
+      const double bound = fmax(layer_in_bytes / (row_gbps(h) * 1e9), (a->bytes - layer_in_bytes) / (row_gbps(d) * 1e9));
+      printf("  layer   opencl double end to end: %.0f%% of the host-device copy bandwidth (target >= 70%% on a GPU)\n",
+             100 * bound / a->med);
+    }
+  }
   if ((a = find("sweep_rotated", "opencl", "double")) && (b = find("gmsh_extrude", "gmsh", "double")))
     printf("  sweep_rotated vs gmsh_extrude: %.2fx faster (target >= 5x)\n", b->med / a->med);
+  if ((a = find("model", "opencl", "double")) && (b = find("gmsh_extrude", "gmsh", "double")))
+    printf("  model (gmsh boundary mesh, end to end) vs gmsh_extrude: %.2fx faster (target >= 5x)\n", b->med / a->med);
+  if ((a = find("model_read", "sweepls", "-")) && (b = find("gmsh_read", "gmsh", "-")))
+    printf("  model_read vs gmsh_read: %.2fx (target >= 1: no slower than gmsh reading it)\n", b->med / a->med);
 }
 
 static void usage(FILE *f)
 {
   fputs("usage: sweepls-bench [--size tiny|small|medium|large] [--reps N] [--json FILE]\n"
         "                     [--no-peers] [--device I] [--cli PATH] [--peers-dir DIR]\n"
-        "                     [--tmpdir DIR] [--only svd3,projector,sweep,peers]\n"
+        "                     [--tmpdir DIR] [--only svd3,projector,transfers,sweep,peers,model]\n"
         "Times the projector stages (svd3, moments, solve, apply, layer), the boundary\n"
         "correction and whole sweeps for the reference and opencl backends in double and\n"
-        "float, the memcpy bandwidth, and the peers (gmsh, sweepls sweep, numpy) when present.\n"
+        "float, the memcpy bandwidth, the peers (gmsh, sweepls sweep, numpy) and the gmsh\n"
+        "model stage (the rotated volume as a boundary mesh) when gmsh is present.\n"
         "Default size medium (P 20000, m 256, q 1024), 5 repetitions after a warm-up.\n",
         f);
 }
@@ -1210,6 +1405,8 @@ int main(int argc, char **argv)
    * points in double */
   largest = (6 * c.P * c.m + 6 * c.P * c.q) * sizeof(double);
   bench_memcpy(&c, largest, t);
+  if (cl && (want(&c, "projector") || want(&c, "transfers")))
+    bench_transfers(&c, cl, t);
   if (want(&c, "svd3"))
     bench_svd3(&c, cl, t);
   if (want(&c, "projector"))
@@ -1218,6 +1415,8 @@ int main(int argc, char **argv)
     bench_sweep(&c, cl, t);
   if (c.peers && want(&c, "peers"))
     bench_peers_mesh(&c, t);
+  if (c.peers && want(&c, "model"))
+    bench_model(&c, t);
 
   printf("sweepls-bench %s, size %s (P %zu, m %zu, q %zu), %d reps; cpu %s (%ld cores); "
          "opencl %s\nmemcpy %.2f GB/s (read + written, %zu-byte buffer)\n\n",

@@ -102,13 +102,27 @@ add_test(NAME test_no_fp64
           ${CMAKE_CURRENT_SOURCE_DIR}/data/sample.batch ${CMAKE_CURRENT_BINARY_DIR}/no_fp64_work)
 set_tests_properties(test_no_fp64 PROPERTIES SKIP_RETURN_CODE 77 LABELS "cli;opencl")
 
+# --- the projector's transfer paths and segment shapes (issue 9) -----------
+add_test(NAME test_transfers
+  COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_transfers.sh $<TARGET_FILE:sweepls_cli>
+          ${CMAKE_CURRENT_SOURCE_DIR}/oclgrind/make_mix.py ${CMAKE_CURRENT_BINARY_DIR}/transfers_work)
+set_tests_properties(test_transfers PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300 LABELS "cli;opencl")
+
+# --- G and F far from the origin against exact rationals (issue 9) ---------
+add_test(NAME test_g_exact
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/g_exact.py $<TARGET_FILE:sweepls_cli>
+          ${CMAKE_CURRENT_BINARY_DIR}/g_exact_work)
+set_tests_properties(test_g_exact PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300 LABELS "cli;opencl")
+
 # --- meshes other programs wrote: gmsh's .msh 4.1 / 2.2 and .vtk (issue 3) --
 add_test(NAME test_read_gmsh
   COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_read_gmsh.sh $<TARGET_FILE:sweepls_cli>
           ${PROJECT_SOURCE_DIR}/bench/peers/rotated.geo ${CMAKE_CURRENT_BINARY_DIR}/read_gmsh_work)
 set_tests_properties(test_read_gmsh PROPERTIES SKIP_RETURN_CODE 77 LABELS "cli;peers")
 
-# --- gmsh models (issue 8): built with gmsh's Python API, swept, checked --
+# --- gmsh models (issue 8): the .msh model reader and writer; models built
+# with gmsh's Python API, swept, checked ------------------------------------
+sls_add_test(test_msh_io SOURCES test_msh_io.c ARGS ${CMAKE_CURRENT_SOURCE_DIR}/data TIMEOUT 120)
 foreach(be reference opencl)
   add_test(NAME test_models_${be}
     COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/model/test_models.py $<TARGET_FILE:sweepls_cli>
@@ -162,7 +176,7 @@ set_tests_properties(bench_streaming_smoke PROPERTIES LABELS bench TIMEOUT 300)
 # (not in the sanitizer build: it has no shared library, and python cannot
 # load an ASan one without preloading the runtime)
 if(TARGET sweepls_shared AND NOT SWEEPLS_SANITIZE)
-  foreach(t project sweep report pip_install)
+  foreach(t project sweep sweep_models report pip_install)
     add_test(NAME test_python_${t}
       COMMAND ${SWEEPLS_PYTHON} -m pytest -q -p no:cacheprovider --basetemp=${CMAKE_CURRENT_BINARY_DIR}/pytest_${t}
               ${CMAKE_CURRENT_SOURCE_DIR}/python/test_${t}.py)

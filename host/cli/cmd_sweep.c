@@ -109,6 +109,21 @@ static size_t report_failures(const sls_cli_inputs_t *in, const sls_sweep_result
   return n;
 }
 
+/* The hexes of the run (and, with models, the one conforming model mesh);
+ * the sweep result is freed once the model mesh holds what is needed. */
+static sls_status_t build_mesh(const sls_cli_inputs_t *in, sls_sweep_result_t **r, sls_hexmesh_t **mesh,
+                               sls_msh_t **model_mesh)
+{
+  sls_status_t st;
+  if (!in->nmodels)
+    return (*mesh = sls_cli_ok_mesh(*r, 1)) ? SLS_OK : SLS_ERR_NO_MEMORY;
+  if ((st = sls_cli_inputs_mesh(in, *r, model_mesh)) != SLS_OK || (st = sls_msh_hexmesh(*model_mesh, mesh)) != SLS_OK)
+    return st;
+  sls_sweep_result_destroy(*r);
+  *r = NULL;
+  return SLS_OK;
+}
+
 int sls_cli_sweep_in_memory(sls_cli_inputs_t *in, sls_cli_engine_t *eng, const sls_cli_sweep_args_t *a)
 {
   sls_sweep_options_t so = *a->so;
@@ -131,23 +146,12 @@ int sls_cli_sweep_in_memory(sls_cli_inputs_t *in, sls_cli_engine_t *eng, const s
     goto cleanup;
   }
   nfailed = report_failures(in, r) + in->nfailed;
-  if (in->nmodels) {
-    st = sls_cli_inputs_mesh(in, r, &model_mesh);
-    if (st == SLS_OK)
-      st = sls_msh_hexmesh(model_mesh, &mesh);
-  } else
-    st = (mesh = sls_cli_ok_mesh(r, 1)) ? SLS_OK : SLS_ERR_NO_MEMORY;
-  if (st != SLS_OK) {
+  nproblems = r->nproblems;
+  if (build_mesh(in, &r, &mesh, &model_mesh) != SLS_OK) {
     sls_cli_error("out of memory for the mesh");
     goto cleanup;
   }
-  nproblems = r->nproblems;
-  if (model_mesh) { /* the model mesh holds what is needed of the sweep now */
-    sls_sweep_result_destroy(r);
-    r = NULL;
-  }
-  st = sls_cli_mesh_quality(eng, a->p, mesh);
-  if (st != SLS_OK) {
+  if ((st = sls_cli_mesh_quality(eng, a->p, mesh)) != SLS_OK) {
     sls_cli_error("quality: %s", sls_status_string(st));
     goto cleanup;
   }
@@ -237,93 +241,94 @@ static int check_output(const char *out, const sls_cli_par_t *par)
   return 0;
 }
 
-int sls_cli_sweep(int argc, char **argv)
-{
+/* What `sweep` was asked for, besides a's fields. */
+typedef struct sweep_opts {
   sls_cli_proj_t p;
   sls_sweep_options_t so;
-  sls_cli_sweep_args_t a;
-  sls_cli_par_t par;
-  const char *gen = NULL, *val;
-  char **files = NULL;
-  size_t nfiles = 0;
-  int i, m, rc = SLS_CLI_EXIT_USAGE;
+  const char *gen, *memory;
+} sweep_opts_t;
 
-  sls_cli_par_init(&par, &argc, &argv);
-  memset(&a, 0, sizeof a);
-  sls_cli_proj_init(&p);
-  sls_sweep_options_init(&so);
-  files = calloc((size_t)argc + 1, sizeof *files);
-  if (!files)
-    goto cleanup;
+/* An option with a value into *dst (sls_cli_opt's return). */
+static int string_opt(int argc, char **argv, int *i, const char *name, const char *short_name, const char **dst)
+{
+  const char *val;
+  int m = sls_cli_opt(argc, argv, i, name, short_name, &val);
+  if (m > 0)
+    *dst = val;
+  return m;
+}
+
+/* Returns -1 (usage error, printed), 0 to go on, 1 for --help (printed on rank 0). */
+static int parse_args(int argc, char **argv, const sls_cli_par_t *par, sls_cli_sweep_args_t *a, sweep_opts_t *o)
+{
+  int i, m;
   for (i = 1; i < argc; i++) {
     if (sls_cli_is_help(argv[i])) {
-      if (par.rank == 0)
+      if (par->rank == 0)
         usage(stdout);
-      rc = SLS_CLI_EXIT_OK;
-      goto cleanup;
+      return 1;
     }
-    if ((m = sls_cli_proj_option(argc, argv, &i, ~0u, &p)) != 0) {
+    if ((m = sls_cli_proj_option(argc, argv, &i, ~0u, &o->p)) != 0 ||
+        (m = sls_cli_sweep_option(argc, argv, &i, &o->so)) != 0) {
       if (m < 0)
-        goto cleanup;
+        return -1;
       continue;
     }
-    if ((m = sls_cli_sweep_option(argc, argv, &i, &so)) != 0) {
+    if ((m = string_opt(argc, argv, &i, "--output", "-o", &a->out)) != 0 ||
+        (m = string_opt(argc, argv, &i, "--quality-json", NULL, &a->qjson)) != 0 ||
+        (m = string_opt(argc, argv, &i, "--gen", NULL, &o->gen)) != 0 ||
+        (m = string_opt(argc, argv, &i, "--memory", NULL, &o->memory)) != 0) {
       if (m < 0)
-        goto cleanup;
-      continue;
-    }
-    if ((m = sls_cli_opt(argc, argv, &i, "--output", "-o", &val)) != 0) {
-      if (m < 0)
-        goto cleanup;
-      a.out = val;
-      continue;
-    }
-    if ((m = sls_cli_opt(argc, argv, &i, "--quality-json", NULL, &val)) != 0) {
-      if (m < 0)
-        goto cleanup;
-      a.qjson = val;
-      continue;
-    }
-    if ((m = sls_cli_opt(argc, argv, &i, "--gen", NULL, &val)) != 0) {
-      if (m < 0)
-        goto cleanup;
-      gen = val;
-      continue;
-    }
-    if ((m = sls_cli_opt(argc, argv, &i, "--memory", NULL, &val)) != 0) {
-      if (m < 0)
-        goto cleanup;
-      if (sls_cli_parse_size(val, &a.budget) || a.budget == 0) {
-        sls_cli_error("--memory: expected a size such as 512M or 2G, got '%s'", val);
-        goto cleanup;
-      }
-      a.budget_given = 1;
+        return -1;
       continue;
     }
     if (argv[i][0] == '-' && argv[i][1] != '\0') {
       sls_cli_error("sweep: unknown option '%s' (see 'sweepls sweep --help')", argv[i]);
-      goto cleanup;
+      return -1;
     }
-    files[nfiles++] = argv[i];
+    a->files[a->nfiles++] = argv[i];
   }
-  if (p.opt.functional == SLS_FUNCTIONAL_H_USER) {
+  if (o->p.opt.functional == SLS_FUNCTIONAL_H_USER) {
     sls_cli_error("sweep: --functional H-user needs per-layer uX, uY; use H, F or G");
+    return -1;
+  }
+  if (o->memory) {
+    if (sls_cli_parse_size(o->memory, &a->budget) || a->budget == 0) {
+      sls_cli_error("--memory: expected a size such as 512M or 2G, got '%s'", o->memory);
+      return -1;
+    }
+    a->budget_given = 1;
+  } else
+    a->budget = sls_cli_default_budget(par);
+  return check_output(a->out, par);
+}
+
+int sls_cli_sweep(int argc, char **argv)
+{
+  sweep_opts_t o;
+  sls_cli_sweep_args_t a;
+  sls_cli_par_t par;
+  int m, rc = SLS_CLI_EXIT_USAGE;
+
+  sls_cli_par_init(&par, &argc, &argv);
+  memset(&a, 0, sizeof a);
+  memset(&o, 0, sizeof o);
+  sls_cli_proj_init(&o.p);
+  sls_sweep_options_init(&o.so);
+  a.p = &o.p;
+  a.so = &o.so;
+  if (!(a.files = calloc((size_t)argc + 1, sizeof *a.files)))
+    goto cleanup;
+  if ((m = parse_args(argc, argv, &par, &a, &o)) != 0) {
+    rc = m > 0 ? SLS_CLI_EXIT_OK : SLS_CLI_EXIT_USAGE;
     goto cleanup;
   }
-  if (check_output(a.out, &par))
-    goto cleanup;
-  if (!a.budget_given)
-    a.budget = sls_cli_default_budget(&par);
-  a.files = files;
-  a.nfiles = nfiles;
-  a.p = &p;
-  a.so = &so;
-  if (streamable(files, nfiles, gen))
+  if (streamable(a.files, a.nfiles, o.gen))
     rc = sls_cli_sweep_stream(&a, &par);
   else
-    rc = sweep_whole(&a, gen, &par);
+    rc = sweep_whole(&a, o.gen, &par);
 cleanup:
-  free(files);
+  free(a.files);
   sls_cli_par_finalize(&par);
   return rc;
 }
