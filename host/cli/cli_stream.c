@@ -242,43 +242,6 @@ static sls_status_t read_group(vsrc_t *s, uint64_t budget, int opencl, group_t *
   }
 }
 
-/* ---- the projector's segment width ------------------------------------------- */
-
-/* The OpenCL projector picks its segment width from the median layer size
- * of the batch it is given (opencl_project.c, pick_lanes), so a group's
- * layer fits would be summed in another order than the whole run's, and
- * the last bits of the nodes would depend on the budget and the ranks.
- * Unless SWEEPLS_SEG_LANES says otherwise, a run of volume files fixes the
- * width once, from its first volume, by the projector's own rule (what it
- * picks for that volume alone), for every group, every rank and the
- * in-memory run alike.  (To go once the projector's results no longer
- * depend on their batch.) */
-static int seg_lanes_of(const sls_volume_t *v, const sls_cli_engine_t *eng)
-{
-  cl_device_type type = 0;
-  int lanes;
-  if (!eng->cl || !v)
-    return 0;
-  clGetDeviceInfo(sls_opencl_device(eng->cl), CL_DEVICE_TYPE, sizeof type, &type, NULL);
-  lanes = (type & CL_DEVICE_TYPE_GPU) ? 32 : 8; /* SLS_SEG_MIN_LANES, a warp on a GPU */
-  while (lanes < 64 && 3 * 4 * (size_t)lanes < 2 * v->nboundary) /* SLS_SEG_MAX_LANES, SLS_SEG_K */
-    lanes *= 2;
-  return lanes;
-}
-
-/* Rank 0's first volume decides for every rank. */
-static void fix_seg_lanes(const group_t *g, const sls_cli_engine_t *eng, const sls_cli_par_t *par)
-{
-  const char *set = getenv("SWEEPLS_SEG_LANES");
-  int lanes = par->rank == 0 && g->n ? seg_lanes_of(g->v[0], eng) : 0;
-  char val[16];
-  sls_cli_par_bcast(par, &lanes, sizeof lanes);
-  if ((set && *set) || lanes <= 0)
-    return;
-  snprintf(val, sizeof val, "%d", lanes);
-  setenv("SWEEPLS_SEG_LANES", val, 1);
-}
-
 /* ---- one run ------------------------------------------------------------------ */
 
 typedef struct run {
@@ -796,7 +759,6 @@ int sls_cli_sweep_stream(const sls_cli_sweep_args_t *a, const sls_cli_par_t *par
   if (sls_cli_par_max(par, bad))
     goto cleanup;
   st = read_group(&src, a->budget, R.eng.cl != NULL, &g);
-  fix_seg_lanes(&g, &R.eng, par);
   if (st == SLS_OK && !par->mpi && src.done) { /* everything in one group */
     rc = in_memory(&R, &g); /* the volumes stay g's */
     goto cleanup;

@@ -126,32 +126,21 @@ static size_t prob_pairs(const sls_batch_view_t *b, size_t p)
 
 static size_t prob_inner(const sls_batch_view_t *b, size_t p) { return b->inner_ptr[p + 1] - b->inner_ptr[p]; }
 
-static int cmp_size(const void *a, const void *b)
-{
-  size_t x = *(const size_t *)a, y = *(const size_t *)b;
-  return x < y ? -1 : x > y;
-}
-
 /* Work-group size for segments of a batch whose typical problem (the
  * median of up to 1025 evenly sampled ones) has `count` elements: the
  * power of two whose segments of SLS_SEG_K per work-item come closest,
  * within [SLS_SEG_MIN_LANES (32 on a GPU, a warp), SLS_SEG_MAX_LANES]. */
-static cl_uint pick_lanes(const sls_batch_view_t *b, int inner, int gpu)
+/* The segment width: fixed per kind of device, never taken from the batch,
+ * so that a problem's sums (and so its last bits) do not depend on which
+ * other problems share its batch: a sweep in groups, on several ranks or
+ * in one piece gives the same nodes.  8 lanes on a CPU device (PoCL showed
+ * no trend from 8 to 64, bench/README.md), a warp of 32 on a GPU. */
+static cl_uint pick_lanes(int gpu)
 {
-  size_t sample[1025], n = b->nproblems < 1025 ? b->nproblems : 1025, i, med;
-  cl_uint lanes = gpu ? 32 : SLS_SEG_MIN_LANES;
   const char *force = getenv("SWEEPLS_SEG_LANES"); /* tests: force the shape (8, 16, 32 or 64) */
   if (force && (!strcmp(force, "8") || !strcmp(force, "16") || !strcmp(force, "32") || !strcmp(force, "64")))
     return (cl_uint)atoi(force);
-  for (i = 0; i < n; i++) {
-    size_t p = n > 1 ? i * (b->nproblems - 1) / (n - 1) : 0;
-    sample[i] = inner ? prob_inner(b, p) : prob_pairs(b, p);
-  }
-  qsort(sample, n, sizeof *sample, cmp_size);
-  med = n ? sample[n / 2] : 0;
-  while (lanes < SLS_SEG_MAX_LANES && 3 * (size_t)SLS_SEG_K * lanes < 2 * med)
-    lanes *= 2;
-  return lanes;
+  return gpu ? 32 : SLS_SEG_MIN_LANES;
 }
 
 static size_t nseg_of(size_t count, cl_uint lanes) { return (count + SLS_SEG_K * lanes - 1) / (SLS_SEG_K * lanes); }
@@ -486,7 +475,7 @@ sls_status_t sls_cl_run_new(sls_opencl_t *cl, const sls_batch_view_t *b, const s
   r->mapped = mapped;
   if ((st = choose_program(r)) != SLS_OK)
     goto free_run;
-  r->lanes = pick_lanes(b, 0, cl->is_gpu);
+  r->lanes = pick_lanes(cl->is_gpu);
   r->alanes = (cl_uint)sls_cl_local_size(r->prog->k[SLS_CLK_APPLY], cl->dev, SLS_APPLY_LANES);
   /* budget = min(global / 2, max single allocation, option cap, env cap) */
   budget = sls_cl_memory_budget(cl, opt, &max_alloc);
