@@ -247,18 +247,172 @@ sls_status_t sls_sweep(sls_volume_t *const *vols, size_t count, const sls_sweep_
   return sls_sweep_numbered(vols, count, 0, opt, cl, out);
 }
 
+/* Step 0: the result's and the plan's offsets and arrays; *nout: the inner
+ * output points. */
+static sls_status_t layout(sls_volume_t *const *vols, size_t count, const sls_sweep_options_t *opt,
+                           sls_sweep_result_t *r, sls_sweep_plan_t *pl, size_t *nout)
+{
+  size_t v, nslots = 0, nres = 0, nw = 0;
+  r->nvolumes = count;
+  r->node_off = calloc(count + 1, sizeof *r->node_off);
+  r->hex_off = calloc(count + 1, sizeof *r->hex_off);
+  r->status = calloc(count ? count : 1, sizeof *r->status);
+  r->failed_layer = calloc(count ? count : 1, sizeof *r->failed_layer);
+  r->reversed = calloc(count ? count : 1, sizeof *r->reversed);
+  pl->slot_off = calloc(count + 1, sizeof(size_t));
+  pl->res_off = calloc(count + 1, sizeof(size_t));
+  pl->w_off = calloc(count + 1, sizeof(size_t));
+  pl->out_off = calloc(count + 1, sizeof(size_t));
+  if (!r->node_off || !r->hex_off || !r->status || !r->failed_layer || !r->reversed || !pl->slot_off ||
+      !pl->res_off || !pl->w_off || !pl->out_off)
+    return SLS_ERR_NO_MEMORY;
+  *nout = 0;
+  for (v = 0; v < count; v++) {
+    const sls_volume_t *vol = vols[v];
+    size_t L = vol->nlayers;
+    pl->slot_off[v] = nslots;
+    pl->res_off[v] = nres;
+    pl->w_off[v] = nw;
+    pl->out_off[v] = *nout;
+    nslots += 2 * (L - 1);
+    nres += 2 * (L - 1) * vol->nboundary;
+    nw += L + 1;
+    *nout += (L - 1) * vol->ninner;
+    r->node_off[v + 1] = r->node_off[v] + (L + 1) * vol->nnodes;
+    r->hex_off[v + 1] = r->hex_off[v] + L * vol->nquads;
+  }
+  pl->slot_off[count] = nslots;
+  pl->res_off[count] = nres;
+  pl->w_off[count] = nw;
+  pl->out_off[count] = *nout;
+  r->nnodes = r->node_off[count];
+  r->nhexes = r->hex_off[count];
+  r->nproblems = nslots;
+  pl->vols = vols;
+  pl->count = count;
+  pl->mode = opt->mode;
+  pl->correction = opt->correction;
+  pl->maps = malloc((15 * nslots + 1) * sizeof(double));
+  pl->res = malloc((3 * nres + 1) * sizeof(double));
+  r->weights = malloc((nw + 1) * sizeof(double));
+  pl->weights = r->weights;
+  r->nodes = malloc((3 * r->nnodes + 1) * sizeof(double));
+  r->hexes = malloc((8 * r->nhexes + 1) * sizeof(size_t));
+  if (!pl->maps || !pl->res || !r->weights || !r->nodes || !r->hexes)
+    return SLS_ERR_NO_MEMORY;
+  for (v = 0; v < count; v++)
+    sls_sweep_layer_weights(vols[v], r->weights + pl->w_off[v]);
+  return SLS_OK;
+}
+
+/* Step 1: every layer fit of every volume, one batch. */
+static sls_status_t fit_layers(sls_volume_t *const *vols, size_t count, const sls_sweep_options_t *opt,
+                               sls_opencl_t *cl, size_t nslots, sls_result_t *fits)
+{
+  sls_batch_t *batch = NULL;
+  sls_status_t st;
+  progress(opt, "fit", 0.0);
+  if ((st = sls_batch_new(&batch)) != SLS_OK)
+    return st;
+  if ((st = build_batch(vols, count, opt->mode, batch)) == SLS_OK && nslots) { /* one-layer volumes fit nothing */
+    sls_batch_view_t bv = sls_batch_view(batch);
+    st = cl ? sls_project_opencl(cl, &bv, &opt->proj, fits, NULL) : sls_project_reference(&bv, &opt->proj, fits, NULL);
+  }
+  sls_batch_destroy(batch);
+  progress(opt, "fit", 1.0);
+  return st;
+}
+
+/* Step 2: volume v's anchored maps and boundary residuals e_i = b_k,i -
+ * phi(b_a,i); a failed fit fails the volume (its first failure logged). */
+static void maps_and_residuals(const sls_sweep_plan_t *pl, size_t v, size_t first, const sls_result_t *fits,
+                               const sls_sweep_options_t *opt, sls_sweep_result_t *r)
+{
+  const sls_volume_t *vol = pl->vols[v];
+  size_t L = vol->nlayers, B = vol->nboundary, s, i;
+  char msg[256];
+  r->status[v] = SLS_OK;
+  for (s = 0; s < 2 * (L - 1); s++) {
+    const sls_result_t *f = &fits[pl->slot_off[v] + s];
+    double *m = pl->maps + 15 * (pl->slot_off[v] + s);
+    size_t from, to;
+    slot_layers(opt->mode, L, s, &from, &to);
+    if (f->status != SLS_OK) {
+      if (r->status[v] == SLS_OK) {
+        r->status[v] = f->status;
+        r->failed_layer[v] = to;
+        snprintf(msg, sizeof msg, "volume %zu (%s): the fit from layer %zu to layer %zu failed: %s", first + v,
+                 vol->name, from, to, sls_status_string(f->status));
+        logf_(&opt->proj, SLS_LOG_WARNING, msg);
+      }
+      memset(m, 0, 15 * sizeof(double));
+      for (i = 0; i < 3 * B; i++)
+        pl->res[3 * (pl->res_off[v] + s * B) + i] = 0;
+      continue;
+    }
+    anchored_map(f, m);
+    for (i = 0; i < B; i++) {
+      double ph[3], *e = pl->res + 3 * (pl->res_off[v] + s * B + i);
+      const double *bt = sls_volume_boundary_position(vol, to, i);
+      apply15(m, sls_volume_boundary_position(vol, from, i), ph);
+      e[0] = bt[0] - ph[0];
+      e[1] = bt[1] - ph[1];
+      e[2] = bt[2] - ph[2];
+    }
+  }
+}
+
+/* Step 4: volume v's nodes (caps, the layers' boundary, the inner nodes
+ * placed, or NaN when a fit failed) and its hexahedra, oriented once. */
+static void nodes_and_hexes(const sls_sweep_plan_t *pl, size_t v, const double *inner, sls_sweep_result_t *r)
+{
+  const sls_volume_t *vol = pl->vols[v];
+  size_t L = vol->nlayers, N = vol->nnodes, Q = vol->ninner, q, k, i;
+  double *nd = r->nodes + 3 * r->node_off[v];
+  size_t *hx = r->hexes + 8 * r->hex_off[v];
+  int rev;
+  memcpy(nd, vol->source, 3 * N * sizeof(double));
+  memcpy(nd + 3 * L * N, vol->target, 3 * N * sizeof(double));
+  for (k = 1; k < L; k++) {
+    for (i = 0; i < vol->nboundary; i++)
+      memcpy(nd + 3 * (k * N + vol->boundary[i]), sls_volume_boundary_position(vol, k, i), 3 * sizeof(double));
+    for (i = 0; i < Q; i++) {
+      double *o = nd + 3 * (k * N + vol->inner[i]);
+      const double *p = inner + 3 * (pl->out_off[v] + (k - 1) * Q + i);
+      if (r->status[v] == SLS_OK)
+        memcpy(o, p, 3 * sizeof(double));
+      else
+        o[0] = o[1] = o[2] = NAN;
+    }
+  }
+  rev = needs_reverse(vol, nd);
+  r->reversed[v] = rev;
+  for (k = 0; k < L; k++)
+    for (q = 0; q < vol->nquads; q++) {
+      const size_t *Qd = vol->quads + 4 * q;
+      size_t a = Qd[0], b = rev ? Qd[3] : Qd[1], c = Qd[2], d = rev ? Qd[1] : Qd[3];
+      size_t base = r->node_off[v] + k * N, *h = hx + 8 * (k * vol->nquads + q);
+      h[0] = base + a;
+      h[1] = base + b;
+      h[2] = base + c;
+      h[3] = base + d;
+      h[4] = base + N + a;
+      h[5] = base + N + b;
+      h[6] = base + N + c;
+      h[7] = base + N + d;
+    }
+}
+
 sls_status_t sls_sweep_numbered(sls_volume_t *const *vols, size_t count, size_t first,
                                 const sls_sweep_options_t *opt, sls_opencl_t *cl, sls_sweep_result_t **out)
 {
   sls_sweep_options_t defaults;
   sls_sweep_plan_t pl;
   sls_sweep_result_t *r = NULL;
-  sls_batch_t *batch = NULL;
   sls_result_t *fits = NULL;
   double *inner = NULL;
-  sls_status_t st = SLS_OK;
-  size_t v, nslots = 0, nres = 0, nw = 0, nout = 0, s, k, i;
-  char msg[256];
+  sls_status_t st;
+  size_t v, nout = 0;
 
   memset(&pl, 0, sizeof pl);
   if (!out || (count && !vols))
@@ -271,172 +425,36 @@ sls_status_t sls_sweep_numbered(sls_volume_t *const *vols, size_t count, size_t 
   for (v = 0; v < count; v++)
     if (!vols[v] || !vols[v]->boundary || vols[v]->nlayers < 1 || (vols[v]->nlayers > 1 && !vols[v]->layers))
       return SLS_ERR_INVALID_ARGUMENT;
-
-  r = calloc(1, sizeof *r);
-  if (!r)
-    return SLS_ERR_NO_MEMORY;
-  r->nvolumes = count;
-  r->node_off = calloc(count + 1, sizeof *r->node_off);
-  r->hex_off = calloc(count + 1, sizeof *r->hex_off);
-  r->status = calloc(count ? count : 1, sizeof *r->status);
-  r->failed_layer = calloc(count ? count : 1, sizeof *r->failed_layer);
-  r->reversed = calloc(count ? count : 1, sizeof *r->reversed);
-  pl.slot_off = calloc(count + 1, sizeof(size_t));
-  pl.res_off = calloc(count + 1, sizeof(size_t));
-  pl.w_off = calloc(count + 1, sizeof(size_t));
-  pl.out_off = calloc(count + 1, sizeof(size_t));
-  if (!r->node_off || !r->hex_off || !r->status || !r->failed_layer || !r->reversed || !pl.slot_off ||
-      !pl.res_off || !pl.w_off || !pl.out_off) {
-    st = SLS_ERR_NO_MEMORY;
+  st = SLS_ERR_NO_MEMORY;
+  if (!(r = calloc(1, sizeof *r)))
     goto cleanup;
-  }
-  for (v = 0; v < count; v++) {
-    const sls_volume_t *vol = vols[v];
-    size_t L = vol->nlayers;
-    pl.slot_off[v] = nslots;
-    pl.res_off[v] = nres;
-    pl.w_off[v] = nw;
-    pl.out_off[v] = nout;
-    nslots += 2 * (L - 1);
-    nres += 2 * (L - 1) * vol->nboundary;
-    nw += L + 1;
-    nout += (L - 1) * vol->ninner;
-    r->node_off[v + 1] = r->node_off[v] + (L + 1) * vol->nnodes;
-    r->hex_off[v + 1] = r->hex_off[v] + L * vol->nquads;
-  }
-  pl.slot_off[count] = nslots;
-  pl.res_off[count] = nres;
-  pl.w_off[count] = nw;
-  pl.out_off[count] = nout;
-  r->nnodes = r->node_off[count];
-  r->nhexes = r->hex_off[count];
-  r->nproblems = nslots;
-  pl.vols = vols;
-  pl.count = count;
-  pl.mode = opt->mode;
-  pl.correction = opt->correction;
-  pl.maps = malloc((15 * nslots + 1) * sizeof(double));
-  pl.res = malloc((3 * nres + 1) * sizeof(double));
-  r->weights = malloc((nw + 1) * sizeof(double));
-  pl.weights = r->weights;
-  r->nodes = malloc((3 * r->nnodes + 1) * sizeof(double));
-  r->hexes = malloc((8 * r->nhexes + 1) * sizeof(size_t));
+  if ((st = layout(vols, count, opt, r, &pl, &nout)) != SLS_OK)
+    goto cleanup;
+  st = SLS_ERR_NO_MEMORY;
   inner = calloc(3 * nout + 1, sizeof(double));
-  fits = calloc(nslots + 1, sizeof *fits);
-  if (!pl.maps || !pl.res || !r->weights || !r->nodes || !r->hexes || !inner || !fits) {
-    st = SLS_ERR_NO_MEMORY;
+  fits = calloc(r->nproblems + 1, sizeof *fits);
+  if (!inner || !fits)
     goto cleanup;
-  }
+  if ((st = fit_layers(vols, count, opt, cl, r->nproblems, fits)) != SLS_OK)
+    goto cleanup;
   for (v = 0; v < count; v++)
-    sls_sweep_layer_weights(vols[v], r->weights + pl.w_off[v]);
-
-  /* 1. every layer fit of every volume, one batch */
-  progress(opt, "fit", 0.0);
-  if ((st = sls_batch_new(&batch)) != SLS_OK)
-    goto cleanup;
-  if ((st = build_batch(vols, count, opt->mode, batch)) != SLS_OK)
-    goto cleanup;
-  if (nslots) { /* volumes of one layer have no inner layer to fit */
-    sls_batch_view_t bv = sls_batch_view(batch);
-    st = cl ? sls_project_opencl(cl, &bv, &opt->proj, fits, NULL) : sls_project_reference(&bv, &opt->proj, fits, NULL);
-    if (st != SLS_OK)
-      goto cleanup;
-  }
-  progress(opt, "fit", 1.0);
-
-  /* 2. anchored maps and boundary residuals e_i = b_k,i - phi(b_a,i) */
-  for (v = 0; v < count; v++) {
-    const sls_volume_t *vol = vols[v];
-    size_t L = vol->nlayers, B = vol->nboundary;
-    r->status[v] = SLS_OK;
-    for (s = 0; s < 2 * (L - 1); s++) {
-      const sls_result_t *f = &fits[pl.slot_off[v] + s];
-      double *m = pl.maps + 15 * (pl.slot_off[v] + s);
-      size_t from, to;
-      slot_layers(opt->mode, L, s, &from, &to);
-      if (f->status != SLS_OK) {
-        if (r->status[v] == SLS_OK) {
-          r->status[v] = f->status;
-          r->failed_layer[v] = to;
-          snprintf(msg, sizeof msg, "volume %zu (%s): the fit from layer %zu to layer %zu failed: %s",
-                   first + v, vol->name,
-                   from, to, sls_status_string(f->status));
-          logf_(&opt->proj, SLS_LOG_WARNING, msg);
-        }
-        memset(m, 0, 15 * sizeof(double));
-        for (i = 0; i < 3 * B; i++)
-          pl.res[3 * (pl.res_off[v] + s * B) + i] = 0;
-        continue;
-      }
-      anchored_map(f, m);
-      for (i = 0; i < B; i++) {
-        double ph[3], *e = pl.res + 3 * (pl.res_off[v] + s * B + i);
-        const double *bt = sls_volume_boundary_position(vol, to, i);
-        apply15(m, sls_volume_boundary_position(vol, from, i), ph);
-        e[0] = bt[0] - ph[0];
-        e[1] = bt[1] - ph[1];
-        e[2] = bt[2] - ph[2];
-      }
-    }
-  }
-
+    maps_and_residuals(&pl, v, first, fits, opt, r);
   /* 3. inner nodes of every layer */
   progress(opt, "inner", 0.0);
-  if (cl && nout) {
-    st = sls_sweep_inner_cl(cl, &pl, &opt->proj, inner);
-    if (st != SLS_OK)
-      goto cleanup;
-  } else if (!cl) {
-    for (v = 0; v < count; v++) {
-      inner_reference(&pl, v, inner);
-      progress(opt, "inner", (double)(v + 1) / (double)count);
-    }
+  if (cl && nout && (st = sls_sweep_inner_cl(cl, &pl, &opt->proj, inner)) != SLS_OK)
+    goto cleanup;
+  for (v = 0; !cl && v < count; v++) {
+    inner_reference(&pl, v, inner);
+    progress(opt, "inner", (double)(v + 1) / (double)count);
   }
   progress(opt, "inner", 1.0);
-
-  /* 4. nodes and hexahedra */
-  for (v = 0; v < count; v++) {
-    const sls_volume_t *vol = vols[v];
-    size_t L = vol->nlayers, N = vol->nnodes, Q = vol->ninner, q;
-    double *nd = r->nodes + 3 * r->node_off[v];
-    size_t *hx = r->hexes + 8 * r->hex_off[v];
-    int rev;
-    memcpy(nd, vol->source, 3 * N * sizeof(double));
-    memcpy(nd + 3 * L * N, vol->target, 3 * N * sizeof(double));
-    for (k = 1; k < L; k++) {
-      for (i = 0; i < vol->nboundary; i++)
-        memcpy(nd + 3 * (k * N + vol->boundary[i]), sls_volume_boundary_position(vol, k, i), 3 * sizeof(double));
-      for (i = 0; i < Q; i++) {
-        double *o = nd + 3 * (k * N + vol->inner[i]);
-        const double *p = inner + 3 * (pl.out_off[v] + (k - 1) * Q + i);
-        if (r->status[v] == SLS_OK)
-          memcpy(o, p, 3 * sizeof(double));
-        else
-          o[0] = o[1] = o[2] = NAN;
-      }
-    }
-    rev = needs_reverse(vol, nd);
-    r->reversed[v] = rev;
-    for (k = 0; k < L; k++)
-      for (q = 0; q < vol->nquads; q++) {
-        const size_t *Qd = vol->quads + 4 * q;
-        size_t a = Qd[0], b = rev ? Qd[3] : Qd[1], c = Qd[2], d = rev ? Qd[1] : Qd[3];
-        size_t base = r->node_off[v] + k * N, *h = hx + 8 * (k * vol->nquads + q);
-        h[0] = base + a;
-        h[1] = base + b;
-        h[2] = base + c;
-        h[3] = base + d;
-        h[4] = base + N + a;
-        h[5] = base + N + b;
-        h[6] = base + N + c;
-        h[7] = base + N + d;
-      }
-  }
+  for (v = 0; v < count; v++)
+    nodes_and_hexes(&pl, v, inner, r);
   *out = r;
   r = NULL;
+  st = SLS_OK;
 cleanup:
   sls_sweep_result_destroy(r);
-  sls_batch_destroy(batch);
   free(fits);
   free(inner);
   free(pl.maps);
