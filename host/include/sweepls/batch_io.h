@@ -45,26 +45,49 @@ enum {
   SLS_BATCH_READ_REQUIRE_USER = 1u << 0
 };
 
-/* Read a batch from a stream.  filename is used in messages only (NULL
- * gives "<input>").  On success *out is a new batch (destroy it with
- * sls_batch_destroy); on failure *out is NULL and err (when errlen > 0)
- * holds a one-line message naming the file and line. */
+/* Read a batch from a stream.
+ *   f        [in]  the stream, read from where it is; not closed
+ *   filename [in]  used in messages only (NULL gives "<input>")
+ *   flags    [in]  SLS_BATCH_READ_* bits, or 0
+ *   out      [out] on success a new batch (destroy it with
+ *                  sls_batch_destroy); on failure NULL
+ *   err      [out] [errlen]: "" on success; on failure a one-line message
+ *                  naming the file and line (may be NULL when errlen is 0)
+ *   errlen   [in]  size of err in bytes (0: no message)
+ * Returns SLS_OK, SLS_ERR_PARSE, SLS_ERR_IO (a read error) or
+ * SLS_ERR_NO_MEMORY, each with its message; SLS_ERR_INVALID_ARGUMENT
+ * when f or out is NULL (then nothing is written). */
 sls_status_t sls_batch_read_file(FILE *f, const char *filename, unsigned flags, sls_batch_t **out,
                                  char *err, size_t errlen);
 
-/* Same, from len bytes of memory (need not be NUL-terminated). */
+/* Same, from len bytes of memory (need not be NUL-terminated).
+ *   data [in] [len] the bytes (may be NULL when len is 0)
+ *   len  [in] their number
+ * The other parameters and the returns are those of sls_batch_read_file
+ * (SLS_ERR_INVALID_ARGUMENT when out is NULL, or data is NULL with
+ * len > 0). */
 sls_status_t sls_batch_read_memory(const char *data, size_t len, const char *filename,
                                    unsigned flags, sls_batch_t **out, char *err, size_t errlen);
 
-/* Open path ("-" = stdin) and read it. */
+/* Open path ("-" = stdin) and read it.
+ *   path [in] the file; also the name in messages ("<stdin>" for "-")
+ * The other parameters and the returns are those of sls_batch_read_file;
+ * SLS_ERR_IO also when the file cannot be opened (err says why), and
+ * SLS_ERR_INVALID_ARGUMENT when path or out is NULL. */
 sls_status_t sls_batch_read_path(const char *path, unsigned flags, sls_batch_t **out, char *err,
                                  size_t errlen);
 
 /* Write a batch in the text format (doubles that read back exactly; NaN
- * and Inf as "nan", "inf").  with_user: also write a `user` line for every
- * problem when the batch has user vectors (zeros where a problem set none).
- * SLS_ERR_INVALID_ARGUMENT when a name is not one token of at most
- * SLS_BATCH_MAX_NAME bytes without '#'; SLS_ERR_IO on a write error. */
+ * and Inf as "nan", "inf").
+ *   f         [in,out] the stream written to (not flushed or closed)
+ *   b         [in]     the batch
+ *   with_user [in]     non-zero: also write a `user` line for every
+ *                      problem when the batch has user vectors (zeros where
+ *                      a problem set none)
+ * Returns SLS_OK; SLS_ERR_INVALID_ARGUMENT when f or b is NULL or a name
+ * is not one token of at most SLS_BATCH_MAX_NAME bytes without '#'
+ * (nothing written then); SLS_ERR_IO when the stream is in error after
+ * writing (part of the batch may have been written). */
 sls_status_t sls_batch_write_file(FILE *f, const sls_batch_t *b, int with_user);
 
 #ifdef __cplusplus

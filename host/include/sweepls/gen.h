@@ -56,15 +56,29 @@ typedef struct sls_gen_params {
   unsigned seed; /* bulk only: variation of the amplitudes */
 } sls_gen_params_t;
 
+/* Set the defaults.
+ *   p [out] layers, res and count 0 (each generator's default), seed 1;
+ *           NULL does nothing */
 void sls_gen_params_init(sls_gen_params_t *p);
 
-/* NULL-terminated list of the names sls_gen accepts. */
+/* NULL-terminated list of the names sls_gen accepts.
+ * Returns static storage ("paper1", "paper2", "twist", "holes", "bulk",
+ * "rotated", NULL). */
 const char *const *sls_gen_names(void);
 
-/* Generate the named volumes (analysed, layers filled).  *vols: new array
- * of *count volumes, free with sls_volume_list_destroy.
- * SLS_ERR_INVALID_ARGUMENT for an unknown name or bad parameters
- * (res < 2, layers < 1, count < 1, or sizes beyond 10^8 nodes). */
+/* Generate the named volumes (analysed, layers filled).
+ *   name          [in]  one of sls_gen_names()
+ *   p             [in]  the parameters (NULL: defaults)
+ *   log, log_user [in]  messages (log may be NULL)
+ *   vols          [out] new array of *count volumes, free with
+ *                       sls_volume_list_destroy; NULL on failure
+ *   count         [out] the number of volumes (1; bulk: its count); 0 on
+ *                       failure
+ * Returns SLS_OK; SLS_ERR_INVALID_ARGUMENT for a NULL argument, or
+ * (logged) for an unknown name or bad parameters (res < 2, layers < 1,
+ * count < 1, res above 10^4, layers above 10^5, or sizes beyond 10^8
+ * nodes); SLS_ERR_NO_MEMORY, or the error of analysing a volume
+ * (logged). */
 sls_status_t sls_gen(const char *name, const sls_gen_params_t *p, sls_log_fn log, void *log_user,
                      sls_volume_t ***vols, size_t *count);
 

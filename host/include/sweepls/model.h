@@ -74,42 +74,60 @@ typedef struct sls_model {
 } sls_model_t;
 
 /* Prepare every volume of a model for the sweep.
- *   msh  [in]  the model; taken over by the result (destroyed with it, also on error)
- *   opt  [in]  tau, precision and log for the made caps' projection (NULL: defaults)
- *   cl   [in]  the OpenCL backend for that projection, or NULL for the reference
- *   out  [out] the prepared model (sls_model_destroy)
+ *   msh [in,out] the model, grown by the made caps; taken over by the
+ *                result (destroyed with it, also on error)
+ *   opt [in]     tau, precision and log for the made caps' projection
+ *                (NULL: defaults)
+ *   cl  [in,out] the OpenCL backend for that projection, or NULL for the
+ *                reference
+ *   out [out]    the prepared model (sls_model_destroy); NULL on error
  * Returns SLS_OK (per-volume failures are in out->vols[v].status), or a
- * whole-call error: SLS_ERR_INVALID_ARGUMENT (no volume, no surfaces),
- * SLS_ERR_NO_MEMORY, or the projector's error. */
+ * whole-call error: SLS_ERR_INVALID_ARGUMENT (msh or out is NULL, no
+ * volume, no surfaces), SLS_ERR_NO_MEMORY, or the projector's error. */
 sls_status_t sls_model_prepare(sls_msh_t *msh, const sls_options_t *opt, sls_opencl_t *cl, sls_model_t **out);
+/* Free a prepared model, its volumes and its msh.
+ *   m [in] the model; NULL does nothing */
 void sls_model_destroy(sls_model_t *m);
 
 /* The conforming mesh of a model after the sweep.
  *   m     [in]  the prepared model
- *   r     [in]  the sweep result holding its volumes
+ *   r     [in]  the sweep result holding its volumes (may be NULL when m
+ *               has no volumes)
  *   index [in]  [m->nvolumes]: where volume v is in r, or (size_t)-1 when
  *               it was not swept; a volume whose r->status is not SLS_OK
  *               is left out
- *   out   [out] the mesh (sls_msh_destroy)
- * Returns SLS_OK or SLS_ERR_NO_MEMORY. */
+ *   out   [out] the mesh (sls_msh_destroy); NULL on error
+ * Returns SLS_OK, SLS_ERR_INVALID_ARGUMENT (a needed pointer is NULL) or
+ * SLS_ERR_NO_MEMORY. */
 sls_status_t sls_model_output(const sls_model_t *m, const sls_sweep_result_t *r, const size_t *index, sls_msh_t **out);
 
 /* Append src to dst, shifting src's node, element, entity and physical
  * tags above dst's largest ones when dst has any (*shifted = 1 then).
- * Returns SLS_OK or SLS_ERR_NO_MEMORY. */
+ *   dst     [in,out] the model appended to
+ *   src     [in]     the model appended (copied)
+ *   shifted [out]    1 when src's tags were shifted, else 0 (may be NULL)
+ * Returns SLS_OK or SLS_ERR_NO_MEMORY; after SLS_ERR_NO_MEMORY dst may
+ * hold part of src. */
 sls_status_t sls_msh_append(sls_msh_t *dst, const sls_msh_t *src, int *shifted);
 
 /* Add volumes not from a model to a mesh, each a new volume entity with a
  * physical volume group named as the volume, its nodes (new tags) on that
  * entity and its hexes in one block.
- *   vols  [in] the volumes r was swept from (vols[v] is r's volume v)
- *   which [in] [n] the volumes to add (those whose r->status is not SLS_OK are skipped)
- * Returns SLS_OK, SLS_ERR_INVALID_ARGUMENT or SLS_ERR_NO_MEMORY. */
+ *   dst   [in,out] the mesh added to
+ *   vols  [in]     the volumes r was swept from (vols[v] is r's volume v)
+ *   r     [in]     the sweep result
+ *   which [in]     [n] the volumes to add (those whose r->status is not
+ *                  SLS_OK are skipped)
+ *   n     [in]     their number
+ * Returns SLS_OK, SLS_ERR_INVALID_ARGUMENT (a NULL pointer where n > 0, an
+ * index >= r->nvolumes, or vols[which[i]] NULL) or SLS_ERR_NO_MEMORY; on
+ * an error dst keeps the volumes added before it. */
 sls_status_t sls_msh_add_swept_volumes(sls_msh_t *dst, sls_volume_t *const *vols, const sls_sweep_result_t *r,
                                        const size_t *which, size_t n);
 
 /* The volumes of a prepared model that are ready to sweep, for sls_sweep.
- *   vols  [out] [m->nvolumes]: the first *n are filled
+ *   m     [in]  the prepared model (may be NULL: none is ready)
+ *   vols  [out] [m->nvolumes]: the first *n are filled (still owned by m)
  *   index [out] [m->nvolumes]: volume v's place in vols, or (size_t)-1
  *   n     [out] how many are ready */
 void sls_model_ready(const sls_model_t *m, sls_volume_t **vols, size_t *index, size_t *n);
@@ -119,7 +137,10 @@ void sls_model_ready(const sls_model_t *m, sls_volume_t **vols, size_t *index, s
  * type-5 element in block order, cell_volume the entity tag of each,
  * cell_layer its element layer (from the blocks' layer_quads; -1 for hexes
  * that were not swept), and f_shape and shape allocated (zero).
- * Returns SLS_OK or SLS_ERR_NO_MEMORY. */
+ *   m   [in]  the mesh
+ *   out [out] the hexahedra (sls_hexmesh_destroy); NULL on error
+ * Returns SLS_OK, SLS_ERR_INVALID_ARGUMENT (m or out is NULL) or
+ * SLS_ERR_NO_MEMORY. */
 sls_status_t sls_msh_hexmesh(const sls_msh_t *m, sls_hexmesh_t **out);
 
 #ifdef __cplusplus
