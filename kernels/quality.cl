@@ -11,12 +11,12 @@
  * time.  The host pads the hex list to a multiple of 8 (padding hexes use
  * node 0; their results are dropped).
  *
- * The steps are always_inline functions, so that after inlining the kernel
- * is the same straight-line code the earlier macros expanded to.  Each
- * function holds whole expressions: the compiler fuses a multiply and an
- * add into one FMA only inside one expression, so splitting an expression
- * across a call would change the rounding (the results are meant to stay
- * the same bits).
+ * The steps are always_inline functions: inlined, the kernel is one
+ * straight-line body with no calls and no loops, which is what keeps it
+ * 8-wide.  Each function holds whole expressions: the compiler fuses a
+ * multiply and an add into one FMA only inside one expression, so an
+ * expression split across a call would round differently (moving code
+ * between these functions must not change the results' bits).
  *
  * Verdict measures corner volumes on the element scaled to unit bounding-box
  * diagonal and calls anything at or below 2.22e-15 inverted; that is why the
