@@ -61,41 +61,62 @@ enum {
  * SLS_ERR_NO_MEMORY. */
 sls_status_t sls_hexstream_new(const char *spill_dir, unsigned flags, sls_log_fn log, void *log_user,
                                sls_hexstream_t **out);
+/* [in] s: freed with its spill files; NULL does nothing. */
 void sls_hexstream_destroy(sls_hexstream_t *s);
 
-/* Append a part: nvol layered volumes one after another in m (nodes, hexes
- * numbered from 0, f_shape and, with SLS_HEXSTREAM_SHAPE, shape).  Volume v
- * has L[v] + 1 layers of N[v] nodes and L[v] layers of F[v] hexes; hex
- * (k, q) is hex (0, q) plus k N[v] (sls_sweep's numbering).
+/* Append a part.
+ *   s       [in,out] the stream
+ *   m       [in]     nvol layered volumes one after another (nodes, hexes
+ *                    numbered from 0, f_shape and, with SLS_HEXSTREAM_SHAPE,
+ *                    shape); not kept
+ *   N, F, L [in]     nvol counts each: volume v has L[v] + 1 layers of N[v]
+ *                    nodes and L[v] layers of F[v] hexes; hex (k, q) is hex
+ *                    (0, q) plus k N[v] (sls_sweep's numbering)
  * Returns SLS_OK, SLS_ERR_INVALID_ARGUMENT (counts that do not add up to
  * m's, a hex outside its volume, a missing quality array) or SLS_ERR_IO. */
 sls_status_t sls_hexstream_add(sls_hexstream_t *s, const sls_hexmesh_t *m, size_t nvol, const size_t *N,
                                const size_t *F, const size_t *L);
 
+/* [in] s.  Return the nodes and hexes taken so far. */
 size_t sls_hexstream_nnodes(const sls_hexstream_t *s);
 size_t sls_hexstream_nhex(const sls_hexstream_t *s);
-/* The nodes' bounding box (zeros when there is none). */
+/* [in] s; [out] box: the nodes' bounding box, min x y z then max x y z
+ * (zeros when there is none). */
 void sls_hexstream_box(const sls_hexstream_t *s, double box[6]);
 
-/* Pass 2 of a quality summary over the stream's hexes (see quality.h). */
+/* Pass 2 of a quality summary over the stream's hexes (see quality.h).
+ *   s    [in,out] the stream (its quality spill is read back)
+ *   a    [in,out] the accumulator of pass 1, given sum (f - mean)^2
+ *   mean [in]     sls_quality_acc_mean of the whole mesh
+ * Returns SLS_OK or SLS_ERR_IO. */
 sls_status_t sls_hexstream_quality_dev(sls_hexstream_t *s, sls_quality_acc_t *a, double mean);
 
 /* Write the mesh by path's extension: .vtk, .vtu (f_shape and, when kept,
  * shape as cell data when with_quality) or .msh (the mesh alone; part NULL
  * for a whole mesh, else the piece it describes).  Written under a
  * temporary name and renamed when complete, as sls_hexmesh_write does.
- * Returns SLS_OK, SLS_ERR_IO, SLS_ERR_UNSUPPORTED (another extension). */
+ *   s            [in,out] the stream, every part in (its spill is read back)
+ *   path         [in]     the file (left as it was on failure)
+ *   with_quality [in]     non-zero: the VTK formats carry the qualities
+ *   part         [in]     NULL, or the piece of a partitioned .msh
+ * Returns SLS_OK, SLS_ERR_IO, SLS_ERR_UNSUPPORTED (another extension),
+ * each logged. */
 sls_status_t sls_hexstream_write(sls_hexstream_t *s, const char *path, int with_quality,
                                  const sls_msh_part_t *part, sls_log_fn log, void *log_user);
 
 /* The same to an open stream f (not closed; the caller checks it), in the
  * format of name's extension; name is used in messages.  For a writer that
  * publishes the file itself (an MPI rank linking its piece in place once
- * every rank has written). */
+ * every rank has written).
+ *   f    [in] the open stream, written from where it is
+ *   name [in] its format by extension, and its name in messages */
 sls_status_t sls_hexstream_write_stream(sls_hexstream_t *s, FILE *f, const char *name, int with_quality,
                                         const sls_msh_part_t *part, sls_log_fn log, void *log_user);
 
-/* The same piece layout from a mesh in memory. */
+/* The same piece layout from a mesh in memory.
+ *   path [in] the piece's file;  m [in] the piece's mesh;  part [in] where
+ *             it sits in the whole
+ * Returns SLS_OK, SLS_ERR_INVALID_ARGUMENT, SLS_ERR_IO or SLS_ERR_NO_MEMORY. */
 sls_status_t sls_hexmesh_write_msh_part(const char *path, const sls_hexmesh_t *m, const sls_msh_part_t *part,
                                         sls_log_fn log, void *log_user);
 
@@ -106,9 +127,13 @@ enum {
   SLS_PVTU_LAYER = 1u << 2    /* sweep_layer (Int32) */
 };
 
-/* The .pvtu index of npieces .vtu pieces (paths relative to the index's
- * folder, in order), declaring the cell arrays cell_data (SLS_PVTU_*).
- * Written under a temporary name and renamed.
+/* The .pvtu index of npieces .vtu pieces, written under a temporary name
+ * and renamed.
+ *   path              [in] the index file
+ *   pieces, npieces   [in] the pieces' paths relative to the index's folder,
+ *                          in order
+ *   cell_data         [in] the cell arrays they carry (SLS_PVTU_*)
+ *   log, log_user     [in] messages (log may be NULL)
  * Returns SLS_OK, SLS_ERR_IO or SLS_ERR_INVALID_ARGUMENT (a piece name with
  * a quote, '<', '>' or '&'). */
 sls_status_t sls_pvtu_write(const char *path, const char *const *pieces, size_t npieces, unsigned cell_data,

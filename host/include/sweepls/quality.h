@@ -34,13 +34,17 @@ extern "C" {
 #define SLS_SHAPE_DET_EPS 2.22e-15
 #define SLS_QUALITY_BINS 20
 
-/* p: 8 nodes, 24 doubles (x0 y0 z0 x1 ...). */
+/* [in] p: 8 nodes, 24 doubles (x0 y0 z0 x1 ...).  Return the metric, in
+ * [0, 1] for finite nodes. */
 double sls_hex_fshape(const double p[24]);
 double sls_hex_shape(const double p[24]);
 
-/* Both metrics for nhex hexes given by 8 node indices each (hex[8e..8e+7])
- * into nodes[3*i..3*i+2].  f_shape or shape may be NULL.
- * SLS_ERR_INVALID_ARGUMENT when an index is >= nnodes. */
+/* Both metrics for nhex hexes.
+ *   nodes, nnodes   [in]  node i at nodes[3*i..3*i+2]
+ *   hex, nhex       [in]  8 node indices each (hex[8e..8e+7])
+ *   f_shape, shape  [out] nhex doubles each; either may be NULL
+ * Returns SLS_OK or SLS_ERR_INVALID_ARGUMENT when an index is >= nnodes
+ * (the outputs are then partly written). */
 sls_status_t sls_hex_quality_reference(const double *nodes, size_t nnodes, const size_t *hex,
                                        size_t nhex, double *f_shape, double *shape);
 
@@ -53,7 +57,9 @@ typedef struct sls_quality_summary {
   size_t histogram[SLS_QUALITY_BINS];
 } sls_quality_summary_t;
 
-/* From per-hex arrays (shape may be NULL: its fields are then NaN).  With
+/* [in] f_shape[n], shape[n] (shape may be NULL: its fields are then NaN);
+ * [out] out.  Returns SLS_OK, or SLS_ERR_INVALID_ARGUMENT (out NULL, or
+ * f_shape NULL with n > 0).  With
  * n == 0 every statistic is NaN.  NaN entries count as inverted (f_shape)
  * and make the statistics NaN: they never come out of the metrics above.
  * The sums behind mean and std are exact (sls_xsum_t) and rounded once, so
@@ -80,7 +86,8 @@ typedef struct sls_xsum {
 void sls_xsum_init(sls_xsum_t *s);
 /* [in,out] s += x [in], exactly (x may be any double). */
 void sls_xsum_add(sls_xsum_t *s, double x);
-/* Carries propagated: every digit but the last in [0, 2^32), pending 0.
+/* [in,out] s: carries propagated, every digit but the last in [0, 2^32),
+ * pending 0.
  * Normalised sums can be added digit by digit (up to 2^30 of them) as
  * int64 without overflow, e.g. by MPI_SUM. */
 void sls_xsum_normalize(sls_xsum_t *s);
@@ -121,12 +128,17 @@ void sls_quality_acc_finish(const sls_quality_acc_t *a, sls_quality_summary_t *o
 
 /* {"elements":E,"inverted":I,"f_shape":{"min":..,"max":..,"mean":..,"std":..},
  *  "shape":{"min":..,"max":..,"mean":..},"histogram":[20 counts]}
- * on one line followed by a newline; doubles with %.17g, NaN as null. */
+ * on one line followed by a newline; doubles with %.17g, NaN as null.
+ *   f [in] the stream (not closed);  q [in] the summary
+ * Returns SLS_OK, SLS_ERR_INVALID_ARGUMENT or SLS_ERR_IO. */
 sls_status_t sls_quality_write_json(FILE *f, const sls_quality_summary_t *q);
-/* The same into a file, written under a temp name and renamed. */
+/* The same into a file, written under a temp name and renamed.
+ *   path [in] the file (left as it was on failure; the error logged) */
 sls_status_t sls_quality_write_json_file(const char *path, const sls_quality_summary_t *q,
                                          sls_log_fn log, void *log_user);
-/* Human-readable summary with a 20-bin text histogram, to the caller's f. */
+/* Human-readable summary with a 20-bin text histogram.
+ *   f [in] the caller's stream;  q [in] the summary
+ * Returns SLS_OK, SLS_ERR_INVALID_ARGUMENT or SLS_ERR_IO. */
 sls_status_t sls_quality_print(FILE *f, const sls_quality_summary_t *q);
 
 #ifdef __cplusplus

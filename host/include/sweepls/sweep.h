@@ -34,6 +34,8 @@ typedef struct sls_sweep_options {
   void *progress_user;
 } sls_sweep_options_t;
 
+/* [out] opt: the defaults (caps mode, correction on, no progress, and
+ * sls_options_init's projector options). */
 void sls_sweep_options_init(sls_sweep_options_t *opt);
 
 /* The swept mesh of every volume.  Node numbering: volume by volume; inside
@@ -55,14 +57,26 @@ typedef struct sls_sweep_result {
   size_t nproblems;       /* layer fits made */
 } sls_sweep_result_t;
 
-/* Sweep count volumes (each analysed: see sls_volume_analyse).  cl NULL runs
- * the reference route.  Per-volume failures are in result->status (their
- * inner nodes are NaN); the call fails only on whole-call errors. */
+/* Sweep count volumes.
+ *   vols, count [in]  the volumes, each analysed (sls_volume_analyse) and with
+ *                     its layers filled; count 0 gives an empty result
+ *   opt         [in]  options; NULL: sls_sweep_options_init's defaults
+ *   cl          [in]  the OpenCL projector and launcher; NULL runs the scalar
+ *                     reference route
+ *   out         [out] the result (sls_sweep_result_destroy); NULL on failure
+ * Returns SLS_OK even when volumes fail: a volume whose layer fit fails has
+ * its status and failed_layer in the result and NaN inner nodes, and the
+ * others are swept.  The call itself fails only as a whole:
+ * SLS_ERR_INVALID_ARGUMENT (out NULL, a NULL or unanalysed volume, L < 1,
+ * missing layers), SLS_ERR_NO_MEMORY, or the device's SLS_ERR_BUILD,
+ * SLS_ERR_OPENCL or SLS_ERR_DEVICE_MEMORY (logged through opt->proj.log). */
 sls_status_t sls_sweep(sls_volume_t *const *vols, size_t count, const sls_sweep_options_t *opt,
                        sls_opencl_t *cl, sls_sweep_result_t **out);
+/* [in] r: the result and all its arrays freed; NULL does nothing. */
 void sls_sweep_result_destroy(sls_sweep_result_t *r);
 /* The same as sls_sweep, its messages numbering vols[v] as first + v (a
- * long list swept in groups names each volume by its place in the list). */
+ * long list swept in groups names each volume by its place in the list).
+ *   first [in] the place of vols[0] in the caller's list (0-based) */
 sls_status_t sls_sweep_numbered(sls_volume_t *const *vols, size_t count, size_t first,
                                 const sls_sweep_options_t *opt, sls_opencl_t *cl, sls_sweep_result_t **out);
 
@@ -71,12 +85,17 @@ sls_status_t sls_sweep_numbered(sls_volume_t *const *vols, size_t count, size_t 
  * the inner nodes, the nodes and hexes, and (opencl != 0) the device's
  * copies, which on a CPU device are host memory too.  A model fitted to
  * measured peaks (bench/README.md, "Streaming"); for grouping volumes
- * under a memory budget. */
+ * under a memory budget.
+ *   v      [in] an analysed volume
+ *   opencl [in] non-zero when the OpenCL route will sweep it
+ * Returns the estimate in bytes. */
 size_t sls_sweep_estimate_bytes(const sls_volume_t *v, int opencl);
 
 /* Arc-length weights of one volume: w[k], k = 0..L (w[0] = 0, w[L] = 1):
  * the mean over boundary nodes of the normalised arc length along the
- * node's linking-side column from layer 0 to layer k. */
+ * node's linking-side column from layer 0 to layer k.
+ *   v [in]  an analysed volume with its layers filled
+ *   w [out] L + 1 doubles */
 void sls_sweep_layer_weights(const sls_volume_t *v, double *w);
 
 #ifdef __cplusplus

@@ -76,11 +76,17 @@ typedef struct sls_volume {
 } sls_volume_t;
 
 /* A volume with room for N nodes, F quads, L layers (arrays zeroed;
- * layers and topology come with sls_volume_analyse). name may be NULL. */
+ * layers and topology come with sls_volume_analyse).
+ *   name                     [in]  copied; NULL gives "volume"
+ *   nnodes, nquads, nlayers  [in]  N, F, L
+ *   out                      [out] the volume (sls_volume_destroy)
+ * Returns SLS_OK, SLS_ERR_INVALID_ARGUMENT (out NULL) or SLS_ERR_NO_MEMORY. */
 sls_status_t sls_volume_new(const char *name, size_t nnodes, size_t nquads, size_t nlayers,
                             sls_volume_t **out);
+/* [in] v: the volume and its arrays freed; NULL does nothing. */
 void sls_volume_destroy(sls_volume_t *v);
-/* Destroys count volumes and the array (from the reader or a generator). */
+/* [in] vols, count: destroys count volumes and the array (from the reader
+ * or a generator); NULL entries are skipped. */
 void sls_volume_list_destroy(sls_volume_t **vols, size_t count);
 
 /* Derive the boundary, loops and inner nodes from quads + source, check the
@@ -89,22 +95,37 @@ void sls_volume_list_destroy(sls_volume_t **vols, size_t count);
  * more than two quads or twice the same way, a node no quad uses, a
  * boundary node on two loops or a boundary that does not close, a cap with
  * no orientation, a hole running like the outer loop, non-finite
- * coordinates, L < 1. */
+ * coordinates, L < 1.
+ *   v             [in,out] the volume: its topology fields are filled
+ *   log, log_user [in]     messages (log may be NULL)
+ * Returns SLS_OK, SLS_ERR_INVALID_ARGUMENT (the first error logged) or
+ * SLS_ERR_NO_MEMORY. */
 sls_status_t sls_volume_analyse(sls_volume_t *v, sls_log_fn log, void *log_user);
 
-/* Checks the layers' boundary positions are finite (after filling them). */
+/* Checks the layers' boundary positions are finite (after filling them).
+ *   v [in] an analysed volume
+ * Returns SLS_OK or SLS_ERR_INVALID_ARGUMENT (the first bad node logged). */
 sls_status_t sls_volume_check_layers(const sls_volume_t *v, sls_log_fn log, void *log_user);
 
 /* Position of boundary node b (index into boundary[]) on node layer k,
- * 0 <= k <= L (0: source, L: target).  NULL when out of range. */
+ * 0 <= k <= L (0: source, L: target).
+ *   v [in] an analysed volume;  k, b [in] the layer and boundary position
+ * Returns a pointer to x y z inside v, or NULL when out of range. */
 const double *sls_volume_boundary_position(const sls_volume_t *v, size_t k, size_t b);
 
-/* Read every volume of a file (analysed and checked).  *vols is a new
- * array of *count volumes (free with sls_volume_list_destroy).  A file
- * with no volume is an error. */
+/* Read every volume of a file (analysed and checked).
+ *   path          [in]  the file; also the name in messages
+ *   log, log_user [in]  messages (log may be NULL)
+ *   vols, count   [out] a new array of *count volumes
+ *                       (sls_volume_list_destroy); NULL and 0 on failure
+ * Returns SLS_OK, SLS_ERR_IO (cannot open), SLS_ERR_PARSE (format or
+ * topology, logged as "FILE:LINE: ..."; a file with no volume is one) or
+ * SLS_ERR_NO_MEMORY. */
 sls_status_t sls_volume_read_file(const char *path, sls_log_fn log, void *log_user,
                                   sls_volume_t ***vols, size_t *count);
-/* The same from a stream; name is used in messages ("FILE:LINE: ..."). */
+/* The same from a stream.
+ *   f    [in] read from where it is (not closed)
+ *   name [in] used in messages ("FILE:LINE: ...") */
 sls_status_t sls_volume_read_stream(FILE *f, const char *name, sls_log_fn log, void *log_user,
                                     sls_volume_t ***vols, size_t *count);
 
@@ -128,8 +149,8 @@ typedef struct sls_volume_reader sls_volume_reader_t;
  * Returns SLS_OK, SLS_ERR_IO (cannot open; logged) or SLS_ERR_NO_MEMORY. */
 sls_status_t sls_volume_reader_open(const char *path, sls_log_fn log, void *log_user, sls_volume_reader_t **out);
 /* The same over an open stream f, read from where it is (not closed by
- * the reader; sls_volume_reader_seek needs a seekable one); name is used in
- * messages. */
+ * the reader; sls_volume_reader_seek needs a seekable one).
+ *   name [in] used in messages */
 sls_status_t sls_volume_reader_open_stream(FILE *f, const char *name, sls_log_fn log, void *log_user,
                                            sls_volume_reader_t **out);
 /* The next volume.
@@ -138,13 +159,18 @@ sls_status_t sls_volume_reader_open_stream(FILE *f, const char *name, sls_log_fn
  * a file with no volume at all is SLS_ERR_PARSE when its end is reached. */
 sls_status_t sls_volume_reader_next(sls_volume_reader_t *r, sls_volume_t **out);
 /* Go to the volume an index entry names (the next call reads it).
+ *   r  [in,out] a reader over a seekable stream
+ *   at [in]     an entry of sls_volume_index_* over the same file
  * Returns SLS_OK or SLS_ERR_IO. */
 sls_status_t sls_volume_reader_seek(sls_volume_reader_t *r, const sls_volume_index_entry_t *at);
-/* What comes next: 1 a volume header, 0 the end of the file, -1 anything
- * else (sls_volume_reader_next then reports it). */
+/* [in,out] r (it may read ahead).  Returns what comes next: 1 a volume
+ * header, 0 the end of the file, -1 anything else (sls_volume_reader_next
+ * then reports it). */
 int sls_volume_reader_at_volume(sls_volume_reader_t *r);
-/* Bytes of the file read so far (for progress). */
+/* [in] r.  Returns the bytes of the file read so far (for progress). */
 uint64_t sls_volume_reader_offset(const sls_volume_reader_t *r);
+/* [in] r: closed (its file too, unless opened over a stream); NULL does
+ * nothing. */
 void sls_volume_reader_close(sls_volume_reader_t *r);
 
 /* Index every volume of a file.
@@ -155,14 +181,23 @@ void sls_volume_reader_close(sls_volume_reader_t *r);
  * file with no content (logged).  The counts are only read, not checked. */
 sls_status_t sls_volume_index_file(const char *path, sls_log_fn log, void *log_user,
                                    sls_volume_index_entry_t **entries, size_t *count);
-/* The same from an open stream, read from where it is to its end (offsets
- * count from there); path names it in messages. */
+/* The same from an open stream.
+ *   f    [in] read from where it is to its end (offsets count from there)
+ *   path [in] names it in messages */
 sls_status_t sls_volume_index_stream(FILE *f, const char *path, sls_log_fn log, void *log_user,
                                      sls_volume_index_entry_t **entries, size_t *count);
 
-/* Write one volume (analysed) in the format above, doubles with %.17g. */
+/* Write one volume in the format above, doubles with %.17g.
+ *   f [in] the stream (not closed; the caller checks it for errors)
+ *   v [in] an analysed volume
+ * Returns SLS_OK, SLS_ERR_INVALID_ARGUMENT (f or v NULL, v not analysed)
+ * or SLS_ERR_IO (the stream's error flag is set). */
 sls_status_t sls_volume_write(FILE *f, const sls_volume_t *v);
-/* Write count volumes to path, under a temp name renamed on success. */
+/* Write count volumes to path, under a temp name renamed on success.
+ *   path          [in] the file (left as it was on failure)
+ *   vols, count   [in] analysed volumes
+ *   log, log_user [in] messages (log may be NULL)
+ * Returns SLS_OK, SLS_ERR_INVALID_ARGUMENT or SLS_ERR_IO (logged). */
 sls_status_t sls_volume_write_file(const char *path, sls_volume_t *const *vols, size_t count,
                                    sls_log_fn log, void *log_user);
 
