@@ -18,19 +18,28 @@ function(sls_add_test name)
   set_tests_properties(${name} PROPERTIES ${props})
 endfunction()
 
-# --- tests are registered below, one block per area ---------------------
-
-# --- projector properties (ALGORITHM.md section 1), both backends --------
+# --- the projector (ALGORITHM.md section 1): its properties on both backends,
+# the kernels against the reference, G against exact rationals far from the
+# origin, the transfer paths and segment shapes, the float fallback ---------
 sls_add_test(test_properties SOURCES test_properties.c ARGS reference)
 add_test(NAME test_properties_opencl COMMAND test_properties opencl)
 set_tests_properties(test_properties_opencl PROPERTIES SKIP_RETURN_CODE 77 LABELS opencl)
+sls_add_test(test_opencl_vs_reference SOURCES test_opencl_vs_reference.c sls_testgen.c
+             LABELS opencl TIMEOUT 600)
+add_test(NAME test_g_exact
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/g_exact.py $<TARGET_FILE:sweepls_cli>
+          ${CMAKE_CURRENT_BINARY_DIR}/g_exact_work)
+set_tests_properties(test_g_exact PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300 LABELS "cli;opencl")
+add_test(NAME test_transfers
+  COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_transfers.sh $<TARGET_FILE:sweepls_cli>
+          ${CMAKE_CURRENT_SOURCE_DIR}/oclgrind/make_mix.py ${CMAKE_CURRENT_BINARY_DIR}/transfers_work)
+set_tests_properties(test_transfers PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300 LABELS "cli;opencl")
+add_test(NAME test_no_fp64
+  COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_no_fp64.sh $<TARGET_FILE:sweepls_cli>
+          ${CMAKE_CURRENT_SOURCE_DIR}/data/sample.batch ${CMAKE_CURRENT_BINARY_DIR}/no_fp64_work)
+set_tests_properties(test_no_fp64 PROPERTIES SKIP_RETURN_CODE 77 LABELS "cli;opencl")
 
-# --- sweep pipeline (issue 3), both backends -----------------------------
-sls_add_test(test_sweep SOURCES test_sweep.c ARGS reference)
-add_test(NAME test_sweep_opencl COMMAND test_sweep opencl)
-set_tests_properties(test_sweep_opencl PROPERTIES SKIP_RETURN_CODE 77 LABELS opencl)
-
-# --- batch format, JSON Lines writer, CLI --------------------------------
+# --- the batch format, the JSON Lines results, the command line -----------
 sls_add_test(test_batch_io SOURCES test_batch_io.c TIMEOUT 60)
 sls_add_test(test_jsonl SOURCES test_jsonl.c TIMEOUT 60)
 add_executable(jsonl_lint jsonl_lint.c)
@@ -43,15 +52,23 @@ add_test(NAME test_cli_opencl
           $<TARGET_FILE:jsonl_lint> ${CMAKE_CURRENT_SOURCE_DIR}/data ${CMAKE_CURRENT_BINARY_DIR}/cli_work_opencl)
 set_tests_properties(test_cli_opencl PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300 LABELS "cli;opencl")
 
-# --- OpenCL backend against the reference (issue 2, item 5) ---------------
-sls_add_test(test_opencl_vs_reference SOURCES test_opencl_vs_reference.c sls_testgen.c
-             LABELS opencl TIMEOUT 600)
-
-# --- volumes, generators, hex quality, mesh files (issue 3 groundwork) ---
-sls_add_test(test_quality SOURCES test_quality.c TIMEOUT 60)
-sls_add_test(test_quality_cl SOURCES test_quality_cl.c LABELS opencl TIMEOUT 300)
+# --- volumes and sweeps (ALGORITHM.md section 2): the volume format and its
+# topology, the built-in generators, the pipeline on both backends ----------
 sls_add_test(test_volume SOURCES test_volume.c TIMEOUT 60)
 sls_add_test(test_gen SOURCES test_gen.c TIMEOUT 120)
+sls_add_test(test_sweep SOURCES test_sweep.c ARGS reference)
+add_test(NAME test_sweep_opencl COMMAND test_sweep opencl)
+set_tests_properties(test_sweep_opencl PROPERTIES SKIP_RETURN_CODE 77 LABELS opencl)
+sls_add_test(test_sweep_gen SOURCES test_sweep_gen.c ARGS reference)
+add_test(NAME test_sweep_gen_opencl COMMAND test_sweep_gen opencl)
+set_tests_properties(test_sweep_gen_opencl PROPERTIES SKIP_RETURN_CODE 77 LABELS opencl)
+
+# --- hex quality (ALGORITHM.md section 3): the reference and the kernel -----
+sls_add_test(test_quality SOURCES test_quality.c TIMEOUT 60)
+sls_add_test(test_quality_cl SOURCES test_quality_cl.c LABELS opencl TIMEOUT 300)
+
+# --- mesh files: the writers and their numbers, read back by meshio, VTK and
+# gmsh; meshes that gmsh wrote, read by sweepls ----------------------------
 sls_add_test(test_mesh_io SOURCES test_mesh_io.c TIMEOUT 60)
 add_executable(mesh_export mesh_export.c)
 target_include_directories(mesh_export PRIVATE ${PROJECT_SOURCE_DIR}/tests)
@@ -62,66 +79,14 @@ foreach(chk meshio vtk gmsh)
             $<TARGET_FILE:mesh_export> ${CMAKE_CURRENT_BINARY_DIR}/mesh_${chk}_work)
   set_tests_properties(test_mesh_${chk} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120 LABELS python)
 endforeach()
-
-# --- sweeps of the built-in volumes (issue 3), both backends --------------
-sls_add_test(test_sweep_gen SOURCES test_sweep_gen.c ARGS reference)
-add_test(NAME test_sweep_gen_opencl COMMAND test_sweep_gen opencl)
-set_tests_properties(test_sweep_gen_opencl PROPERTIES SKIP_RETURN_CODE 77 LABELS opencl)
-
-# --- hardening (issue 4): huge header counts, bad-input table, faults, valgrind
-sls_add_test(test_huge_counts SOURCES test_huge_counts.c TIMEOUT 60)
-foreach(be reference opencl)
-  add_test(NAME test_bad_table_${be}
-    COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/bad/run_table.sh $<TARGET_FILE:sweepls_cli>
-            ${CMAKE_CURRENT_SOURCE_DIR}/bad ${CMAKE_CURRENT_BINARY_DIR}/bad_work_${be} ${be})
-  set_tests_properties(test_bad_table_${be} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300 LABELS "cli;bad")
-endforeach()
-set_tests_properties(test_bad_table_opencl PROPERTIES LABELS "cli;bad;opencl")
-add_test(NAME test_faults
-  COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/bad/test_faults.sh $<TARGET_FILE:sweepls_cli>
-          ${CMAKE_CURRENT_SOURCE_DIR}/bad ${PROJECT_SOURCE_DIR}/kernels ${CMAKE_CURRENT_BINARY_DIR}/faults_work)
-set_tests_properties(test_faults PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300 LABELS "cli;bad;opencl")
-# valgrind and ASan do not mix: only in a build without SWEEPLS_SANITIZE
-if(NOT SWEEPLS_SANITIZE)
-  add_test(NAME test_valgrind
-    COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/valgrind/test_valgrind.sh $<TARGET_FILE:sweepls_cli>
-            ${CMAKE_CURRENT_SOURCE_DIR}/data ${CMAKE_CURRENT_BINARY_DIR}/valgrind_work)
-  set_tests_properties(test_valgrind PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600 LABELS valgrind)
-endif()
-
-# --- install: the exported package and sweepls.pc work for a consumer -----
-add_test(NAME test_install COMMAND sh ${PROJECT_SOURCE_DIR}/tests/install/run.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
-set_tests_properties(test_install PROPERTIES LABELS install)
-
-# --- writers' number formatting (issue 5 performance) --------------------
 sls_add_test(test_mesh_numbers SOURCES test_mesh_numbers.c TIMEOUT 120)
-
-# --- the float fallback of a device without cl_khr_fp64 (issue 2) ----------
-add_test(NAME test_no_fp64
-  COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_no_fp64.sh $<TARGET_FILE:sweepls_cli>
-          ${CMAKE_CURRENT_SOURCE_DIR}/data/sample.batch ${CMAKE_CURRENT_BINARY_DIR}/no_fp64_work)
-set_tests_properties(test_no_fp64 PROPERTIES SKIP_RETURN_CODE 77 LABELS "cli;opencl")
-
-# --- the projector's transfer paths and segment shapes (issue 9) -----------
-add_test(NAME test_transfers
-  COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_transfers.sh $<TARGET_FILE:sweepls_cli>
-          ${CMAKE_CURRENT_SOURCE_DIR}/oclgrind/make_mix.py ${CMAKE_CURRENT_BINARY_DIR}/transfers_work)
-set_tests_properties(test_transfers PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300 LABELS "cli;opencl")
-
-# --- G and F far from the origin against exact rationals (issue 9) ---------
-add_test(NAME test_g_exact
-  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/g_exact.py $<TARGET_FILE:sweepls_cli>
-          ${CMAKE_CURRENT_BINARY_DIR}/g_exact_work)
-set_tests_properties(test_g_exact PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300 LABELS "cli;opencl")
-
-# --- meshes other programs wrote: gmsh's .msh 4.1 / 2.2 and .vtk (issue 3) --
 add_test(NAME test_read_gmsh
   COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_read_gmsh.sh $<TARGET_FILE:sweepls_cli>
           ${PROJECT_SOURCE_DIR}/bench/peers/rotated.geo ${CMAKE_CURRENT_BINARY_DIR}/read_gmsh_work)
 set_tests_properties(test_read_gmsh PROPERTIES SKIP_RETURN_CODE 77 LABELS "cli;peers")
 
-# --- gmsh models (issue 8): the .msh model reader and writer; models built
-# with gmsh's Python API, swept, checked ------------------------------------
+# --- gmsh models: the .msh model reader and writer; models built with gmsh's
+# Python API, swept and checked; the example script -------------------------
 sls_add_test(test_msh_io SOURCES test_msh_io.c ARGS ${CMAKE_CURRENT_SOURCE_DIR}/data TIMEOUT 120)
 foreach(be reference opencl)
   add_test(NAME test_models_${be}
@@ -134,7 +99,9 @@ add_test(NAME test_example
   COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_example.sh $<TARGET_FILE:sweepls_cli>
           ${PROJECT_SOURCE_DIR}/examples ${CMAKE_CURRENT_BINARY_DIR}/example_work)
 set_tests_properties(test_example PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120 LABELS "cli;python;models")
-# --- bounded-memory sweeps and MPI (issue 10) ------------------------------
+
+# --- bounded memory and many processes: the spill stream, --memory sweeps,
+# MPI ranks, and the streaming benchmark's script ---------------------------
 sls_add_test(test_stream SOURCES test_stream.c ARGS ${CMAKE_CURRENT_BINARY_DIR} TIMEOUT 120 LABELS stream)
 add_executable(peak_rss peak_rss.c)
 # asan: memory is not measured (the sanitizer's quarantine and shadow
@@ -172,7 +139,8 @@ add_test(NAME bench_streaming_smoke
           --dir ${CMAKE_CURRENT_BINARY_DIR}/bench_streaming_smoke --count 12 --series 4,8 --ranks-count 6 --reps 1 --ranks-reps 1
           --budget 2M --mpirun ${SWEEPLS_MPIEXEC} --only ${SWEEPLS_SMOKE_PARTS} --json ${CMAKE_CURRENT_BINARY_DIR}/bench_streaming_smoke.json)
 set_tests_properties(bench_streaming_smoke PROPERTIES LABELS bench TIMEOUT 300)
-# --- the Python package (issue 11): pytest over the build tree's library ----
+
+# --- the Python package: pytest over the build tree's library ---------------
 # (not in the sanitizer build: it has no shared library, and python cannot
 # load an ASan one without preloading the runtime)
 if(TARGET sweepls_shared AND NOT SWEEPLS_SANITIZE)
@@ -190,3 +158,29 @@ if(TARGET sweepls_shared AND NOT SWEEPLS_SANITIZE)
   set_tests_properties(bench_python_smoke PROPERTIES LABELS "bench;python" TIMEOUT 300 ENVIRONMENT
     "SWEEPLS_LIBRARY=$<TARGET_FILE:sweepls_shared>")
 endif()
+
+# --- bad input and faults: huge header counts, the bad-input table, injected
+# faults, valgrind -----------------------------------------------------------
+sls_add_test(test_huge_counts SOURCES test_huge_counts.c TIMEOUT 60)
+foreach(be reference opencl)
+  add_test(NAME test_bad_table_${be}
+    COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/bad/run_table.sh $<TARGET_FILE:sweepls_cli>
+            ${CMAKE_CURRENT_SOURCE_DIR}/bad ${CMAKE_CURRENT_BINARY_DIR}/bad_work_${be} ${be})
+  set_tests_properties(test_bad_table_${be} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300 LABELS "cli;bad")
+endforeach()
+set_tests_properties(test_bad_table_opencl PROPERTIES LABELS "cli;bad;opencl")
+add_test(NAME test_faults
+  COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/bad/test_faults.sh $<TARGET_FILE:sweepls_cli>
+          ${CMAKE_CURRENT_SOURCE_DIR}/bad ${PROJECT_SOURCE_DIR}/kernels ${CMAKE_CURRENT_BINARY_DIR}/faults_work)
+set_tests_properties(test_faults PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300 LABELS "cli;bad;opencl")
+# valgrind and ASan do not mix: only in a build without SWEEPLS_SANITIZE
+if(NOT SWEEPLS_SANITIZE)
+  add_test(NAME test_valgrind
+    COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/valgrind/test_valgrind.sh $<TARGET_FILE:sweepls_cli>
+            ${CMAKE_CURRENT_SOURCE_DIR}/data ${CMAKE_CURRENT_BINARY_DIR}/valgrind_work)
+  set_tests_properties(test_valgrind PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600 LABELS valgrind)
+endif()
+
+# --- install: the exported package and sweepls.pc work for a consumer -----
+add_test(NAME test_install COMMAND sh ${PROJECT_SOURCE_DIR}/tests/install/run.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+set_tests_properties(test_install PROPERTIES LABELS install)
