@@ -59,9 +59,15 @@ void sls_bench_solve_d(size_t P, double tau, const double *mom, int *status, dou
     double S[9], C[9], AF[9], U[9], w[3], V[9], ux[3], uy[3], nx[3], ny[3];
     double nax, nay;
     int st = status[p], r = 0, a, c;
-    S[0] = M[6]; S[1] = M[7]; S[2] = M[8];
-    S[3] = M[7]; S[4] = M[9]; S[5] = M[10];
-    S[6] = M[8]; S[7] = M[10]; S[8] = M[11];
+    S[0] = M[6];
+    S[1] = M[7];
+    S[2] = M[8];
+    S[3] = M[7];
+    S[4] = M[9];
+    S[5] = M[10];
+    S[6] = M[8];
+    S[7] = M[10];
+    S[8] = M[11];
     memcpy(C, M + 12, 9 * sizeof(double));
     mul_pinv(C, S, tau, AF);
     sls_reference_svd3(AF, tau, U, w, V);

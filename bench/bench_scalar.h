@@ -22,20 +22,20 @@
 /* Map record per problem, 15 values: A 0-8, p 9-11, q 12-14, phi(z) = A (z - p) + q. */
 #define SLS_BENCH_MAP 15
 
-void sls_bench_moments_d(size_t P, const size_t *loop_ptr, const size_t *pair_ptr, const double *x,
-                         const double *y, double *mom, int *status);
-void sls_bench_moments_f(size_t P, const size_t *loop_ptr, const size_t *pair_ptr, const float *x,
-                         const float *y, float *mom, int *status);
+void sls_bench_moments_d(size_t P, const size_t *loop_ptr, const size_t *pair_ptr, const double *x, const double *y,
+                         double *mom, int *status);
+void sls_bench_moments_f(size_t P, const size_t *loop_ptr, const size_t *pair_ptr, const float *x, const float *y,
+                         float *mom, int *status);
 
 /* Functional H (Table 1) from the moments, with the reference's 3x3 SVD
  * (double only: the reference has no single-precision SVD). */
 void sls_bench_solve_d(size_t P, double tau, const double *mom, int *status, double *map);
 
 /* zbad[p]: 1 when an inner point of p is NaN or Inf. */
-void sls_bench_apply_d(size_t P, const size_t *inner_ptr, const double *z, const int *status,
-                       const double *map, double *out, int *zbad);
-void sls_bench_apply_f(size_t P, const size_t *inner_ptr, const float *z, const int *status,
-                       const float *map, float *out, int *zbad);
+void sls_bench_apply_d(size_t P, const size_t *inner_ptr, const double *z, const int *status, const double *map,
+                       double *out, int *zbad);
+void sls_bench_apply_f(size_t P, const size_t *inner_ptr, const float *z, const int *status, const float *map,
+                       float *out, int *zbad);
 
 /* The inner-node pass of the caps mode (map, inverse-squared-distance
  * boundary correction, blend), as kernels/sweep.cl does it, over the plan;

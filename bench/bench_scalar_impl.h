@@ -3,8 +3,8 @@
 #define CAT(a, b) CAT_(a, b)
 #define FN(name) CAT(name, SFX)
 
-void FN(sls_bench_moments_)(size_t P, const size_t *loop_ptr, const size_t *pair_ptr, const R *x, const R *y,
-                            R *mom, int *status)
+void FN(sls_bench_moments_)(size_t P, const size_t *loop_ptr, const size_t *pair_ptr, const R *x, const R *y, R *mom,
+                            int *status)
 {
   size_t p, l, i;
   for (p = 0; p < P; p++) {
@@ -49,8 +49,12 @@ void FN(sls_bench_moments_)(size_t P, const size_t *loop_ptr, const size_t *pair
           h[a] = (x[3 * i + a] - o[a]) - s[a];
           g[a] = (y[3 * i + a] - o[3 + a]) - s[3 + a];
         }
-        xx[0] += h[0] * h[0]; xx[1] += h[0] * h[1]; xx[2] += h[0] * h[2];
-        xx[3] += h[1] * h[1]; xx[4] += h[1] * h[2]; xx[5] += h[2] * h[2];
+        xx[0] += h[0] * h[0];
+        xx[1] += h[0] * h[1];
+        xx[2] += h[0] * h[2];
+        xx[3] += h[1] * h[1];
+        xx[4] += h[1] * h[2];
+        xx[5] += h[2] * h[2];
         for (a = 0; a < 3; a++) {
           yx[3 * a] += g[a] * h[0];
           yx[3 * a + 1] += g[a] * h[1];
@@ -86,8 +90,8 @@ void FN(sls_bench_moments_)(size_t P, const size_t *loop_ptr, const size_t *pair
   }
 }
 
-void FN(sls_bench_apply_)(size_t P, const size_t *inner_ptr, const R *z, const int *status,
-                          const R *map, R *out, int *zbad)
+void FN(sls_bench_apply_)(size_t P, const size_t *inner_ptr, const R *z, const int *status, const R *map, R *out,
+                          int *zbad)
 {
   size_t p, i;
   for (p = 0; p < P; p++) {

@@ -41,13 +41,13 @@
 
 typedef struct cfg {
   const char *size;
-  size_t P, m, q;     /* moments / solve / apply / layer */
-  size_t nsvd;        /* svd3 and numpy_svd matrices */
-  int bulk_count;     /* correction and sweep: bulk volumes */
+  size_t P, m, q;          /* moments / solve / apply / layer */
+  size_t nsvd;             /* svd3 and numpy_svd matrices */
+  int bulk_count;          /* correction and sweep: bulk volumes */
   int rot_res, rot_layers; /* gmsh_extrude and sweep_rotated */
   int reps;
   int peers;
-  int device;         /* -1: first GPU, else the first device */
+  int device; /* -1: first GPU, else the first device */
   const char *json;
   const char *cli;
   const char *peers_dir;
@@ -80,17 +80,37 @@ static int set_size(cfg_t *c, const char *s)
 {
   c->size = s;
   if (!strcmp(s, "tiny")) { /* ctest smoke size */
-    c->P = 64; c->m = 16; c->q = 32; c->nsvd = 4096; c->bulk_count = 1;
-    c->rot_res = 8; c->rot_layers = 8;
+    c->P = 64;
+    c->m = 16;
+    c->q = 32;
+    c->nsvd = 4096;
+    c->bulk_count = 1;
+    c->rot_res = 8;
+    c->rot_layers = 8;
   } else if (!strcmp(s, "small")) {
-    c->P = 2000; c->m = 128; c->q = 256; c->nsvd = 1 << 18; c->bulk_count = 10;
-    c->rot_res = 50; c->rot_layers = 50;
+    c->P = 2000;
+    c->m = 128;
+    c->q = 256;
+    c->nsvd = 1 << 18;
+    c->bulk_count = 10;
+    c->rot_res = 50;
+    c->rot_layers = 50;
   } else if (!strcmp(s, "medium")) {
-    c->P = 20000; c->m = 256; c->q = 1024; c->nsvd = 1 << 20; c->bulk_count = 100;
-    c->rot_res = 100; c->rot_layers = 100;
+    c->P = 20000;
+    c->m = 256;
+    c->q = 1024;
+    c->nsvd = 1 << 20;
+    c->bulk_count = 100;
+    c->rot_res = 100;
+    c->rot_layers = 100;
   } else if (!strcmp(s, "large")) {
-    c->P = 50000; c->m = 256; c->q = 2048; c->nsvd = 1 << 22; c->bulk_count = 300;
-    c->rot_res = 100; c->rot_layers = 100;
+    c->P = 50000;
+    c->m = 256;
+    c->q = 2048;
+    c->nsvd = 1 << 22;
+    c->bulk_count = 300;
+    c->rot_res = 100;
+    c->rot_layers = 100;
   } else
     return -1;
   return 0;
@@ -126,8 +146,8 @@ static int cmp_d(const void *a, const void *b)
   return x < y ? -1 : x > y;
 }
 
-static void add_row(const char *stage, const char *backend, const char *prec, double *t, int n,
-                    double items, double bytes, int bw_bound, const char *unit)
+static void add_row(const char *stage, const char *backend, const char *prec, double *t, int n, double items,
+                    double bytes, int bw_bound, const char *unit)
 {
   row_t *r;
   if (nrows >= (int)(sizeof rows / sizeof rows[0]) || n <= 0)
@@ -145,8 +165,8 @@ static void add_row(const char *stage, const char *backend, const char *prec, do
   r->items = items;
   r->bytes = bytes;
   r->bw_bound = bw_bound;
-  fprintf(stderr, "  %-14s %-9s %-6s median %.4g s (min %.4g, max %.4g)\n", stage, backend, prec,
-          r->med, r->min, r->max);
+  fprintf(stderr, "  %-14s %-9s %-6s median %.4g s (min %.4g, max %.4g)\n", stage, backend, prec, r->med, r->min,
+          r->max);
 }
 
 static void note(const char *fmt, ...)
@@ -349,8 +369,8 @@ static void bench_transfers(const cfg_t *c, sls_opencl_t *cl, double *t)
   x.pin = clCreateBuffer(ctx, CL_MEM_READ_WRITE | CL_MEM_ALLOC_HOST_PTR, x.bytes, NULL, &err);
   if (!x.a || !x.b || !x.pin)
     goto cleanup;
-  x.host = clEnqueueMapBuffer(sls_opencl_queue(cl), x.pin, CL_TRUE, CL_MAP_READ | CL_MAP_WRITE, 0, x.bytes, 0,
-                              NULL, NULL, &err);
+  x.host = clEnqueueMapBuffer(sls_opencl_queue(cl), x.pin, CL_TRUE, CL_MAP_READ | CL_MAP_WRITE, 0, x.bytes, 0, NULL,
+                              NULL, &err);
   if (!x.host || clSetKernelArg(x.k, 0, sizeof x.a, &x.a) != CL_SUCCESS ||
       clSetKernelArg(x.k, 1, sizeof x.b, &x.b) != CL_SUCCESS)
     goto cleanup;
@@ -358,8 +378,8 @@ static void bench_transfers(const cfg_t *c, sls_opencl_t *cl, double *t)
   for (x.which = 0; x.which < 3; x.which++) {
     static const char *const names[] = {"devcopy", "h2d", "d2h"};
     if (time_it(c, run_xfer, &x, t) == 0)
-      add_row(names[x.which], "opencl", "-", t, c->reps, (double)x.bytes, (x.which ? 1.0 : 2.0) * (double)x.bytes,
-              0, "B");
+      add_row(names[x.which], "opencl", "-", t, c->reps, (double)x.bytes, (x.which ? 1.0 : 2.0) * (double)x.bytes, 0,
+              "B");
     else
       note("%s did not run", names[x.which]);
   }
@@ -437,10 +457,7 @@ static int read_peer_times(const char *cmd, double *t, int cap)
   return n;
 }
 
-static int have_exec(const char *path)
-{
-  return access(path, X_OK) == 0;
-}
+static int have_exec(const char *path) { return access(path, X_OK) == 0; }
 
 static void bench_svd3(const cfg_t *c, sls_opencl_t *cl, double *t)
 {
@@ -469,19 +486,16 @@ static void bench_svd3(const cfg_t *c, sls_opencl_t *cl, double *t)
   s.a = a;
   s.s = sref;
   if (time_it(c, run_svd_ref, &s, t) == 0)
-    add_row("svd3", "reference", "double", t, c->reps, (double)n, bytes_per * 8 * (double)n, 0,
-            "SVD");
+    add_row("svd3", "reference", "double", t, c->reps, (double)n, bytes_per * 8 * (double)n, 0, "SVD");
   for (dbl = 1; cl && dbl >= 0; dbl--) {
-    if (sls_opencl_svd3_upload(cl, dbl ? SLS_PRECISION_DOUBLE : SLS_PRECISION_FLOAT, n, plane) !=
-        SLS_OK) {
+    if (sls_opencl_svd3_upload(cl, dbl ? SLS_PRECISION_DOUBLE : SLS_PRECISION_FLOAT, n, plane) != SLS_OK) {
       note("svd3: opencl upload failed");
       continue;
     }
     s.cl = cl;
     if (time_it(c, run_svd_cl, &s, t) == 0) {
       double worst = 0, sv[3];
-      add_row("svd3", "opencl", prec_name(dbl), t, c->reps, (double)n,
-              bytes_per * (dbl ? 8 : 4) * (double)n, 0, "SVD");
+      add_row("svd3", "opencl", prec_name(dbl), t, c->reps, (double)n, bytes_per * (dbl ? 8 : 4) * (double)n, 0, "SVD");
       /* sanity: singular values against the reference, relative to s0 */
       if (sls_opencl_svd3_read(cl, scl, NULL, NULL) == SLS_OK) {
         for (i = 0; i < n; i++)
@@ -513,8 +527,8 @@ static void bench_svd3(const cfg_t *c, sls_opencl_t *cl, double *t)
                  c->peers_dir, path, n, c->reps, prec_name(dbl));
         got = read_peer_times(cmd, t, c->reps);
         if (got == c->reps)
-          add_row("numpy_svd", "numpy", prec_name(dbl), t, got, (double)n,
-                  bytes_per * (dbl ? 8 : 4) * (double)n, 0, "SVD");
+          add_row("numpy_svd", "numpy", prec_name(dbl), t, got, (double)n, bytes_per * (dbl ? 8 : 4) * (double)n, 0,
+                  "SVD");
         else
           note("numpy_svd: the numpy peer did not run (%s)", cmd);
       }
@@ -616,8 +630,8 @@ static double solve_bytes(const sls_batch_view_t *b, double rs)
  * mapped points and the results written once. */
 static double layer_bytes(const sls_batch_view_t *b)
 {
-  const double P = (double)b->nproblems, np = (double)sls_batch_view_npairs(b),
-               nz = (double)sls_batch_view_ninner(b), nl = (double)b->loop_ptr[b->nproblems];
+  const double P = (double)b->nproblems, np = (double)sls_batch_view_npairs(b), nz = (double)sls_batch_view_ninner(b),
+               nl = (double)b->loop_ptr[b->nproblems];
   layer_in_bytes = 8 * (6 * np + 3 * nz) + 8.0 * (2 * P + nl + 3);
   return layer_in_bytes + 8 * 3 * nz + (double)sizeof(sls_result_t) * P;
 }
@@ -642,8 +656,7 @@ static void bench_projector_scalar(const cfg_t *c, proj_ctx_t *pp, double *t)
   memcpy(p.status + P, p.status, P * sizeof *p.status);
   p.which = 1;
   if (time_it(c, run_stage_scalar, &p, t) == 0)
-    add_row("solve", "reference", "double", t, c->reps, (double)P, solve_bytes(&p.v, 8), 0,
-            "problem");
+    add_row("solve", "reference", "double", t, c->reps, (double)P, solve_bytes(&p.v, 8), 0, "problem");
   for (i = 0; i < SLS_BENCH_MAP * P; i++)
     p.mapf[i] = (float)p.mapd[i];
   for (i = 0; i < P; i++) {
@@ -659,8 +672,8 @@ static void bench_projector_scalar(const cfg_t *c, proj_ctx_t *pp, double *t)
   for (dbl = 1; dbl >= 0; dbl--) {
     p.dbl = dbl;
     if (time_it(c, run_stage_scalar, &p, t) == 0)
-      add_row("apply", "reference", prec_name(dbl), t, c->reps, (double)nz,
-              apply_bytes(&p.v, dbl ? 8 : 4, dbl ? 8 : 4), 1, "point");
+      add_row("apply", "reference", prec_name(dbl), t, c->reps, (double)nz, apply_bytes(&p.v, dbl ? 8 : 4, dbl ? 8 : 4),
+              1, "point");
   }
 
   *pp = p;
@@ -696,9 +709,12 @@ static void bench_projector_opencl(const cfg_t *c, sls_opencl_t *cl, proj_ctx_t 
         break;
       }
       add_row(names[s], "opencl", prec_name(dbl), t, c->reps,
-              s == SLS_CL_STAGE_MOMENTS ? (double)np : s == SLS_CL_STAGE_SOLVE ? (double)P : (double)nz,
-              s == SLS_CL_STAGE_MOMENTS ? moments_bytes(&p.v, rs, ins)
-              : s == SLS_CL_STAGE_SOLVE ? solve_bytes(&p.v, rs) : apply_bytes(&p.v, rs, ins),
+              s == SLS_CL_STAGE_MOMENTS     ? (double)np
+                  : s == SLS_CL_STAGE_SOLVE ? (double)P
+                                            : (double)nz,
+              s == SLS_CL_STAGE_MOMENTS     ? moments_bytes(&p.v, rs, ins)
+                  : s == SLS_CL_STAGE_SOLVE ? solve_bytes(&p.v, rs)
+                                            : apply_bytes(&p.v, rs, ins),
               s != SLS_CL_STAGE_SOLVE, units[s]);
     }
     sls_opencl_stage_read(cl, cl_mapped, NULL);
@@ -723,8 +739,7 @@ static void bench_projector(const cfg_t *c, sls_opencl_t *cl, double *t)
   size_t P, np, nz, i, l;
   double *cl_mapped = NULL;
   memset(&p, 0, sizeof p);
-  if (sls_batch_new(&batch) != SLS_OK ||
-      sls_testgen_uniform(batch, c->P, c->m, c->q, 2026) != SLS_OK) {
+  if (sls_batch_new(&batch) != SLS_OK || sls_testgen_uniform(batch, c->P, c->m, c->q, 2026) != SLS_OK) {
     note("projector: cannot generate the batch");
     goto cleanup;
   }
@@ -732,8 +747,7 @@ static void bench_projector(const cfg_t *c, sls_opencl_t *cl, double *t)
   P = p.v.nproblems;
   np = sls_batch_view_npairs(&p.v);
   nz = sls_batch_view_ninner(&p.v);
-  note("projector batch: P %zu, m %zu, q %zu (%zu pairs, %zu inner points)", P, c->m, c->q, np,
-       nz);
+  note("projector batch: P %zu, m %zu, q %zu (%zu pairs, %zu inner points)", P, c->m, c->q, np, nz);
   sls_options_init(&p.opt);
   p.opt.log = log_cb;
   p.status = malloc(2 * P * sizeof *p.status);
@@ -750,8 +764,8 @@ static void bench_projector(const cfg_t *c, sls_opencl_t *cl, double *t)
   p.res = malloc(P * sizeof *p.res);
   p.mapped = malloc(3 * nz * sizeof *p.mapped + 1);
   cl_mapped = malloc(3 * nz * sizeof *cl_mapped + 1);
-  if (!p.status || !p.zbad || !p.momd || !p.mapd || !p.outd || !p.xf || !p.yf || !p.zf || !p.momf ||
-      !p.mapf || !p.outf || !p.res || !p.mapped || !cl_mapped) {
+  if (!p.status || !p.zbad || !p.momd || !p.mapd || !p.outd || !p.xf || !p.yf || !p.zf || !p.momf || !p.mapf ||
+      !p.outf || !p.res || !p.mapped || !cl_mapped) {
     note("projector: out of memory");
     goto cleanup;
   }
@@ -782,8 +796,7 @@ static void bench_projector(const cfg_t *c, sls_opencl_t *cl, double *t)
       if (!(d <= worst))
         worst = d;
     }
-    note("bench scalar moments/solve/apply vs reference backend: largest relative difference %.3g",
-         worst);
+    note("bench scalar moments/solve/apply vs reference backend: largest relative difference %.3g", worst);
   }
 cleanup:
   sls_batch_destroy(batch);
@@ -985,8 +998,7 @@ static void bench_sweep(const cfg_t *c, sls_opencl_t *cl, double *t)
         if (!(d <= worst))
           worst = d;
       }
-      note("correction opencl %s vs bench scalar double: largest relative difference %.3g",
-           prec_name(dbl), worst);
+      note("correction opencl %s vs bench scalar double: largest relative difference %.3g", prec_name(dbl), worst);
     }
   }
 
@@ -1054,13 +1066,11 @@ static void bench_peers_mesh(const cfg_t *c, double *t)
     note("gmsh_extrude: /usr/bin/gmsh not found, peer skipped");
   remove(out);
   if (have_exec(c->cli)) {
-    snprintf(cmd, sizeof cmd, "%s gen rotated --res %d --layers %d -o %s", c->cli, c->rot_res,
-             c->rot_layers, vol);
+    snprintf(cmd, sizeof cmd, "%s gen rotated --res %d --layers %d -o %s", c->cli, c->rot_res, c->rot_layers, vol);
     if (system(cmd) != 0)
       note("sweep_rotated: '%s' failed", cmd);
     else {
-      snprintf(cmd, sizeof cmd, "%s sweep --backend opencl %s -o %s > /dev/null 2>&1", c->cli, vol,
-               out);
+      snprintf(cmd, sizeof cmd, "%s sweep --backend opencl %s -o %s > /dev/null 2>&1", c->cli, vol, out);
       if (time_command(c, cmd, t) == 0)
         add_row("sweep_rotated", "opencl", "double", t, c->reps, nhex, -1, 0, "hex");
     }
@@ -1097,7 +1107,8 @@ static void bench_model(const cfg_t *c, double *t)
   snprintf(out, sizeof out, "%s/sweepls-bench-model-out-%ld.msh", c->tmpdir, (long)getpid());
   snprintf(cmd, sizeof cmd,
            "/usr/bin/gmsh %s/rotated_model.geo -2 -format msh41 -o %s -setnumber res %d -setnumber layers %d "
-           "> /dev/null 2>&1", c->peers_dir, model, c->rot_res, c->rot_layers);
+           "> /dev/null 2>&1",
+           c->peers_dir, model, c->rot_res, c->rot_layers);
   if (system(cmd) != 0) {
     note("model: '%s' failed", cmd);
     goto done;
@@ -1166,13 +1177,9 @@ static void json_num(FILE *f, double v)
 
 static double row_gbps(const row_t *r) { return r->bytes >= 0 ? r->bytes / r->med * 1e-9 : NAN; }
 
-static double row_frac(const row_t *r)
-{
-  return r->bw_bound && memcpy_gbps > 0 ? row_gbps(r) / memcpy_gbps : NAN;
-}
+static double row_frac(const row_t *r) { return r->bw_bound && memcpy_gbps > 0 ? row_gbps(r) / memcpy_gbps : NAN; }
 
-static int write_json(const cfg_t *c, const char *cpu, const char *dev, const char *plat,
-                      int fp64)
+static int write_json(const cfg_t *c, const char *cpu, const char *dev, const char *plat, int fp64)
 {
   char tmp[2048];
   FILE *f;
@@ -1191,10 +1198,10 @@ static int write_json(const cfg_t *c, const char *cpu, const char *dev, const ch
   json_str(f, plat);
   fprintf(f, ",\"fp64\":%s,\"size\":", fp64 ? "true" : "false");
   json_str(f, c->size);
-  fprintf(f, ",\"P\":%zu,\"m\":%zu,\"q\":%zu,\"svd_matrices\":%zu,\"bulk_count\":%d,"
-             "\"rotated_hexes\":%d,\"reps\":%d,\"sweepls_version\":",
-          c->P, c->m, c->q, c->nsvd, c->bulk_count, c->rot_res * c->rot_res * c->rot_layers,
-          c->reps);
+  fprintf(f,
+          ",\"P\":%zu,\"m\":%zu,\"q\":%zu,\"svd_matrices\":%zu,\"bulk_count\":%d,"
+          "\"rotated_hexes\":%d,\"reps\":%d,\"sweepls_version\":",
+          c->P, c->m, c->q, c->nsvd, c->bulk_count, c->rot_res * c->rot_res * c->rot_layers, c->reps);
   json_str(f, sls_version());
   fputs("},\"memcpy_GBps\":", f);
   json_num(f, memcpy_gbps);
@@ -1240,13 +1247,13 @@ static int write_json(const cfg_t *c, const char *cpu, const char *dev, const ch
 static void print_table(void)
 {
   int i;
-  printf("%-14s %-9s %-6s %11s %11s %11s %12s %12s %-7s %8s %6s\n", "stage", "backend", "prec",
-         "median_s", "min_s", "max_s", "items", "items/s", "item", "GB/s", "%mcpy");
+  printf("%-14s %-9s %-6s %11s %11s %11s %12s %12s %-7s %8s %6s\n", "stage", "backend", "prec", "median_s", "min_s",
+         "max_s", "items", "items/s", "item", "GB/s", "%mcpy");
   for (i = 0; i < nrows; i++) {
     const row_t *r = &rows[i];
     double g = row_gbps(r), fr = row_frac(r);
-    printf("%-14s %-9s %-6s %11.4g %11.4g %11.4g %12.4g %12.4g %-7s ", r->stage, r->backend,
-           r->precision, r->med, r->min, r->max, r->items, r->items / r->med, r->unit);
+    printf("%-14s %-9s %-6s %11.4g %11.4g %11.4g %12.4g %12.4g %-7s ", r->stage, r->backend, r->precision, r->med,
+           r->min, r->max, r->items, r->items / r->med, r->unit);
     if (isfinite(g))
       printf("%8.2f ", g);
     else
@@ -1263,8 +1270,7 @@ static const row_t *find(const char *stage, const char *backend, const char *pre
 {
   int i;
   for (i = 0; i < nrows; i++)
-    if (!strcmp(rows[i].stage, stage) && !strcmp(rows[i].backend, backend) &&
-        !strcmp(rows[i].precision, prec))
+    if (!strcmp(rows[i].stage, stage) && !strcmp(rows[i].backend, backend) && !strcmp(rows[i].precision, prec))
       return &rows[i];
   return NULL;
 }
@@ -1281,7 +1287,8 @@ static void print_targets(void)
     printf("  layer   opencl double / reference: %.2fx (target >= 5x)\n", b->med / a->med);
   if ((a = find("layer", "opencl", "double")))
     printf("  layer   opencl double: %.0f%% of its bound, %.3g GB read and written once at the memcpy rate "
-           "(target >= 50%%)\n", 100 * row_frac(a), a->bytes * 1e-9);
+           "(target >= 50%%)\n",
+           100 * row_frac(a), a->bytes * 1e-9);
   if ((a = find("layer", "opencl", "float")) && (b = find("layer", "reference", "double")))
     printf("  layer   opencl float / reference: %.2fx\n", b->med / a->med);
   if ((a = find("layer", "opencl", "float")) && (b = find("layer", "opencl", "double")))
@@ -1295,7 +1302,8 @@ static void print_targets(void)
     const row_t *h = find("h2d", "opencl", "-"), *d = find("d2h", "opencl", "-");
     if ((a = find("layer", "opencl", "double")) && h && d && layer_in_bytes > 0) {
       /* inputs up, outputs down, overlapping (full duplex): the larger of the two times */
-      const double bound = fmax(layer_in_bytes / (row_gbps(h) * 1e9), (a->bytes - layer_in_bytes) / (row_gbps(d) * 1e9));
+      const double bound =
+          fmax(layer_in_bytes / (row_gbps(h) * 1e9), (a->bytes - layer_in_bytes) / (row_gbps(d) * 1e9));
       printf("  layer   opencl double end to end: %.0f%% of the host-device copy bandwidth (target >= 70%% on a GPU)\n",
              100 * bound / a->med);
     }
@@ -1390,16 +1398,15 @@ int main(int argc, char **argv)
   if (cl) {
     snprintf(dev, sizeof dev, "%s", sls_opencl_device_name(cl));
     fp64 = sls_opencl_has_fp64(cl);
-    if (sls_opencl_build(cl, SLS_PRECISION_DOUBLE) != SLS_OK ||
-        sls_opencl_build(cl, SLS_PRECISION_FLOAT) != SLS_OK) {
+    if (sls_opencl_build(cl, SLS_PRECISION_DOUBLE) != SLS_OK || sls_opencl_build(cl, SLS_PRECISION_FLOAT) != SLS_OK) {
       note("the kernels did not build on %s: opencl rows skipped", dev);
       sls_opencl_destroy(cl);
       cl = NULL;
     }
   } else
     note("no OpenCL device: opencl rows skipped");
-  note("size %s, %d repetitions after a warm-up; cpu %s, %ld cores; device %s", c.size, c.reps,
-       cpu, sysconf(_SC_NPROCESSORS_ONLN), dev);
+  note("size %s, %d repetitions after a warm-up; cpu %s, %ld cores; device %s", c.size, c.reps, cpu,
+       sysconf(_SC_NPROCESSORS_ONLN), dev);
 
   /* memcpy of the largest stage's data: the layer's x, y, z and mapped
    * points in double */
@@ -1420,8 +1427,7 @@ int main(int argc, char **argv)
 
   printf("sweepls-bench %s, size %s (P %zu, m %zu, q %zu), %d reps; cpu %s (%ld cores); "
          "opencl %s\nmemcpy %.2f GB/s (read + written, %zu-byte buffer)\n\n",
-         sls_version(), c.size, c.P, c.m, c.q, c.reps, cpu, sysconf(_SC_NPROCESSORS_ONLN), dev,
-         memcpy_gbps, largest);
+         sls_version(), c.size, c.P, c.m, c.q, c.reps, cpu, sysconf(_SC_NPROCESSORS_ONLN), dev, memcpy_gbps, largest);
   print_table();
   print_targets();
   printf("\ntotal bench time %.1f s\n", now_s() - t_start);

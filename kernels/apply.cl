@@ -40,11 +40,11 @@ __attribute__((always_inline)) inline sls_map_t sls_map_load(__global const real
 /* sqrt(sum |y_i - phi(x_i)|^2 / m) from the points themselves (the
  * expansion through the moments would cancel catastrophically when the fit
  * is good): per segment, the sum of the squared residuals of its pairs. */
-__attribute__((always_inline)) inline void sls_residual_segment(
-    const uint seg0, const uint nseg, const uint npairs, const int clamp, const uint stride,
-    __global const uint *seg_prob, __global const uint *seg_first, __global const uint *prob_loop,
-    __global const uint *loop_pair, __global const in_t *x, __global const in_t *y, __global const real_t *map,
-    __global real_t *rpart, __local real_t *red)
+__attribute__((always_inline)) inline void
+sls_residual_segment(const uint seg0, const uint nseg, const uint npairs, const int clamp, const uint stride,
+                     __global const uint *seg_prob, __global const uint *seg_first, __global const uint *prob_loop,
+                     __global const uint *loop_pair, __global const in_t *x, __global const in_t *y,
+                     __global const real_t *map, __global real_t *rpart, __local real_t *red)
 {
   const size_t lid = get_local_id(0), lanes = get_local_size(0), s = seg0 + get_group_id(0);
   const uint p = seg_prob[s];
@@ -76,18 +76,16 @@ __kernel void sls_residual(const uint seg0, const uint nseg, const uint npairs, 
                            __global const in_t *y, __global const real_t *map, __global real_t *rpart,
                            __local real_t *red)
 {
-  sls_residual_segment(seg0, nseg, npairs, 0, stride, seg_prob, seg_first, prob_loop, loop_pair, x, y, map, rpart,
-                       red);
+  sls_residual_segment(seg0, nseg, npairs, 0, stride, seg_prob, seg_first, prob_loop, loop_pair, x, y, map, rpart, red);
 }
 
 __kernel void sls_residual_tail(const uint seg0, const uint nseg, const uint npairs, const uint stride,
                                 __global const uint *seg_prob, __global const uint *seg_first,
-                                __global const uint *prob_loop, __global const uint *loop_pair,
-                                __global const in_t *x, __global const in_t *y, __global const real_t *map,
-                                __global real_t *rpart, __local real_t *red)
+                                __global const uint *prob_loop, __global const uint *loop_pair, __global const in_t *x,
+                                __global const in_t *y, __global const real_t *map, __global real_t *rpart,
+                                __local real_t *red)
 {
-  sls_residual_segment(seg0, nseg, npairs, 1, stride, seg_prob, seg_first, prob_loop, loop_pair, x, y, map, rpart,
-                       red);
+  sls_residual_segment(seg0, nseg, npairs, 1, stride, seg_prob, seg_first, prob_loop, loop_pair, x, y, map, rpart, red);
 }
 
 /* The mapped inner points: one work-item per point, over the chunk's
@@ -113,9 +111,9 @@ typedef struct sls_apply_prob {
   int ok;
 } sls_apply_prob_t;
 
-__attribute__((always_inline)) inline sls_apply_prob_t sls_apply_load(
-    uint p, uint stride, __global const uint *prob_loop, __global const uint *loop_pair, __global const in_t *x,
-    __global const in_t *y, __global const int *status, __global const real_t *map)
+__attribute__((always_inline)) inline sls_apply_prob_t
+sls_apply_load(uint p, uint stride, __global const uint *prob_loop, __global const uint *loop_pair,
+               __global const in_t *x, __global const in_t *y, __global const int *status, __global const real_t *map)
 {
   sls_apply_prob_t a;
   const size_t pfirst = loop_pair[prob_loop[p]];

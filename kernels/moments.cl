@@ -22,13 +22,11 @@
  * sls_combine: one work-item per problem merges its segments: the
  * centroid c from the segments' sums, then M = sum_s M_s + n_s d_s d_s^T
  * with d_s = c_s - c (parallel axes, Chan et al.'s pairwise update in one
- * step; exact for any split; likewise the cross moments and the traces).  The pseudo-area terms of a segment are centred at its own
- * centroid; moved to the problem's centroid c they change by
- * (x^_e - x^_a) x (c - c_s) (the sum telescopes: a and e are the first
- * pair of the segment and the last successor it used).  Then each loop's
- * wrap-around term x^_last x x^_first is added, and the term that joined
- * the last pair of a loop to the first pair of the next loop is taken out
- * again (the segments do not know where loops end). */
+ * step; exact for any split; likewise the cross moments and the traces).  The pseudo-area terms of a segment are
+ * centred at its own centroid; moved to the problem's centroid c they change by (x^_e - x^_a) x (c - c_s) (the sum
+ * telescopes: a and e are the first pair of the segment and the last successor it used).  Then each loop's wrap-around
+ * term x^_last x x^_first is added, and the term that joined the last pair of a loop to the first pair of the next loop
+ * is taken out again (the segments do not know where loops end). */
 
 /* Defaults for compiling the file on its own; the host passes the values
  * of sweepls.h with -D so that kernels and header cannot drift apart. */
@@ -55,7 +53,7 @@
 
 /* Local memory of a reduction: field f of work-item l at
  * [f * SLS_SEG_MAX_LANES + l]. */
-#define SLS_RED(f, l) red[(f) * SLS_SEG_MAX_LANES + (l)]
+#define SLS_RED(f, l) red[(f)*SLS_SEG_MAX_LANES + (l)]
 
 /* The sum over the work-group of field f of red, in 8 independent
  * partial sums (a single chain of dependent additions would wait on each
@@ -149,13 +147,11 @@ __attribute__((always_inline)) inline void sls_pass1(const size_t a, const size_
 /* Pass 2 of a segment: the moments centred at its centroid (mx, my), from
  * the tile; e: the element after the segment, for the last pseudo-area
  * term; this work-item's sums into red. */
-__attribute__((always_inline)) inline void sls_pass2(const size_t a, const size_t b, const size_t pend,
-                                                     const real_t mx0, const real_t mx1, const real_t mx2,
-                                                     const real_t my0, const real_t my1, const real_t my2,
-                                                     const real_t ex0, const real_t ex1, const real_t ex2,
-                                                     const real_t ey0, const real_t ey1, const real_t ey2,
-                                                     __local real_t *red, __local const real_t *tx,
-                                                     __local const real_t *ty)
+__attribute__((always_inline)) inline void
+sls_pass2(const size_t a, const size_t b, const size_t pend, const real_t mx0, const real_t mx1, const real_t mx2,
+          const real_t my0, const real_t my1, const real_t my2, const real_t ex0, const real_t ex1, const real_t ex2,
+          const real_t ey0, const real_t ey1, const real_t ey2, __local real_t *red, __local const real_t *tx,
+          __local const real_t *ty)
 {
   const size_t lid = get_local_id(0), lanes = get_local_size(0), len = SLS_SEG_K * lanes;
   real_t xx00 = 0, xx01 = 0, xx02 = 0, xx11 = 0, xx12 = 0, xx22 = 0;
@@ -219,11 +215,11 @@ __attribute__((always_inline)) inline void sls_pass2(const size_t a, const size_
   SLS_RED(21, lid) = ay2;
 }
 
-__attribute__((always_inline)) inline void sls_moments_segment(
-    const uint seg0, const uint nseg, const uint npairs, const int clamp, __global const uint *seg_prob,
-    __global const uint *seg_first, __global const uint *prob_loop, __global const uint *loop_pair,
-    __global const in_t *x, __global const in_t *y, __global real_t *part, __local real_t *red,
-    __local real_t *sums, __local real_t *tx, __local real_t *ty)
+__attribute__((always_inline)) inline void
+sls_moments_segment(const uint seg0, const uint nseg, const uint npairs, const int clamp, __global const uint *seg_prob,
+                    __global const uint *seg_first, __global const uint *prob_loop, __global const uint *loop_pair,
+                    __global const in_t *x, __global const in_t *y, __global real_t *part, __local real_t *red,
+                    __local real_t *sums, __local real_t *tx, __local real_t *ty)
 {
   const size_t lid = get_local_id(0), lanes = get_local_size(0), s = seg0 + get_group_id(0);
   const uint p = seg_prob[s];
@@ -285,18 +281,16 @@ __kernel void sls_moments(const uint seg0, const uint nseg, const uint npairs, _
                           __global real_t *part, __local real_t *red, __local real_t *sums, __local real_t *tx,
                           __local real_t *ty)
 {
-  sls_moments_segment(seg0, nseg, npairs, 0, seg_prob, seg_first, prob_loop, loop_pair, x, y, part, red, sums, tx,
-                      ty);
+  sls_moments_segment(seg0, nseg, npairs, 0, seg_prob, seg_first, prob_loop, loop_pair, x, y, part, red, sums, tx, ty);
 }
 
 __kernel void sls_moments_tail(const uint seg0, const uint nseg, const uint npairs, __global const uint *seg_prob,
                                __global const uint *seg_first, __global const uint *prob_loop,
                                __global const uint *loop_pair, __global const in_t *x, __global const in_t *y,
-                               __global real_t *part, __local real_t *red, __local real_t *sums,
-                               __local real_t *tx, __local real_t *ty)
+                               __global real_t *part, __local real_t *red, __local real_t *sums, __local real_t *tx,
+                               __local real_t *ty)
 {
-  sls_moments_segment(seg0, nseg, npairs, 1, seg_prob, seg_first, prob_loop, loop_pair, x, y, part, red, sums, tx,
-                      ty);
+  sls_moments_segment(seg0, nseg, npairs, 1, seg_prob, seg_first, prob_loop, loop_pair, x, y, part, red, sums, tx, ty);
 }
 
 #ifdef SLS_DOUBLE
@@ -361,13 +355,11 @@ __attribute__((always_inline)) inline void sls_merge_segments(sls_merged_t *M, c
 
 /* The pseudo-areas centred at the problem's centroid: each segment's terms
  * moved from its own centroid, then the loops' wrap-around terms. */
-__attribute__((always_inline)) inline void sls_merge_areas(sls_merged_t *M, const uint s0, const uint s1,
-                                                           const uint nseg, const uint lanes, const uint lb,
-                                                           const uint le, const uint pend,
-                                                           __global const uint *seg_first,
-                                                           __global const uint *loop_pair,
-                                                           __global const real_t *part, __global const in_t *x,
-                                                           __global const in_t *y, const in_t *ox, const in_t *oy)
+__attribute__((always_inline)) inline void
+sls_merge_areas(sls_merged_t *M, const uint s0, const uint s1, const uint nseg, const uint lanes, const uint lb,
+                const uint le, const uint pend, __global const uint *seg_first, __global const uint *loop_pair,
+                __global const real_t *part, __global const in_t *x, __global const in_t *y, const in_t *ox,
+                const in_t *oy)
 {
   uint s, l;
   M->ax = M->ay = (sls_vec3)0;
@@ -375,12 +367,12 @@ __attribute__((always_inline)) inline void sls_merge_areas(sls_merged_t *M, cons
     __global const real_t *P = part + s;
     const uint a = seg_first[s], e = min(a + SLS_SEG_K * lanes, pend - 1);
     const sls_vec3 msx = sls_seg_mean(part, s, nseg, SLS_PT_MX), msy = sls_seg_mean(part, s, nseg, SLS_PT_MY);
-    M->ax += (sls_vec3)(P[(size_t)SLS_PT_AX * nseg], P[(size_t)(SLS_PT_AX + 1) * nseg],
-                        P[(size_t)(SLS_PT_AX + 2) * nseg]) +
-             cross(sls_rel3(x, e, ox) - sls_rel3(x, a, ox), M->mx - msx);
-    M->ay += (sls_vec3)(P[(size_t)SLS_PT_AY * nseg], P[(size_t)(SLS_PT_AY + 1) * nseg],
-                        P[(size_t)(SLS_PT_AY + 2) * nseg]) +
-             cross(sls_rel3(y, e, oy) - sls_rel3(y, a, oy), M->my - msy);
+    M->ax +=
+        (sls_vec3)(P[(size_t)SLS_PT_AX * nseg], P[(size_t)(SLS_PT_AX + 1) * nseg], P[(size_t)(SLS_PT_AX + 2) * nseg]) +
+        cross(sls_rel3(x, e, ox) - sls_rel3(x, a, ox), M->mx - msx);
+    M->ay +=
+        (sls_vec3)(P[(size_t)SLS_PT_AY * nseg], P[(size_t)(SLS_PT_AY + 1) * nseg], P[(size_t)(SLS_PT_AY + 2) * nseg]) +
+        cross(sls_rel3(y, e, oy) - sls_rel3(y, a, oy), M->my - msy);
   }
   for (l = lb; l < le; l++) {
     const uint ls = loop_pair[l], lend = loop_pair[l + 1];
@@ -401,10 +393,9 @@ __attribute__((always_inline)) inline void sls_merge_areas(sls_merged_t *M, cons
  * (too_few_points, bad_value; the solve decides the rest).  Padded
  * problems get an empty record. */
 __kernel void sls_combine(const uint nprob, const uint stride, const uint nseg, const uint lanes,
-                          __global const uint *prob_loop, __global const uint *loop_pair,
-                          __global const uint *prob_seg, __global const uint *seg_first,
-                          __global const in_t *x, __global const in_t *y, __global const real_t *part,
-                          __global real_t *mom, __global int *status)
+                          __global const uint *prob_loop, __global const uint *loop_pair, __global const uint *prob_seg,
+                          __global const uint *seg_first, __global const in_t *x, __global const in_t *y,
+                          __global const real_t *part, __global real_t *mom, __global int *status)
 {
   const uint p = get_global_id(0);
   __global real_t *R = mom + p;
@@ -428,8 +419,8 @@ __kernel void sls_combine(const uint nprob, const uint stride, const uint nseg, 
       oy[k] = y[3 * (size_t)pfirst + k];
     }
     sls_merge_segments(&M, prob_seg[p], prob_seg[p + 1], nseg, part);
-    sls_merge_areas(&M, prob_seg[p], prob_seg[p + 1], nseg, lanes, lb, le, pend, seg_first, loop_pair, part, x, y,
-                    ox, oy);
+    sls_merge_areas(&M, prob_seg[p], prob_seg[p + 1], nseg, lanes, lb, le, pend, seg_first, loop_pair, part, x, y, ox,
+                    oy);
     if (!(M.fin == (real_t)0) && st == SLS_ST_OK)
       st = SLS_ST_BAD_VALUE;
   }

@@ -229,9 +229,8 @@ __attribute__((always_inline)) inline sls_real8 sls_shape8(sls_node8_t p0, sls_n
 }
 
 /* nblk blocks of 8 hexes; fshape and shape hold 8 * nblk results. */
-__kernel void sls_hex_quality(const uint nblk, __global const real_t *xyz,
-                              __global const uint *hex, __global real_t *fshape,
-                              __global real_t *shape)
+__kernel void sls_hex_quality(const uint nblk, __global const real_t *xyz, __global const uint *hex,
+                              __global real_t *fshape, __global real_t *shape)
 {
   const uint g = (uint)get_global_id(0);
   if (g >= nblk)

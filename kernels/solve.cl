@@ -9,31 +9,31 @@
 /* out = C V diag(i0, i1, i2) V^T: C times the (pseudo-)inverse of the
  * symmetric matrix whose eigenvectors are the columns of V and whose
  * inverted (or zeroed) eigenvalues are i0..i2. */
-#define SLS_MUL_PINV(c00, c01, c02, c10, c11, c12, c20, c21, c22, v00, v01, v02, v10, v11, v12,  \
-                     v20, v21, v22, i0, i1, i2, o00, o01, o02, o10, o11, o12, o20, o21, o22)      \
-  do {                                                                                            \
-    real_t pv_b00 = ((c00) * v00 + (c01) * v10 + (c02) * v20) * (i0);                             \
-    real_t pv_b01 = ((c00) * v01 + (c01) * v11 + (c02) * v21) * (i1);                             \
-    real_t pv_b02 = ((c00) * v02 + (c01) * v12 + (c02) * v22) * (i2);                             \
-    real_t pv_b10 = ((c10) * v00 + (c11) * v10 + (c12) * v20) * (i0);                             \
-    real_t pv_b11 = ((c10) * v01 + (c11) * v11 + (c12) * v21) * (i1);                             \
-    real_t pv_b12 = ((c10) * v02 + (c11) * v12 + (c12) * v22) * (i2);                             \
-    real_t pv_b20 = ((c20) * v00 + (c21) * v10 + (c22) * v20) * (i0);                             \
-    real_t pv_b21 = ((c20) * v01 + (c21) * v11 + (c22) * v21) * (i1);                             \
-    real_t pv_b22 = ((c20) * v02 + (c21) * v12 + (c22) * v22) * (i2);                             \
-    o00 = pv_b00 * v00 + pv_b01 * v01 + pv_b02 * v02;                                             \
-    o01 = pv_b00 * v10 + pv_b01 * v11 + pv_b02 * v12;                                             \
-    o02 = pv_b00 * v20 + pv_b01 * v21 + pv_b02 * v22;                                             \
-    o10 = pv_b10 * v00 + pv_b11 * v01 + pv_b12 * v02;                                             \
-    o11 = pv_b10 * v10 + pv_b11 * v11 + pv_b12 * v12;                                             \
-    o12 = pv_b10 * v20 + pv_b11 * v21 + pv_b12 * v22;                                             \
-    o20 = pv_b20 * v00 + pv_b21 * v01 + pv_b22 * v02;                                             \
-    o21 = pv_b20 * v10 + pv_b21 * v11 + pv_b22 * v12;                                             \
-    o22 = pv_b20 * v20 + pv_b21 * v21 + pv_b22 * v22;                                             \
+#define SLS_MUL_PINV(c00, c01, c02, c10, c11, c12, c20, c21, c22, v00, v01, v02, v10, v11, v12, v20, v21, v22, i0, i1, \
+                     i2, o00, o01, o02, o10, o11, o12, o20, o21, o22)                                                  \
+  do {                                                                                                                 \
+    real_t pv_b00 = ((c00)*v00 + (c01)*v10 + (c02)*v20) * (i0);                                                        \
+    real_t pv_b01 = ((c00)*v01 + (c01)*v11 + (c02)*v21) * (i1);                                                        \
+    real_t pv_b02 = ((c00)*v02 + (c01)*v12 + (c02)*v22) * (i2);                                                        \
+    real_t pv_b10 = ((c10)*v00 + (c11)*v10 + (c12)*v20) * (i0);                                                        \
+    real_t pv_b11 = ((c10)*v01 + (c11)*v11 + (c12)*v21) * (i1);                                                        \
+    real_t pv_b12 = ((c10)*v02 + (c11)*v12 + (c12)*v22) * (i2);                                                        \
+    real_t pv_b20 = ((c20)*v00 + (c21)*v10 + (c22)*v20) * (i0);                                                        \
+    real_t pv_b21 = ((c20)*v01 + (c21)*v11 + (c22)*v21) * (i1);                                                        \
+    real_t pv_b22 = ((c20)*v02 + (c21)*v12 + (c22)*v22) * (i2);                                                        \
+    o00 = pv_b00 * v00 + pv_b01 * v01 + pv_b02 * v02;                                                                  \
+    o01 = pv_b00 * v10 + pv_b01 * v11 + pv_b02 * v12;                                                                  \
+    o02 = pv_b00 * v20 + pv_b01 * v21 + pv_b02 * v22;                                                                  \
+    o10 = pv_b10 * v00 + pv_b11 * v01 + pv_b12 * v02;                                                                  \
+    o11 = pv_b10 * v10 + pv_b11 * v11 + pv_b12 * v12;                                                                  \
+    o12 = pv_b10 * v20 + pv_b11 * v21 + pv_b12 * v22;                                                                  \
+    o20 = pv_b20 * v00 + pv_b21 * v01 + pv_b22 * v02;                                                                  \
+    o21 = pv_b20 * v10 + pv_b21 * v11 + pv_b22 * v12;                                                                  \
+    o22 = pv_b20 * v20 + pv_b21 * v21 + pv_b22 * v22;                                                                  \
   } while (0)
 
 /* Field f of the moments record of the current problem. */
-#define SLS_M(f) M[(size_t)(f) * stride]
+#define SLS_M(f) M[(size_t)(f)*stride]
 
 /* Store v as field f of a map record, 0 for a problem without a map. */
 __attribute__((always_inline)) inline void sls_put(__global real_t *R, uint f, uint stride, int ok, real_t v)
@@ -69,8 +69,8 @@ __attribute__((always_inline)) inline void sls_fit_pinv(const real_t n00, const 
   i1 = w1 > tau * w0 ? (real_t)1 / l1 : (real_t)0;
   i2 = w2 > tau * w0 ? (real_t)1 / l2 : (real_t)0;
   *full = w0 > (real_t)0 && w1 > tau * w0 && w2 > tau * w0;
-  SLS_MUL_PINV(c[0], c[1], c[2], c[3], c[4], c[5], c[6], c[7], c[8], e00, e01, e02, e10, e11, e12, e20, e21, e22,
-               i0, i1, i2, f[0], f[1], f[2], f[3], f[4], f[5], f[6], f[7], f[8]);
+  SLS_MUL_PINV(c[0], c[1], c[2], c[3], c[4], c[5], c[6], c[7], c[8], e00, e01, e02, e10, e11, e12, e20, e21, e22, i0,
+               i1, i2, f[0], f[1], f[2], f[3], f[4], f[5], f[6], f[7], f[8]);
 }
 
 /* Table 1, STEPs 3 and 4 for H: uX, uY from the pseudo-normals (case 3a,
@@ -96,11 +96,11 @@ __attribute__((always_inline)) inline void sls_decide_h(__global const real_t *M
   const int oriented = SLS_ABS(dx) >= (real_t)SLS_ORIENT_MIN && SLS_ABS(dy) >= (real_t)SLS_ORIENT_MIN;
   real_t h0, h1, h2;
   o->kc = r <= 1 ? SLS_CASE_3C : (three ? SLS_CASE_3A : SLS_CASE_3B);
-  o->st = o->st != SLS_ST_OK        ? o->st
-          : r <= 1                  ? SLS_ST_DEGENERATE
-          : !has_normals            ? SLS_ST_NO_PSEUDO_NORMAL
-          : (!three && !oriented)   ? SLS_ST_NO_ORIENTATION
-                                    : SLS_ST_OK;
+  o->st = o->st != SLS_ST_OK  ? o->st
+      : r <= 1                ? SLS_ST_DEGENERATE
+      : !has_normals          ? SLS_ST_NO_PSEUDO_NORMAL
+      : (!three && !oriented) ? SLS_ST_NO_ORIENTATION
+                              : SLS_ST_OK;
   o->ux0 = three ? nx0 : fx * sv->v02;
   o->ux1 = three ? nx1 : fx * sv->v12;
   o->ux2 = three ? nx2 : fx * sv->v22;
@@ -124,16 +124,15 @@ __attribute__((always_inline)) inline void sls_decide_hu(__global const real_t *
   const real_t ux0 = U[0], ux1 = U[stride], ux2 = U[(size_t)2 * stride];
   const real_t uy0 = U[(size_t)3 * stride], uy1 = U[(size_t)4 * stride], uy2 = U[(size_t)5 * stride];
   const int ufin = isfinite(ux0) & isfinite(ux1) & isfinite(ux2) & isfinite(uy0) & isfinite(uy1) & isfinite(uy2);
-  const real_t c[9] = {SLS_M(SLS_MF_YX) + uy0 * ux0,     SLS_M(SLS_MF_YX + 1) + uy0 * ux1,
-                       SLS_M(SLS_MF_YX + 2) + uy0 * ux2, SLS_M(SLS_MF_YX + 3) + uy1 * ux0,
-                       SLS_M(SLS_MF_YX + 4) + uy1 * ux1, SLS_M(SLS_MF_YX + 5) + uy1 * ux2,
-                       SLS_M(SLS_MF_YX + 6) + uy2 * ux0, SLS_M(SLS_MF_YX + 7) + uy2 * ux1,
-                       SLS_M(SLS_MF_YX + 8) + uy2 * ux2};
+  const real_t c[9] = {
+      SLS_M(SLS_MF_YX) + uy0 * ux0,     SLS_M(SLS_MF_YX + 1) + uy0 * ux1, SLS_M(SLS_MF_YX + 2) + uy0 * ux2,
+      SLS_M(SLS_MF_YX + 3) + uy1 * ux0, SLS_M(SLS_MF_YX + 4) + uy1 * ux1, SLS_M(SLS_MF_YX + 5) + uy1 * ux2,
+      SLS_M(SLS_MF_YX + 6) + uy2 * ux0, SLS_M(SLS_MF_YX + 7) + uy2 * ux1, SLS_M(SLS_MF_YX + 8) + uy2 * ux2};
   real_t a[9];
   int full;
   sls_fit_pinv(SLS_M(SLS_MF_XX) + ux0 * ux0, SLS_M(SLS_MF_XX + 1) + ux0 * ux1, SLS_M(SLS_MF_XX + 2) + ux0 * ux2,
-               SLS_M(SLS_MF_XX + 3) + ux1 * ux1, SLS_M(SLS_MF_XX + 4) + ux1 * ux2, SLS_M(SLS_MF_XX + 5) + ux2 * ux2,
-               c, tau, a, &full);
+               SLS_M(SLS_MF_XX + 3) + ux1 * ux1, SLS_M(SLS_MF_XX + 4) + ux1 * ux2, SLS_M(SLS_MF_XX + 5) + ux2 * ux2, c,
+               tau, a, &full);
   o->a00 = a[0], o->a01 = a[1], o->a02 = a[2], o->a10 = a[3], o->a11 = a[4], o->a12 = a[5];
   o->a20 = a[6], o->a21 = a[7], o->a22 = a[8];
   o->ux0 = ux0, o->ux1 = ux1, o->ux2 = ux2, o->uy0 = uy0, o->uy1 = uy1, o->uy2 = uy2;
@@ -142,9 +141,8 @@ __attribute__((always_inline)) inline void sls_decide_hu(__global const real_t *
 }
 
 /* The map record of a problem (0 where it has no map), its status, case. */
-__attribute__((always_inline)) inline void sls_store_map(__global real_t *R, const uint stride,
-                                                         const sls_solved_t *o, __global int *status,
-                                                         __global int *kase)
+__attribute__((always_inline)) inline void sls_store_map(__global real_t *R, const uint stride, const sls_solved_t *o,
+                                                         __global int *status, __global int *kase)
 {
   const int ok = o->st == SLS_ST_OK;
   sls_put(R, SLS_PF_A + 0, stride, ok, o->a00);
@@ -181,9 +179,10 @@ __attribute__((always_inline)) inline void sls_store_map(__global real_t *R, con
  * select, and every output is stored unconditionally, so the code the
  * vectoriser sees is a single basic block.  The host pads the problem
  * arrays to the padded global size, so no bounds check is needed either. */
-__attribute__((always_inline)) inline void sls_solve_one(
-    const uint p, const uint stride, const int functional, const real_t tau, __global const real_t *mom,
-    __global const real_t *uin, __global int *status, __global int *kase, __global real_t *map)
+__attribute__((always_inline)) inline void sls_solve_one(const uint p, const uint stride, const int functional,
+                                                         const real_t tau, __global const real_t *mom,
+                                                         __global const real_t *uin, __global int *status,
+                                                         __global int *kase, __global real_t *map)
 {
   __global const real_t *M = mom + p;
   /* centroids relative to the problem's origins ox (cx) and oy (cy) */
@@ -198,11 +197,10 @@ __attribute__((always_inline)) inline void sls_solve_one(
   /* G: sum x~ x~^T = Sxx + m d d^T and sum y~ x~^T = Syx + m d d^T (the
    * cross terms vanish because the centred points sum to zero) */
   const real_t g = functional == SLS_FN_G ? SLS_M(SLS_MF_M) : (real_t)0;
-  const real_t c[9] = {SLS_M(SLS_MF_YX) + g * d0 * d0,     SLS_M(SLS_MF_YX + 1) + g * d0 * d1,
-                       SLS_M(SLS_MF_YX + 2) + g * d0 * d2, SLS_M(SLS_MF_YX + 3) + g * d1 * d0,
-                       SLS_M(SLS_MF_YX + 4) + g * d1 * d1, SLS_M(SLS_MF_YX + 5) + g * d1 * d2,
-                       SLS_M(SLS_MF_YX + 6) + g * d2 * d0, SLS_M(SLS_MF_YX + 7) + g * d2 * d1,
-                       SLS_M(SLS_MF_YX + 8) + g * d2 * d2};
+  const real_t c[9] = {
+      SLS_M(SLS_MF_YX) + g * d0 * d0,     SLS_M(SLS_MF_YX + 1) + g * d0 * d1, SLS_M(SLS_MF_YX + 2) + g * d0 * d2,
+      SLS_M(SLS_MF_YX + 3) + g * d1 * d0, SLS_M(SLS_MF_YX + 4) + g * d1 * d1, SLS_M(SLS_MF_YX + 5) + g * d1 * d2,
+      SLS_M(SLS_MF_YX + 6) + g * d2 * d0, SLS_M(SLS_MF_YX + 7) + g * d2 * d1, SLS_M(SLS_MF_YX + 8) + g * d2 * d2};
   sls_solved_t o;
   sls_svd3_t sv;
   real_t f[9];

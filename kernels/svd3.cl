@@ -59,9 +59,9 @@ __attribute__((always_inline)) inline real_t sls_rsqrt(real_t x)
  * the rotation angle tan 2 theta ~ 2 apq / (app - aqq) to first order;
  * beyond pi/8 it is clamped to pi/8 (a quarter turn, the largest Jacobi
  * rotation).  The sweeps converge as Jacobi's do. */
-__attribute__((always_inline)) inline void sls_fjrot(real_t *app, real_t *aqq, real_t *apq, real_t *arp,
-                                                     real_t *arq, real_t *v0p, real_t *v1p, real_t *v2p,
-                                                     real_t *v0q, real_t *v1q, real_t *v2q)
+__attribute__((always_inline)) inline void sls_fjrot(real_t *app, real_t *aqq, real_t *apq, real_t *arp, real_t *arq,
+                                                     real_t *v0p, real_t *v1p, real_t *v2p, real_t *v0q, real_t *v1q,
+                                                     real_t *v2q)
 {
   const real_t ch0 = 2 * (*app - *aqq), sh0 = *apq, n2 = ch0 * ch0 + sh0 * sh0;
   const int clamp = sh0 * sh0 > (real_t)SLS_TAN2_PI8 * ch0 * ch0, none = n2 < (real_t)SLS_FG_TINY;
@@ -128,9 +128,8 @@ __attribute__((always_inline)) inline void sls_cswap(const int sw, real_t *a, re
 /* Swap columns p and q of B and V when column q of B is the longer, and
  * negate the new column q so that V stays a rotation (B = A V holds). */
 __attribute__((always_inline)) inline void sls_fsort(real_t *np, real_t *nq, real_t *b0p, real_t *b1p, real_t *b2p,
-                                                     real_t *b0q, real_t *b1q, real_t *b2q, real_t *v0p,
-                                                     real_t *v1p, real_t *v2p, real_t *v0q, real_t *v1q,
-                                                     real_t *v2q)
+                                                     real_t *b0q, real_t *b1q, real_t *b2q, real_t *v0p, real_t *v1p,
+                                                     real_t *v2p, real_t *v0q, real_t *v1q, real_t *v2q)
 {
   const int sw = *np < *nq;
   real_t t;
@@ -148,9 +147,9 @@ __attribute__((always_inline)) inline void sls_fsort(real_t *np, real_t *nq, rea
 /* One Givens rotation of rows p, q of B that zeroes bqk (bpk the pivot,
  * the other two columns' entries alongside), accumulated into the columns
  * p, q of U (U <- U G^T). */
-__attribute__((always_inline)) inline void sls_fgivens(real_t *bpk, real_t *bqk, real_t *bp1, real_t *bq1,
-                                                       real_t *bp2, real_t *bq2, real_t *u0p, real_t *u1p,
-                                                       real_t *u2p, real_t *u0q, real_t *u1q, real_t *u2q)
+__attribute__((always_inline)) inline void sls_fgivens(real_t *bpk, real_t *bqk, real_t *bp1, real_t *bq1, real_t *bp2,
+                                                       real_t *bq2, real_t *u0p, real_t *u1p, real_t *u2p, real_t *u0q,
+                                                       real_t *u1q, real_t *u2q)
 {
   const real_t a = *bpk, b = *bqk, n2 = a * a + b * b;
   const int tiny = n2 < (real_t)SLS_FG_TINY;
@@ -207,8 +206,8 @@ __attribute__((always_inline)) inline sls_svd3_t sls_svd3_fast(real_t a00, real_
   sls_svd3_t o;
   /* A scaled to unit Frobenius norm: A^T A then neither overflows nor
    * underflows in float */
-  const real_t fr = a00 * a00 + a01 * a01 + a02 * a02 + a10 * a10 + a11 * a11 + a12 * a12 + a20 * a20 +
-                    a21 * a21 + a22 * a22;
+  const real_t fr =
+      a00 * a00 + a01 * a01 + a02 * a02 + a10 * a10 + a11 * a11 + a12 * a12 + a20 * a20 + a21 * a21 + a22 * a22;
   const real_t f = fr > (real_t)0 ? sls_rsqrt(fr) : (real_t)1, fi = fr > (real_t)0 ? fr * f : (real_t)0;
   const real_t b00 = a00 * f, b01 = a01 * f, b02 = a02 * f, b10 = a10 * f, b11 = a11 * f, b12 = a12 * f;
   const real_t b20 = a20 * f, b21 = a21 * f, b22 = a22 * f;
@@ -267,9 +266,8 @@ __attribute__((always_inline)) inline sls_svd3_t sls_svd3_fast(real_t a00, real_
 
 /* The route of the precision: exact Jacobi in double (SLS_SVD3), the
  * approximate one above in float. */
-__attribute__((always_inline)) inline sls_svd3_t sls_svd3_of(real_t a00, real_t a01, real_t a02, real_t a10,
-                                                             real_t a11, real_t a12, real_t a20, real_t a21,
-                                                             real_t a22)
+__attribute__((always_inline)) inline sls_svd3_t sls_svd3_of(real_t a00, real_t a01, real_t a02, real_t a10, real_t a11,
+                                                             real_t a12, real_t a20, real_t a21, real_t a22)
 {
 #ifdef SLS_DOUBLE
   sls_svd3_t o;
@@ -289,22 +287,34 @@ __attribute__((always_inline)) inline sls_svd3_t sls_svd3_of(real_t a00, real_t 
  * loop vectoriser that PoCL relies on across work-items gives up ("instruction
  * return type cannot be vectorized"); planes also make every access
  * unit-stride across work-items. */
-__kernel void sls_svd3(const uint n, __global const real_t *a, __global real_t *s,
-                       __global real_t *u, __global real_t *v)
+__kernel void sls_svd3(const uint n, __global const real_t *a, __global real_t *s, __global real_t *u,
+                       __global real_t *v)
 {
   /* padded work-items redo the last matrix and store the same values:
    * a clamp instead of an early return keeps the kernel one basic block */
   const uint i = min((uint)get_global_id(0), n - 1);
-  const sls_svd3_t o = sls_svd3_of(a[i], a[(size_t)n + i], a[(size_t)2 * n + i], a[(size_t)3 * n + i],
-                                   a[(size_t)4 * n + i], a[(size_t)5 * n + i], a[(size_t)6 * n + i],
-                                   a[(size_t)7 * n + i], a[(size_t)8 * n + i]);
+  const sls_svd3_t o =
+      sls_svd3_of(a[i], a[(size_t)n + i], a[(size_t)2 * n + i], a[(size_t)3 * n + i], a[(size_t)4 * n + i],
+                  a[(size_t)5 * n + i], a[(size_t)6 * n + i], a[(size_t)7 * n + i], a[(size_t)8 * n + i]);
   s[i] = o.s0;
   s[(size_t)n + i] = o.s1;
   s[(size_t)2 * n + i] = o.s2;
-  u[i] = o.u00; u[(size_t)n + i] = o.u01; u[(size_t)2 * n + i] = o.u02;
-  u[(size_t)3 * n + i] = o.u10; u[(size_t)4 * n + i] = o.u11; u[(size_t)5 * n + i] = o.u12;
-  u[(size_t)6 * n + i] = o.u20; u[(size_t)7 * n + i] = o.u21; u[(size_t)8 * n + i] = o.u22;
-  v[i] = o.v00; v[(size_t)n + i] = o.v01; v[(size_t)2 * n + i] = o.v02;
-  v[(size_t)3 * n + i] = o.v10; v[(size_t)4 * n + i] = o.v11; v[(size_t)5 * n + i] = o.v12;
-  v[(size_t)6 * n + i] = o.v20; v[(size_t)7 * n + i] = o.v21; v[(size_t)8 * n + i] = o.v22;
+  u[i] = o.u00;
+  u[(size_t)n + i] = o.u01;
+  u[(size_t)2 * n + i] = o.u02;
+  u[(size_t)3 * n + i] = o.u10;
+  u[(size_t)4 * n + i] = o.u11;
+  u[(size_t)5 * n + i] = o.u12;
+  u[(size_t)6 * n + i] = o.u20;
+  u[(size_t)7 * n + i] = o.u21;
+  u[(size_t)8 * n + i] = o.u22;
+  v[i] = o.v00;
+  v[(size_t)n + i] = o.v01;
+  v[(size_t)2 * n + i] = o.v02;
+  v[(size_t)3 * n + i] = o.v10;
+  v[(size_t)4 * n + i] = o.v11;
+  v[(size_t)5 * n + i] = o.v12;
+  v[(size_t)6 * n + i] = o.v20;
+  v[(size_t)7 * n + i] = o.v21;
+  v[(size_t)8 * n + i] = o.v22;
 }

@@ -135,13 +135,11 @@ __attribute__((always_inline)) inline sls_real3 sls_correction_kept(__global con
   return (sls_real3)(x / sw, y / sw, z / sw);
 }
 
-__kernel void sls_sweep_inner(const uint nitems, __global const uint *item_vol,
-                              __global const uint *item_first, __global const uint *desc,
-                              __global const uint *qidx, __global const real_t *caps,
-                              __global const real_t *bpos, __global const real_t *maps,
-                              __global const real_t *res, __global const real_t *wk,
-                              __global real_t *nodes, __global real_t *scratch, const int advancing,
-                              const int correct, const int keep_weights)
+__kernel void sls_sweep_inner(const uint nitems, __global const uint *item_vol, __global const uint *item_first,
+                              __global const uint *desc, __global const uint *qidx, __global const real_t *caps,
+                              __global const real_t *bpos, __global const real_t *maps, __global const real_t *res,
+                              __global const real_t *wk, __global real_t *nodes, __global real_t *scratch,
+                              const int advancing, const int correct, const int keep_weights)
 {
   uint gid = get_global_id(0);
   if (gid >= nitems)
@@ -194,8 +192,7 @@ __kernel void sls_sweep_inner(const uint nitems, __global const uint *item_vol,
 /* The kept-weights correction of 4 inner nodes for one layer: the
  * residual block (3 B reals) comes from the cache once for the 4 nodes. */
 __attribute__((always_inline)) inline void sls_correction_kept4(__global real_t *const *wrow, const real_t *sw,
-                                                                __global const real_t *rs, uint B,
-                                                                sls_real3 *corr)
+                                                                __global const real_t *rs, uint B, sls_real3 *corr)
 {
   sls_real8 ax[4], ay[4], az[4];
   uint c, n, t;
@@ -233,12 +230,10 @@ __attribute__((always_inline)) inline void sls_correction_kept4(__global real_t 
  * order, so the results are the same bits.  Work-item g of volume v takes
  * the inner nodes 4 (g - item_first[v]) .. + 3; past the volume's last
  * inner node it repeats that node and writes nothing for it. */
-__kernel void sls_sweep_caps4(const uint nitems, __global const uint *item_vol,
-                              __global const uint *item_first, __global const uint *desc,
-                              __global const uint *qidx, __global const real_t *caps,
-                              __global const real_t *bpos, __global const real_t *maps,
-                              __global const real_t *res, __global const real_t *wk,
-                              __global real_t *nodes, __global real_t *scratch)
+__kernel void sls_sweep_caps4(const uint nitems, __global const uint *item_vol, __global const uint *item_first,
+                              __global const uint *desc, __global const uint *qidx, __global const real_t *caps,
+                              __global const real_t *bpos, __global const real_t *maps, __global const real_t *res,
+                              __global const real_t *wk, __global real_t *nodes, __global real_t *scratch)
 {
   uint gid = get_global_id(0);
   if (gid >= nitems)

@@ -10,22 +10,22 @@
 
 /* desc[SLS_SD_COUNT * v + SLS_SD_...]: volume v of the chunk. */
 enum sls_sweep_desc {
-  SLS_SD_OUT = 0,  /* first output point: inner node jj of layer k (1 <= k <= L-1)
-                    * goes to nodes[SLS_SD_OUT + (k-1) Q + jj] */
-  SLS_SD_N,        /* cap nodes */
-  SLS_SD_Q,        /* inner cap nodes */
-  SLS_SD_L,        /* element layers */
-  SLS_SD_B,        /* boundary nodes per layer */
-  SLS_SD_QIDX,     /* first entry in qidx (cap node of each inner node) */
-  SLS_SD_BPOS,     /* first boundary block: layer k's is bpos[3 (BPOS + k B) ..],
-                    * B x, then B y, then B z; k = 0 .. L */
-  SLS_SD_MAPS,     /* first map slot: slot dir (L-1) + (k-1), dir 0 and 1 */
-  SLS_SD_CAPS,     /* first cap node: the source cap, the target cap right after */
-  SLS_SD_WEIGHTS,  /* first layer weight w_k, k = 0 .. L */
-  SLS_SD_RES,      /* first residual row: slot s' has the block res[3 (RES + s' B) ..],
-                    * laid out as the boundary blocks */
-  SLS_SD_SCRATCH,  /* first scratch real (caps mode keeping the weights): inner
-                    * node jj's row of B weights is scratch[SCRATCH + jj B ..] */
+  SLS_SD_OUT = 0, /* first output point: inner node jj of layer k (1 <= k <= L-1)
+                   * goes to nodes[SLS_SD_OUT + (k-1) Q + jj] */
+  SLS_SD_N,       /* cap nodes */
+  SLS_SD_Q,       /* inner cap nodes */
+  SLS_SD_L,       /* element layers */
+  SLS_SD_B,       /* boundary nodes per layer */
+  SLS_SD_QIDX,    /* first entry in qidx (cap node of each inner node) */
+  SLS_SD_BPOS,    /* first boundary block: layer k's is bpos[3 (BPOS + k B) ..],
+                   * B x, then B y, then B z; k = 0 .. L */
+  SLS_SD_MAPS,    /* first map slot: slot dir (L-1) + (k-1), dir 0 and 1 */
+  SLS_SD_CAPS,    /* first cap node: the source cap, the target cap right after */
+  SLS_SD_WEIGHTS, /* first layer weight w_k, k = 0 .. L */
+  SLS_SD_RES,     /* first residual row: slot s' has the block res[3 (RES + s' B) ..],
+                   * laid out as the boundary blocks */
+  SLS_SD_SCRATCH, /* first scratch real (caps mode keeping the weights): inner
+                   * node jj's row of B weights is scratch[SCRATCH + jj B ..] */
   SLS_SD_COUNT
 };
 

@@ -39,10 +39,7 @@ static int jl_lit(json_lint_t *j, const char *s)
   return 1;
 }
 
-static int jl_hex(char c)
-{
-  return (c >= '0' && c <= '9') || (c >= 'a' && c <= 'f') || (c >= 'A' && c <= 'F');
-}
+static int jl_hex(char c) { return (c >= '0' && c <= '9') || (c >= 'a' && c <= 'f') || (c >= 'A' && c <= 'F'); }
 
 static int jl_string(json_lint_t *j)
 {
@@ -174,9 +171,18 @@ static int jl_value(json_lint_t *j)
     if (!jl_string(j))
       return 0;
     break;
-  case 't': if (!jl_lit(j, "true")) return 0; break;
-  case 'f': if (!jl_lit(j, "false")) return 0; break;
-  case 'n': if (!jl_lit(j, "null")) return 0; break;
+  case 't':
+    if (!jl_lit(j, "true"))
+      return 0;
+    break;
+  case 'f':
+    if (!jl_lit(j, "false"))
+      return 0;
+    break;
+  case 'n':
+    if (!jl_lit(j, "null"))
+      return 0;
+    break;
   default:
     if (!jl_number(j))
       return 0;
@@ -187,8 +193,7 @@ static int jl_value(json_lint_t *j)
 
 /* 1 when [s, s+n) is exactly one JSON object (whitespace around allowed).
  * nums (capacity cap) may be NULL. */
-static int json_lint_object(const char *s, size_t n, double *nums, size_t cap, size_t *nnum,
-                            const char **err)
+static int json_lint_object(const char *s, size_t n, double *nums, size_t cap, size_t *nnum, const char **err)
 {
   json_lint_t j;
   memset(&j, 0, sizeof j);

@@ -19,14 +19,14 @@
 
 static int sls_test_failures = 0;
 
-#define CHECK(cond, ...)                                                                           \
-  do {                                                                                             \
-    if (!(cond)) {                                                                                 \
-      fprintf(stderr, "%s:%d: CHECK(%s) failed: ", __FILE__, __LINE__, #cond);                    \
-      fprintf(stderr, __VA_ARGS__);                                                                \
-      fputc('\n', stderr);                                                                         \
-      sls_test_failures++;                                                                         \
-    }                                                                                              \
+#define CHECK(cond, ...)                                                                                               \
+  do {                                                                                                                 \
+    if (!(cond)) {                                                                                                     \
+      fprintf(stderr, "%s:%d: CHECK(%s) failed: ", __FILE__, __LINE__, #cond);                                         \
+      fprintf(stderr, __VA_ARGS__);                                                                                    \
+      fputc('\n', stderr);                                                                                             \
+      sls_test_failures++;                                                                                             \
+    }                                                                                                                  \
   } while (0)
 
 static inline int sls_close(double x, double ref, double atol, double rtol)
@@ -34,18 +34,24 @@ static inline int sls_close(double x, double ref, double atol, double rtol)
   return fabs(x - ref) <= atol + rtol * fabs(ref);
 }
 
-#define CHECK_CLOSE(x, ref, atol, rtol)                                                            \
-  CHECK(sls_close((x), (ref), (atol), (rtol)), "%s = %.17g, expected %.17g (atol %g, rtol %g)",   \
-        #x, (double)(x), (double)(ref), (double)(atol), (double)(rtol))
+#define CHECK_CLOSE(x, ref, atol, rtol)                                                                                \
+  CHECK(sls_close((x), (ref), (atol), (rtol)), "%s = %.17g, expected %.17g (atol %g, rtol %g)", #x, (double)(x),       \
+        (double)(ref), (double)(atol), (double)(rtol))
 
 /* Row-major rotation by angle about axis (Rodrigues). */
 static inline void sls_test_rotation(const double axis[3], double angle, double R[9])
 {
   double n = sqrt(axis[0] * axis[0] + axis[1] * axis[1] + axis[2] * axis[2]);
   double x = axis[0] / n, y = axis[1] / n, z = axis[2] / n, c = cos(angle), s = sin(angle), C = 1 - c;
-  R[0] = c + x * x * C;     R[1] = x * y * C - z * s; R[2] = x * z * C + y * s;
-  R[3] = y * x * C + z * s; R[4] = c + y * y * C;     R[5] = y * z * C - x * s;
-  R[6] = z * x * C - y * s; R[7] = z * y * C + x * s; R[8] = c + z * z * C;
+  R[0] = c + x * x * C;
+  R[1] = x * y * C - z * s;
+  R[2] = x * z * C + y * s;
+  R[3] = y * x * C + z * s;
+  R[4] = c + y * y * C;
+  R[5] = y * z * C - x * s;
+  R[6] = z * x * C - y * s;
+  R[7] = z * y * C + x * s;
+  R[8] = c + z * z * C;
 }
 
 typedef enum { SLS_TB_REFERENCE, SLS_TB_OPENCL } sls_test_backend_t;
@@ -83,8 +89,8 @@ static inline void sls_test_init(sls_test_ctx_t *ctx, int argc, char **argv)
 
 static inline void sls_test_done(sls_test_ctx_t *ctx) { sls_opencl_destroy(ctx->cl); }
 
-static inline sls_status_t sls_test_project(sls_test_ctx_t *ctx, const sls_batch_view_t *b,
-                                            const sls_options_t *opt, sls_result_t *res, double *mapped)
+static inline sls_status_t sls_test_project(sls_test_ctx_t *ctx, const sls_batch_view_t *b, const sls_options_t *opt,
+                                            sls_result_t *res, double *mapped)
 {
   if (ctx->kind == SLS_TB_OPENCL)
     return sls_project_opencl(ctx->cl, b, opt, res, mapped);

@@ -9,9 +9,9 @@
 #define M_PI 3.14159265358979323846
 #endif
 
-static const char *const kind_names[SLS_TG_KIND_COUNT] = {
-  "nonplanar", "planarX", "planarY", "planarXY", "nearAbove", "nearBelow", "holes",
-  "rigid",     "collinear", "figure8", "noOrient", "tooFew", "badValue"};
+static const char *const kind_names[SLS_TG_KIND_COUNT] = {"nonplanar", "planarX", "planarY", "planarXY",  "nearAbove",
+                                                          "nearBelow", "holes",   "rigid",   "collinear", "figure8",
+                                                          "noOrient",  "tooFew",  "badValue"};
 
 void sls_testgen_seed(sls_testgen_rng_t *r, uint64_t seed) { r->s = seed ^ 0x9E3779B97F4A7C15ull; }
 
@@ -28,10 +28,7 @@ double sls_testgen_uniform01(sls_testgen_rng_t *r)
   return (double)(sls_testgen_next(r) >> 11) * (1.0 / 9007199254740992.0);
 }
 
-static double unif(sls_testgen_rng_t *r, double a, double b)
-{
-  return a + (b - a) * sls_testgen_uniform01(r);
-}
+static double unif(sls_testgen_rng_t *r, double a, double b) { return a + (b - a) * sls_testgen_uniform01(r); }
 
 static double gauss(sls_testgen_rng_t *r)
 {
@@ -64,10 +61,19 @@ static void rand_rotation(sls_testgen_rng_t *r, double R[9])
 {
   double q0 = gauss(r), q1 = gauss(r), q2 = gauss(r), q3 = gauss(r);
   double n = sqrt(q0 * q0 + q1 * q1 + q2 * q2 + q3 * q3);
-  q0 /= n; q1 /= n; q2 /= n; q3 /= n;
-  R[0] = 1 - 2 * (q2 * q2 + q3 * q3); R[1] = 2 * (q1 * q2 - q0 * q3); R[2] = 2 * (q1 * q3 + q0 * q2);
-  R[3] = 2 * (q1 * q2 + q0 * q3); R[4] = 1 - 2 * (q1 * q1 + q3 * q3); R[5] = 2 * (q2 * q3 - q0 * q1);
-  R[6] = 2 * (q1 * q3 - q0 * q2); R[7] = 2 * (q2 * q3 + q0 * q1); R[8] = 1 - 2 * (q1 * q1 + q2 * q2);
+  q0 /= n;
+  q1 /= n;
+  q2 /= n;
+  q3 /= n;
+  R[0] = 1 - 2 * (q2 * q2 + q3 * q3);
+  R[1] = 2 * (q1 * q2 - q0 * q3);
+  R[2] = 2 * (q1 * q3 + q0 * q2);
+  R[3] = 2 * (q1 * q2 + q0 * q3);
+  R[4] = 1 - 2 * (q1 * q1 + q3 * q3);
+  R[5] = 2 * (q2 * q3 - q0 * q1);
+  R[6] = 2 * (q1 * q3 - q0 * q2);
+  R[7] = 2 * (q2 * q3 + q0 * q1);
+  R[8] = 1 - 2 * (q1 * q1 + q2 * q2);
 }
 
 static void mat_vec(const double M[9], const double v[3], double o[3])
@@ -90,23 +96,25 @@ static void unit_tilt(sls_testgen_rng_t *r, const double R[9], double out[3])
   double l[3] = {0.3 * gauss(r), 0.3 * gauss(r), 1.0}, n;
   mat_vec(R, l, out);
   n = sqrt(out[0] * out[0] + out[1] * out[1] + out[2] * out[2]);
-  out[0] /= n; out[1] /= n; out[2] /= n;
+  out[0] /= n;
+  out[1] /= n;
+  out[2] /= n;
 }
 
 typedef struct shape {
-  double bu, bv;       /* semi-axes */
-  double wob, wph;     /* radius wobble amplitude and phase */
-  int wk;              /* wobble frequency */
-  double hx, hy;       /* bump amplitudes for X and Y (0 = planar) */
-  double hph;          /* bump phase */
-  double tilt;         /* extra h = tilt * cos(theta) term (NO_ORIENT) */
-  int exact;           /* uniform theta grid, pure ellipse */
+  double bu, bv;   /* semi-axes */
+  double wob, wph; /* radius wobble amplitude and phase */
+  int wk;          /* wobble frequency */
+  double hx, hy;   /* bump amplitudes for X and Y (0 = planar) */
+  double hph;      /* bump phase */
+  double tilt;     /* extra h = tilt * cos(theta) term (NO_ORIENT) */
+  int exact;       /* uniform theta grid, pure ellipse */
 } shape_t;
 
 #define TG_MAX_LOOPS 4
 
-sls_status_t sls_testgen_problem(sls_batch_t *b, sls_testgen_kind_t kind, size_t m, size_t q,
-                                 size_t index, sls_testgen_rng_t *rng)
+sls_status_t sls_testgen_problem(sls_batch_t *b, sls_testgen_kind_t kind, size_t m, size_t q, size_t index,
+                                 sls_testgen_rng_t *rng)
 {
   char name[64];
   shape_t sh;
@@ -133,7 +141,8 @@ sls_status_t sls_testgen_problem(sls_batch_t *b, sls_testgen_kind_t kind, size_t
   switch (kind) {
   case SLS_TG_PLANAR_X: sh.hx = 0; break;
   case SLS_TG_PLANAR_Y: sh.hy = 0; break;
-  case SLS_TG_PLANAR_XY: case SLS_TG_COLLINEAR: sh.hx = sh.hy = 0; break;
+  case SLS_TG_PLANAR_XY:
+  case SLS_TG_COLLINEAR: sh.hx = sh.hy = 0; break;
   case SLS_TG_FIGURE8:
     /* an even uniform grid makes the two lobes cancel exactly */
     sh.hx = sh.hy = 0;
@@ -142,7 +151,8 @@ sls_status_t sls_testgen_problem(sls_batch_t *b, sls_testgen_kind_t kind, size_t
     if (m < 6)
       m = 6;
     break;
-  case SLS_TG_NEAR_ABOVE: case SLS_TG_NEAR_BELOW:
+  case SLS_TG_NEAR_ABOVE:
+  case SLS_TG_NEAR_BELOW:
     /* on a uniform grid of n >= 5 angles cos(2 theta) is orthogonal to 1,
      * cos theta and sin theta, so for the pure ellipse (bu = 1 >= bv) the
      * singular values of the centred X are sqrt(n/2) (1, bv, h) exactly:
@@ -163,7 +173,10 @@ sls_status_t sls_testgen_problem(sls_batch_t *b, sls_testgen_kind_t kind, size_t
     if (m < 12)
       m = 12;
     break;
-  case SLS_TG_RIGID: affine = 0; sh.hy = sh.hx; break;
+  case SLS_TG_RIGID:
+    affine = 0;
+    sh.hy = sh.hx;
+    break;
   default: break;
   }
   if (m < 3 && kind != SLS_TG_TOO_FEW)
@@ -241,8 +254,8 @@ sls_status_t sls_testgen_problem(sls_batch_t *b, sls_testgen_kind_t kind, size_t
   }
   /* X = o + s R0 L, Y = oy + sy R1 E L' (L, L' the local loops) */
   mat_mul(R1, E, M);
-  if (kind == SLS_TG_NONPLANAR || kind == SLS_TG_PLANAR_X || kind == SLS_TG_PLANAR_Y ||
-      kind == SLS_TG_PLANAR_XY || kind == SLS_TG_HOLES)
+  if (kind == SLS_TG_NONPLANAR || kind == SLS_TG_PLANAR_X || kind == SLS_TG_PLANAR_Y || kind == SLS_TG_PLANAR_XY ||
+      kind == SLS_TG_HOLES)
     noise = pow(10.0, unif(rng, -10, -4));
   if (kind == SLS_TG_BAD_VALUE)
     bad_at = (int)(sls_testgen_next(rng) % 3);
@@ -281,8 +294,7 @@ sls_status_t sls_testgen_problem(sls_batch_t *b, sls_testgen_kind_t kind, size_t
         lx[3 * j + 2] = sh.hx * hb + sh.tilt * cos(th);
         ly[3 * j] = u + noise * gauss(rng);
         ly[3 * j + 1] = v + noise * gauss(rng);
-        ly[3 * j + 2] = sh.hy * hb + sh.tilt * cos(th) +
-                        ((sh.hy != 0) ? noise * gauss(rng) : 0.0);
+        ly[3 * j + 2] = sh.hy * hb + sh.tilt * cos(th) + ((sh.hy != 0) ? noise * gauss(rng) : 0.0);
       }
       for (j = 0; j < blk; j++) {
         double X[3], Y[3], w[3];
@@ -347,8 +359,7 @@ static size_t draw_m(sls_testgen_rng_t *r)
 sls_status_t sls_testgen_mixed(sls_batch_t *b, size_t nproblems, uint64_t seed)
 {
   /* weights per kind, out of 1000 */
-  static const int weight[SLS_TG_KIND_COUNT] = {220, 120, 100, 120, 60, 60, 100, 100, 30, 30, 30,
-                                                15, 15};
+  static const int weight[SLS_TG_KIND_COUNT] = {220, 120, 100, 120, 60, 60, 100, 100, 30, 30, 30, 15, 15};
   sls_testgen_rng_t rng;
   size_t p;
   sls_status_t st;
@@ -371,8 +382,7 @@ sls_status_t sls_testgen_mixed(sls_batch_t *b, size_t nproblems, uint64_t seed)
   return SLS_OK;
 }
 
-sls_status_t sls_testgen_uniform(sls_batch_t *b, size_t nproblems, size_t m, size_t q,
-                                 uint64_t seed)
+sls_status_t sls_testgen_uniform(sls_batch_t *b, size_t nproblems, size_t m, size_t q, uint64_t seed)
 {
   sls_testgen_rng_t rng;
   size_t p;

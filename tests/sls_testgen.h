@@ -48,8 +48,8 @@ int sls_testgen_kind_of(const char *name);
  * raise it to its minimum) and q inner points.  Every problem also gets
  * user uX, uY (for SLS_FUNCTIONAL_H_USER): unit vectors tilted from the
  * local normals. */
-sls_status_t sls_testgen_problem(sls_batch_t *b, sls_testgen_kind_t kind, size_t m, size_t q,
-                                 size_t index, sls_testgen_rng_t *rng);
+sls_status_t sls_testgen_problem(sls_batch_t *b, sls_testgen_kind_t kind, size_t m, size_t q, size_t index,
+                                 sls_testgen_rng_t *rng);
 
 /* Append nproblems problems mixing all kinds, m mostly small (3 .. 32) with
  * some up to 256 and a few up to 2000, 0 .. 8 inner points each. */
@@ -57,7 +57,6 @@ sls_status_t sls_testgen_mixed(sls_batch_t *b, size_t nproblems, uint64_t seed);
 
 /* Append nproblems non-planar problems (kind SLS_TG_NONPLANAR) with exactly
  * m pairs in one loop and q inner points each (for benchmarks). */
-sls_status_t sls_testgen_uniform(sls_batch_t *b, size_t nproblems, size_t m, size_t q,
-                                 uint64_t seed);
+sls_status_t sls_testgen_uniform(sls_batch_t *b, size_t nproblems, size_t m, size_t q, uint64_t seed);
 
 #endif

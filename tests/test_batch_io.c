@@ -59,45 +59,43 @@ static void parse_bad(const char *text, unsigned line, const char *want)
       st = sls_batch_read_file(f, "t.batch", 0, &b, err, sizeof err);
       fclose(f);
     }
-    CHECK(st == SLS_ERR_PARSE, "[%s] expected parse_error, got %s (%s) for:\n%s",
-          pass ? "file" : "memory", sls_status_string(st), err, text);
+    CHECK(st == SLS_ERR_PARSE, "[%s] expected parse_error, got %s (%s) for:\n%s", pass ? "file" : "memory",
+          sls_status_string(st), err, text);
     CHECK(b == NULL, "no batch on failure");
     CHECK(strncmp(err, prefix, strlen(prefix)) == 0, "[%s] message '%s' should start with '%s'",
           pass ? "file" : "memory", err, prefix);
-    CHECK(strstr(err, want) != NULL, "[%s] message '%s' should contain '%s'",
-          pass ? "file" : "memory", err, want);
+    CHECK(strstr(err, want) != NULL, "[%s] message '%s' should contain '%s'", pass ? "file" : "memory", err, want);
     sls_batch_destroy(b);
     b = NULL;
   }
 }
 
-static const char *good =
-  "# a comment before the header\n"
-  "\n"
-  "sweepls-batch 1   # trailing comment\n"
-  "problem sq\r\n"
-  "loop 4\n"
-  "0 0 0  0 0 1\n"
-  "1 0 0  1 0 1\n"
-  "   # a comment between data lines\n"
-  "\n"
-  "1 1 0  1 1 1\n"
-  "0 1 0  0 1 1 # data line with a comment\n"
-  "loop 3\n"
-  "0.25 0.25 0  0.25 0.25 1\n"
-  "0.5 0.75 0   0.5 0.75 1\n"
-  "0.75 0.25 0  0.75 0.25 1\n"
-  "inner 2\n"
-  "0.1 0.2 0\n"
-  "1e-3 -0x1p-2 0\n"
-  "end\n"
-  "problem no-inner\n"
-  "\tloop 3\n"
-  "1 2 3 4 5 6\n"
-  "7 8 9 10 11 12\n"
-  "nan inf -inf 1e400 -0 5e-324\n"
-  "user 0 0 1  0 0 -1\n"
-  "end";
+static const char *good = "# a comment before the header\n"
+                          "\n"
+                          "sweepls-batch 1   # trailing comment\n"
+                          "problem sq\r\n"
+                          "loop 4\n"
+                          "0 0 0  0 0 1\n"
+                          "1 0 0  1 0 1\n"
+                          "   # a comment between data lines\n"
+                          "\n"
+                          "1 1 0  1 1 1\n"
+                          "0 1 0  0 1 1 # data line with a comment\n"
+                          "loop 3\n"
+                          "0.25 0.25 0  0.25 0.25 1\n"
+                          "0.5 0.75 0   0.5 0.75 1\n"
+                          "0.75 0.25 0  0.75 0.25 1\n"
+                          "inner 2\n"
+                          "0.1 0.2 0\n"
+                          "1e-3 -0x1p-2 0\n"
+                          "end\n"
+                          "problem no-inner\n"
+                          "\tloop 3\n"
+                          "1 2 3 4 5 6\n"
+                          "7 8 9 10 11 12\n"
+                          "nan inf -inf 1e400 -0 5e-324\n"
+                          "user 0 0 1  0 0 -1\n"
+                          "end";
 
 static void test_accepts(void)
 {
@@ -107,13 +105,12 @@ static void test_accepts(void)
     return;
   v = sls_batch_view(b);
   CHECK(v.nproblems == 2, "%zu problems", v.nproblems);
-  CHECK(!strcmp(sls_batch_name(b, 0), "sq") && !strcmp(sls_batch_name(b, 1), "no-inner"),
-        "names '%s' '%s'", sls_batch_name(b, 0), sls_batch_name(b, 1));
+  CHECK(!strcmp(sls_batch_name(b, 0), "sq") && !strcmp(sls_batch_name(b, 1), "no-inner"), "names '%s' '%s'",
+        sls_batch_name(b, 0), sls_batch_name(b, 1));
   CHECK(v.loop_ptr[1] == 2 && v.loop_ptr[2] == 3, "loops %zu %zu", v.loop_ptr[1], v.loop_ptr[2]);
-  CHECK(v.pair_ptr[1] == 4 && v.pair_ptr[2] == 7 && v.pair_ptr[3] == 10, "pairs %zu %zu %zu",
-        v.pair_ptr[1], v.pair_ptr[2], v.pair_ptr[3]);
-  CHECK(v.inner_ptr[1] == 2 && v.inner_ptr[2] == 2, "inner %zu %zu", v.inner_ptr[1],
-        v.inner_ptr[2]);
+  CHECK(v.pair_ptr[1] == 4 && v.pair_ptr[2] == 7 && v.pair_ptr[3] == 10, "pairs %zu %zu %zu", v.pair_ptr[1],
+        v.pair_ptr[2], v.pair_ptr[3]);
+  CHECK(v.inner_ptr[1] == 2 && v.inner_ptr[2] == 2, "inner %zu %zu", v.inner_ptr[1], v.inner_ptr[2]);
   CHECK(v.x[3 * 5 + 1] == 0.75 && v.y[3 * 5 + 2] == 1.0, "values of pair 5");
   CHECK(v.z[3 * 1 + 0] == 1e-3 && v.z[3 * 1 + 1] == -0.25, "hex float in inner");
   CHECK(v.x[3 * 7] == 1 && v.y[3 * 8 + 2] == 12, "problem 2 values");
@@ -132,8 +129,7 @@ static void test_accepts(void)
   CHECK(b && sls_batch_nproblems(b) == 2, "problems without points");
   sls_batch_destroy(b);
   /* H-user: every problem has its user line */
-  b = parse_ok("sweepls-batch 1\nproblem a\nuser 1 0 0 1 0 0\nloop 0\nend\n",
-               SLS_BATCH_READ_REQUIRE_USER);
+  b = parse_ok("sweepls-batch 1\nproblem a\nuser 1 0 0 1 0 0\nloop 0\nend\n", SLS_BATCH_READ_REQUIRE_USER);
   sls_batch_destroy(b);
 }
 
@@ -152,10 +148,8 @@ static void test_rejects(void)
   /* truncated inside a loop and inside a problem */
   parse_bad("sweepls-batch 1\nproblem a\nloop 3\n0 0 0 0 0 1\n1 0 0 1 0 1\n", 5,
             "unexpected end of file: expected pair 3 of 3 of loop 1 of problem 'a'");
-  parse_bad("sweepls-batch 1\nproblem a\nloop 1\n0 0 0 0 0 1\n", 4,
-            "unexpected end of file: expected 'loop K'");
-  parse_bad("sweepls-batch 1\nproblem a\ninner 2\n0 0 0\n", 4,
-            "expected inner point 2 of 2 of problem 'a'");
+  parse_bad("sweepls-batch 1\nproblem a\nloop 1\n0 0 0 0 0 1\n", 4, "unexpected end of file: expected 'loop K'");
+  parse_bad("sweepls-batch 1\nproblem a\ninner 2\n0 0 0\n", 4, "expected inner point 2 of 2 of problem 'a'");
   /* count mismatches */
   parse_bad("sweepls-batch 1\nproblem a\nloop 4\n0 0 0 0 0 1\n1 0 0 1 0 1\n1 1 0 1 1 1\nend\n", 7,
             "fewer data lines than the count says");
@@ -167,13 +161,11 @@ static void test_rejects(void)
   parse_bad("sweepls-batch 1\nproblem a\nloop\n", 3, "expected 'loop K'");
   parse_bad("sweepls-batch 1\nproblem a\nloop 3 4\n", 3, "expected 'loop K'");
   parse_bad("sweepls-batch 1\nproblem a\nloop 10000000000\n", 3, "larger than the limit");
-  parse_bad("sweepls-batch 1\nproblem a\ninner 99999999999999999999999\n", 3,
-            "larger than the limit");
+  parse_bad("sweepls-batch 1\nproblem a\ninner 99999999999999999999999\n", 3, "larger than the limit");
   /* huge but allowed: must fail at the end of the data, not allocate it */
   parse_bad("sweepls-batch 1\nproblem a\nloop 999999999\n0 0 0 0 0 1\n1 0 0 1 0 1\n", 5,
             "unexpected end of file: expected pair 3 of 999999999");
-  parse_bad("sweepls-batch 1\nproblem a\ninner 999999999\n0 0 0\n", 4,
-            "expected inner point 2 of 999999999");
+  parse_bad("sweepls-batch 1\nproblem a\ninner 999999999\n0 0 0\n", 4, "expected inner point 2 of 999999999");
   /* numbers */
   parse_bad("sweepls-batch 1\nproblem a\nloop 1\n0 0 x 0 0 1\n", 4, "expected a number, got 'x'");
   parse_bad("sweepls-batch 1\nproblem a\nloop 1\n0 0 1.5.2 0 0 1\n", 4, "got '1.5.2'");
@@ -196,9 +188,7 @@ static void test_rejects(void)
     sls_batch_t *b = NULL;
     char err[512] = "";
     const char *t = "sweepls-batch 1\nproblem a\nuser 0 0 1 0 0 1\nend\nproblem b\nloop 0\nend\n";
-    sls_status_t st =
-      sls_batch_read_memory(t, strlen(t), "t.batch", SLS_BATCH_READ_REQUIRE_USER, &b, err,
-                            sizeof err);
+    sls_status_t st = sls_batch_read_memory(t, strlen(t), "t.batch", SLS_BATCH_READ_REQUIRE_USER, &b, err, sizeof err);
     CHECK(st == SLS_ERR_PARSE && !b, "H-user without user line: %s", sls_status_string(st));
     CHECK(strstr(err, "t.batch:7: ") == err && strstr(err, "problem 'b'"), "message '%s'", err);
   }
@@ -208,8 +198,7 @@ static void test_rejects(void)
     sls_batch_t *b = NULL;
     char err[512] = "";
     sls_status_t st = sls_batch_read_memory(t, sizeof t - 1, "t.batch", 0, &b, err, sizeof err);
-    CHECK(st == SLS_ERR_PARSE && strstr(err, "t.batch:2: ") && strstr(err, "NUL"), "NUL: %s",
-          err);
+    CHECK(st == SLS_ERR_PARSE && strstr(err, "t.batch:2: ") && strstr(err, "NUL"), "NUL: %s", err);
   }
   /* a line over the limit */
   n = SLS_BATCH_MAX_LINE + 100;
@@ -225,8 +214,7 @@ static void test_rejects(void)
   {
     sls_batch_t *b = NULL;
     char err[512] = "";
-    sls_status_t st =
-      sls_batch_read_path("/nonexistent/dir/x.batch", 0, &b, err, sizeof err);
+    sls_status_t st = sls_batch_read_path("/nonexistent/dir/x.batch", 0, &b, err, sizeof err);
     CHECK(st == SLS_ERR_IO && strstr(err, "/nonexistent/dir/x.batch: cannot open"), "%s", err);
   }
 }
@@ -254,10 +242,10 @@ static void test_roundtrip(void)
   vb = sls_batch_view(b);
   n = sls_batch_view_npairs(&va);
   CHECK(va.nproblems == vb.nproblems && n == sls_batch_view_npairs(&vb) &&
-          sls_batch_view_ninner(&va) == sls_batch_view_ninner(&vb),
+            sls_batch_view_ninner(&va) == sls_batch_view_ninner(&vb),
         "sizes");
   CHECK(!memcmp(va.loop_ptr, vb.loop_ptr, (va.nproblems + 1) * sizeof(size_t)) &&
-          !memcmp(va.pair_ptr, vb.pair_ptr, (va.loop_ptr[va.nproblems] + 1) * sizeof(size_t)),
+            !memcmp(va.pair_ptr, vb.pair_ptr, (va.loop_ptr[va.nproblems] + 1) * sizeof(size_t)),
         "offsets");
   CHECK(!memcmp(va.x, vb.x, 3 * n * sizeof(double)) && !memcmp(va.y, vb.y, 3 * n * sizeof(double)),
         "pairs bitwise (NaN payloads aside, they are the default NaN here)");

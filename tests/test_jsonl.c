@@ -40,17 +40,35 @@ static void check_one_double(double x)
   back = strtod(buf, NULL);
   CHECK(same_bits(back, x), "%a printed as '%s' reads back as %a", x, buf, back);
   snprintf(line, sizeof line, "{\"v\":%s}", buf);
-  CHECK(json_lint_object(line, strlen(line), NULL, 0, NULL, &err), "'%s' is not JSON: %s", buf,
-        err);
+  CHECK(json_lint_object(line, strlen(line), NULL, 0, NULL, &err), "'%s' is not JSON: %s", buf, err);
 }
 
 static void test_doubles(void)
 {
-  static const double special[] = {0.0,       1.0,     -1.0,     0.1,       1.0 / 3.0, 2.0 / 3.0,
-                                   1e-300,    1e300,   DBL_MAX,  -DBL_MAX,  DBL_MIN,   5e-324,
-                                   -5e-324,   1e21,    1e22,     123456789012345678.0,
-                                   3.141592653589793, 1e-7,   1e15,      1e16,    9007199254740993.0,
-                                   0.30000000000000004, 100.0, 1e6 + 0.1};
+  static const double special[] = {0.0,
+                                   1.0,
+                                   -1.0,
+                                   0.1,
+                                   1.0 / 3.0,
+                                   2.0 / 3.0,
+                                   1e-300,
+                                   1e300,
+                                   DBL_MAX,
+                                   -DBL_MAX,
+                                   DBL_MIN,
+                                   5e-324,
+                                   -5e-324,
+                                   1e21,
+                                   1e22,
+                                   123456789012345678.0,
+                                   3.141592653589793,
+                                   1e-7,
+                                   1e15,
+                                   1e16,
+                                   9007199254740993.0,
+                                   0.30000000000000004,
+                                   100.0,
+                                   1e6 + 0.1};
   char buf[SLS_JSONL_DOUBLE_BUF];
   size_t i;
   double x;
@@ -157,11 +175,10 @@ static void test_lines(void)
   CHECK(nn == k, "%zu numbers, expected %zu", nn, k);
   for (i = 0; i < k && i < nn; i++)
     CHECK(same_bits(nums[i], want[i]), "number %zu: %a, expected %a", i, nums[i], want[i]);
-  CHECK(!strncmp(s, "{\"problem\":\"p0\",\"status\":\"ok\",\"case\":\"3a\",\"A\":[[", 48),
-        "key order: %s", s);
-  CHECK(strstr(s, "],\"t\":[") && strstr(s, "],\"cX\":[") && strstr(s, "],\"cY\":[") &&
-          strstr(s, "],\"uX\":[") && strstr(s, "],\"uY\":[") && strstr(s, "],\"sigma\":[") &&
-          strstr(s, "],\"rms\":") && strstr(s, ",\"inner\":[["),
+  CHECK(!strncmp(s, "{\"problem\":\"p0\",\"status\":\"ok\",\"case\":\"3a\",\"A\":[[", 48), "key order: %s", s);
+  CHECK(strstr(s, "],\"t\":[") && strstr(s, "],\"cX\":[") && strstr(s, "],\"cY\":[") && strstr(s, "],\"uX\":[") &&
+            strstr(s, "],\"uY\":[") && strstr(s, "],\"sigma\":[") && strstr(s, "],\"rms\":") &&
+            strstr(s, ",\"inner\":[["),
         "keys: %s", s);
   free(s);
 
@@ -173,8 +190,7 @@ static void test_lines(void)
   /* F and G: uX, uY are null */
   r.kase = SLS_CASE_F;
   s = line_of("f", &r, NULL, 0);
-  CHECK(s && strstr(s, "\"case\":\"F\"") && strstr(s, ",\"uX\":null,\"uY\":null,"), "F: %s",
-        s ? s : "");
+  CHECK(s && strstr(s, "\"case\":\"F\"") && strstr(s, ",\"uX\":null,\"uY\":null,"), "F: %s", s ? s : "");
   CHECK(s && json_lint_object(s, strlen(s) - 1, NULL, 0, NULL, &err), "F line JSON: %s", err);
   free(s);
   r.kase = SLS_CASE_G;
@@ -193,8 +209,7 @@ static void test_lines(void)
   inner[1] = -INFINITY;
   s = line_of("nf", &r, inner, 2);
   CHECK(s && json_lint_object(s, strlen(s) - 1, NULL, 0, NULL, &err), "JSON with NaN: %s", err);
-  CHECK(s && !strstr(s, "nan") && !strstr(s, "inf") && !strstr(s, "NaN") && !strstr(s, "Inf"),
-        "%s", s ? s : "");
+  CHECK(s && !strstr(s, "nan") && !strstr(s, "inf") && !strstr(s, "NaN") && !strstr(s, "Inf"), "%s", s ? s : "");
   CHECK(s && strstr(s, "\"rms\":null"), "rms null: %s", s ? s : "");
   free(s);
 
@@ -209,13 +224,12 @@ static void test_lines(void)
       continue;
     {
       char want_status[64];
-      snprintf(want_status, sizeof want_status, "\"status\":\"%s\"",
-               sls_status_string((sls_status_t)i));
+      snprintf(want_status, sizeof want_status, "\"status\":\"%s\"", sls_status_string((sls_status_t)i));
       CHECK(strstr(s, want_status) != NULL, "%s in %s", want_status, s);
     }
     CHECK(strstr(s, "\"message\":\"") != NULL, "message: %s", s);
-    CHECK(!strstr(s, "\"A\"") && !strstr(s, "\"t\"") && !strstr(s, "\"inner\"") &&
-            !strstr(s, "\"rms\"") && !strstr(s, "\"sigma\""),
+    CHECK(!strstr(s, "\"A\"") && !strstr(s, "\"t\"") && !strstr(s, "\"inner\"") && !strstr(s, "\"rms\"") &&
+              !strstr(s, "\"sigma\""),
           "no map fields: %s", s);
     CHECK((i == SLS_DEGENERATE) == (strstr(s, "\"case\":\"3c\"") != NULL), "3c case: %s", s);
     free(s);
@@ -231,18 +245,15 @@ static void test_names(void)
   r.status = SLS_BAD_VALUE;
   s = line_of("a\"b\\c\nd\te\x01\x7f/\xc3\xa9\xff\xe2\x82", &r, NULL, 0);
   CHECK(s && json_lint_object(s, strlen(s) - 1, NULL, 0, NULL, &err), "JSON: %s", s ? err : "");
-  CHECK(s && !strncmp(s, "{\"problem\":\"a\\\"b\\\\c\\nd\\te\\u0001\\u007f/\xc3\xa9\\ufffd\\ufffd\\ufffd\",",
-                      60),
+  CHECK(s && !strncmp(s, "{\"problem\":\"a\\\"b\\\\c\\nd\\te\\u0001\\u007f/\xc3\xa9\\ufffd\\ufffd\\ufffd\",", 60),
         "escaped: %s", s ? s : "");
   free(s);
   /* an overlong encoding and a surrogate are not valid UTF-8 either */
   s = line_of("\xc0\xaf\xed\xa0\x80", &r, NULL, 0);
-  CHECK(s && !strncmp(s, "{\"problem\":\"\\ufffd\\ufffd\\ufffd\\ufffd\\ufffd\"", 42), "%s",
-        s ? s : "");
+  CHECK(s && !strncmp(s, "{\"problem\":\"\\ufffd\\ufffd\\ufffd\\ufffd\\ufffd\"", 42), "%s", s ? s : "");
   free(s);
   s = line_of("\xf0\x9f\x98\x80", &r, NULL, 0);
-  CHECK(s && !strncmp(s, "{\"problem\":\"\xf0\x9f\x98\x80\"", 16), "4-byte UTF-8 kept: %s",
-        s ? s : "");
+  CHECK(s && !strncmp(s, "{\"problem\":\"\xf0\x9f\x98\x80\"", 16), "4-byte UTF-8 kept: %s", s ? s : "");
   free(s);
 }
 

@@ -83,7 +83,8 @@ int main(void)
     FILE *f = fopen("test_mesh_io_rt.vtu", "rb");
     char buf[512] = {0};
     CHECK(f && fread(buf, 1, sizeof buf - 1, f) > 0 && strstr(buf, "UnstructuredGrid") &&
-              strstr(buf, "NumberOfCells=\"108\""), "vtu header: %s", buf);
+              strstr(buf, "NumberOfCells=\"108\""),
+          "vtu header: %s", buf);
     if (f)
       fclose(f);
   }
@@ -126,7 +127,8 @@ int main(void)
       CHECK(r->cell_layer && r->cell_volume && !r->f_shape && !r->shape, "cell data arrays read");
       if (r->cell_layer && r->cell_volume && r->nhex == m->nhex)
         CHECK(!memcmp(r->cell_layer, m->cell_layer, m->nhex * sizeof(int)) &&
-                  !memcmp(r->cell_volume, m->cell_volume, m->nhex * sizeof(int)), "cell data values");
+                  !memcmp(r->cell_volume, m->cell_volume, m->nhex * sizeof(int)),
+              "cell data values");
     }
     sls_hexmesh_destroy(r);
     r = NULL;
@@ -139,16 +141,17 @@ int main(void)
 
   /* as meshio writes them: POINT_DATA first, FIELD arrays, a quad cell in
    * between (its value dropped); VECTORS and COLOR_SCALARS skipped */
-#define CD_HEAD                                                                                              \
-  "# vtk DataFile Version 4.2\nmeshio\nASCII\nDATASET UNSTRUCTURED_GRID\n"                                   \
-  "POINTS 12 double\n0 0 0 1 0 0 1 1 0 0 1 0\n0 0 1 1 0 1 1 1 1 0 1 1\n0 0 2 1 0 2 1 1 2 0 1 2\n"          \
+#define CD_HEAD                                                                                                        \
+  "# vtk DataFile Version 4.2\nmeshio\nASCII\nDATASET UNSTRUCTURED_GRID\n"                                             \
+  "POINTS 12 double\n0 0 0 1 0 0 1 1 0 0 1 0\n0 0 1 1 0 1 1 1 1 0 1 1\n0 0 2 1 0 2 1 1 2 0 1 2\n"                      \
   "CELLS 3 23\n8 0 1 2 3 4 5 6 7\n4 4 5 6 7\n8 4 5 6 7 8 9 10 11\nCELL_TYPES 3\n12\n9\n12\n"
-  write_text("test_mesh_io_cd.vtk", CD_HEAD "POINT_DATA 12\nFIELD FieldData 1\nnode_tag 1 12 int64\n"
-                                            "1 2 3 4 5 6 7 8 9 10 11 12\nVECTORS v double\n"
-                                            "0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0\n"
-                                            "CELL_DATA 3\nCOLOR_SCALARS c 2\n0 0 0 0 0 0\n"
-                                            "FIELD FieldData 3\nf_shape 1 3 double\n1 0.5 1\n"
-                                            "sweep_layer 1 3 int64\n0 -1 1\nvolume 1 3 int64\n4 9 5\n");
+  write_text("test_mesh_io_cd.vtk",
+             CD_HEAD "POINT_DATA 12\nFIELD FieldData 1\nnode_tag 1 12 int64\n"
+                     "1 2 3 4 5 6 7 8 9 10 11 12\nVECTORS v double\n"
+                     "0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0\n"
+                     "CELL_DATA 3\nCOLOR_SCALARS c 2\n0 0 0 0 0 0\n"
+                     "FIELD FieldData 3\nf_shape 1 3 double\n1 0.5 1\n"
+                     "sweep_layer 1 3 int64\n0 -1 1\nvolume 1 3 int64\n4 9 5\n");
   logbuf[0] = 0;
   CHECK(sls_hexmesh_read("test_mesh_io_cd.vtk", cap_log, NULL, &r) == SLS_OK, "read meshio's: %s", logbuf);
   if (r) {
@@ -161,9 +164,10 @@ int main(void)
   sls_hexmesh_destroy(r);
   r = NULL;
   /* a "volume" that is not a volume index (a float) is left out, not an error */
-  write_text("test_mesh_io_cd.vtk", CD_HEAD "CELL_DATA 3\nSCALARS volume float\nLOOKUP_TABLE default\n"
-                                            "0.125 0.25 0.125\nSCALARS sweep_layer int 1\nLOOKUP_TABLE default\n"
-                                            "0 0 1\n");
+  write_text("test_mesh_io_cd.vtk",
+             CD_HEAD "CELL_DATA 3\nSCALARS volume float\nLOOKUP_TABLE default\n"
+                     "0.125 0.25 0.125\nSCALARS sweep_layer int 1\nLOOKUP_TABLE default\n"
+                     "0 0 1\n");
   logbuf[0] = 0;
   CHECK(sls_hexmesh_read("test_mesh_io_cd.vtk", cap_log, NULL, &r) == SLS_OK, "read float volume: %s", logbuf);
   if (r)
@@ -175,11 +179,13 @@ int main(void)
   write_text("test_mesh_io_cd.vtk", CD_HEAD "CELL_DATA 3\nSCALARS sweep_layer int 1\nLOOKUP_TABLE default\n0 0\n");
   logbuf[0] = 0;
   CHECK(sls_hexmesh_read("test_mesh_io_cd.vtk", cap_log, NULL, &r) == SLS_ERR_PARSE && !r &&
-            strstr(logbuf, "test_mesh_io_cd.vtk:20:") && strstr(logbuf, "sweep_layer"), "cut short: %s", logbuf);
+            strstr(logbuf, "test_mesh_io_cd.vtk:20:") && strstr(logbuf, "sweep_layer"),
+        "cut short: %s", logbuf);
   write_text("test_mesh_io_cd.vtk", CD_HEAD "CELL_DATA 2\nSCALARS sweep_layer int 1\nLOOKUP_TABLE default\n0 0\n");
   logbuf[0] = 0;
   CHECK(sls_hexmesh_read("test_mesh_io_cd.vtk", cap_log, NULL, &r) == SLS_ERR_PARSE && !r &&
-            strstr(logbuf, "test_mesh_io_cd.vtk:17:") && strstr(logbuf, "3 cells"), "cell count: %s", logbuf);
+            strstr(logbuf, "test_mesh_io_cd.vtk:17:") && strstr(logbuf, "3 cells"),
+        "cell count: %s", logbuf);
   remove("test_mesh_io_cd.vtk");
 #undef CD_HEAD
 
@@ -203,7 +209,8 @@ int main(void)
              "$Elements\n1\n2 5 2 1 1 10 20 30 40 50 60 70 99\n$EndElements\n");
   logbuf[0] = 0;
   CHECK(sls_hexmesh_read("test_mesh_io_22.msh", cap_log, NULL, &r) == SLS_ERR_PARSE &&
-            strstr(logbuf, "test_mesh_io_22.msh:17:") && strstr(logbuf, "99"), "unknown tag: %s", logbuf);
+            strstr(logbuf, "test_mesh_io_22.msh:17:") && strstr(logbuf, "99"),
+        "unknown tag: %s", logbuf);
   remove("test_mesh_io_22.msh");
   /* a truncated POINTS block (header says 8, file has 7 points) */
   write_text("test_mesh_io_bad.vtk",
@@ -211,13 +218,14 @@ int main(void)
              "0 0 0\n1 0 0\n1 1 0\n0 1 0\n0 0 1\n1 0 1\n1 1 1\nCELLS 1 9\n8 0 1 2 3 4 5 6 7\n");
   logbuf[0] = 0;
   CHECK(sls_hexmesh_read("test_mesh_io_bad.vtk", cap_log, NULL, &r) == SLS_ERR_PARSE &&
-            strstr(logbuf, "test_mesh_io_bad.vtk:13:"), "truncated points: %s", logbuf);
+            strstr(logbuf, "test_mesh_io_bad.vtk:13:"),
+        "truncated points: %s", logbuf);
   /* a huge count in a header with no data behind it: an error, no big allocation */
   write_text("test_mesh_io_bad.vtk",
              "# vtk DataFile Version 4.2\nt\nASCII\nDATASET UNSTRUCTURED_GRID\nPOINTS 10000000000 double\n0 0 0\n");
   logbuf[0] = 0;
-  CHECK(sls_hexmesh_read("test_mesh_io_bad.vtk", cap_log, NULL, &r) == SLS_ERR_PARSE &&
-            strstr(logbuf, "end of file"), "huge header: %s", logbuf);
+  CHECK(sls_hexmesh_read("test_mesh_io_bad.vtk", cap_log, NULL, &r) == SLS_ERR_PARSE && strstr(logbuf, "end of file"),
+        "huge header: %s", logbuf);
   remove("test_mesh_io_bad.vtk");
 
   /* atomic writes: an invalid mesh writes nothing under the name (and

@@ -44,12 +44,12 @@ int main(void)
   for (i = 0; i < 3 * NN; i++) {
     double x;
     switch (i % 6) {
-    case 0: x = finite_from(next()); break;                                /* any bits */
+    case 0: x = finite_from(next()); break;                                            /* any bits */
     case 1: x = finite_from(((uint64_t)(i / 6 % 2047) << 52) | (next() >> 12)); break; /* every exponent */
-    case 2: x = finite_from(next() >> (12 + i / 6 % 52)); break;           /* subnormals, small */
-    case 3: x = ldexp(1.0, (int)(i / 6 % 2098) - 1074); break;             /* powers of two */
+    case 2: x = finite_from(next() >> (12 + i / 6 % 52)); break;                       /* subnormals, small */
+    case 3: x = ldexp(1.0, (int)(i / 6 % 2098) - 1074); break;                         /* powers of two */
     case 4: x = nextafter(pow(10.0, (double)((int)(i / 6 % 616) - 307)), (i / 6) % 2 ? INFINITY : 0); break;
-    default: x = (double)(next() % 2000001) / 1000.0 - 1000.0; break;      /* coordinates */
+    default: x = (double)(next() % 2000001) / 1000.0 - 1000.0; break; /* coordinates */
     }
     if (i < 4)
       x = i == 0 ? 0.0 : i == 1 ? -0.0 : i == 2 ? 1.7976931348623157e308 : 4.9406564584124654e-324;
@@ -94,8 +94,14 @@ int main(void)
         tp = strchr(tok, '.');
         wp = strchr(want, '.');
         if (!te != !we || (te && strcmp(te, we)) ||
-            (size_t)((tp ? tp : te ? te : tok + strlen(tok)) - tok) !=
-                (size_t)((wp ? wp : we ? we : want + strlen(want)) - want))
+            (size_t)((tp       ? tp
+                          : te ? te
+                               : tok + strlen(tok)) -
+                     tok) !=
+                (size_t)((wp       ? wp
+                              : we ? we
+                                   : want + strlen(want)) -
+                         want))
           nlay++;
         else if (strcmp(tok, want))
           ndig++;
@@ -107,7 +113,8 @@ int main(void)
     CHECK(k == 3 * NN, "read %zu of %d values back from the text", k, 3 * NN);
     CHECK(nlay == 0, "%zu values not in %%.17g's layout", nlay);
     printf("%zu values: all read back bit for bit; %zu differ from glibc's %%.17g in the digits "
-           "(same double)\n", k, ndig);
+           "(same double)\n",
+           k, ndig);
   }
   sls_hexmesh_destroy(m);
   return sls_test_report("test_mesh_numbers");

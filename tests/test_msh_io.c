@@ -23,7 +23,8 @@ static sls_msh_t *one_node(const char *x, const char *y, const char *z)
   int n = snprintf(buf, sizeof buf,
                    "$MeshFormat\n4.1 0 8\n$EndMeshFormat\n$Entities\n1 0 0 0\n1 0 0 0 0\n$EndEntities\n"
                    "$Nodes\n1 1 1 1\n0 1 0 1\n1\n%s %s %s\n$EndNodes\n"
-                   "$Elements\n1 1 1 1\n0 1 15 1\n1 1\n$EndElements\n", x, y, z);
+                   "$Elements\n1 1 1 1\n0 1 15 1\n1 1\n$EndElements\n",
+                   x, y, z);
   if (sls_msh_read_memory(buf, (size_t)n, "one.msh", sls_test_log, NULL, &m) != SLS_OK)
     return NULL;
   return m;
@@ -32,10 +33,31 @@ static sls_msh_t *one_node(const char *x, const char *y, const char *z)
 /* Every way a coordinate may be written reads to strtod's double, bit for bit. */
 static void test_numbers(void)
 {
-  static const char *fixed[] = {"0", "-0", "1", "-1", "0.1", "1.", ".5", "-.5", "1e22", "1e-22", "1e23", "1e-23",
-                                "9007199254740992", "9007199254740993", "123456789012345678", "0.30000000000000004",
-                                "1.7976931348623157e308", "4.9406564584124654e-324", "2.2250738585072014e-308",
-                                "1E5", "1e+05", "-2.5e-3", "0x1p-4", "00012.50", "3.14159265358979323846"};
+  static const char *fixed[] = {"0",
+                                "-0",
+                                "1",
+                                "-1",
+                                "0.1",
+                                "1.",
+                                ".5",
+                                "-.5",
+                                "1e22",
+                                "1e-22",
+                                "1e23",
+                                "1e-23",
+                                "9007199254740992",
+                                "9007199254740993",
+                                "123456789012345678",
+                                "0.30000000000000004",
+                                "1.7976931348623157e308",
+                                "4.9406564584124654e-324",
+                                "2.2250738585072014e-308",
+                                "1E5",
+                                "1e+05",
+                                "-2.5e-3",
+                                "0x1p-4",
+                                "00012.50",
+                                "3.14159265358979323846"};
   size_t i;
   unsigned long long seed = 1;
   char tx[64], ty[64], tz[64];

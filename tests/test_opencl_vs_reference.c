@@ -77,8 +77,7 @@
 #include "sls_testgen.h"
 
 enum { F_CX, F_CY, F_A, F_PHI, F_U, F_SIGMA, F_RMS, F_INNER, F_COUNT };
-static const char *const field_names[F_COUNT] = {"cX", "cY", "A", "phi(t)", "uX/uY", "sigma",
-                                                 "rms", "inner"};
+static const char *const field_names[F_COUNT] = {"cX", "cY", "A", "phi(t)", "uX/uY", "sigma", "rms", "inner"};
 
 typedef struct worst {
   double ratio[F_COUNT]; /* max |d| / tol */
@@ -147,10 +146,10 @@ static void jacobi_eig(double a[3][3], double l[3])
 typedef struct probinfo {
   double Lx, Ly;
   size_t m;
-  double wX[3];      /* singular values of the centred X */
-  double wN[3];      /* of the G point matrix (x~) */
-  double wU[3];      /* of X augmented with the user uX */
-  double aXr, aYr;   /* |a| / s */
+  double wX[3];    /* singular values of the centred X */
+  double wN[3];    /* of the G point matrix (x~) */
+  double wU[3];    /* of X augmented with the user uX */
+  double aXr, aYr; /* |a| / s */
   double nX[3], nY[3];
 } probinfo_t;
 
@@ -166,8 +165,8 @@ static void sv_from_cov(double S[3][3], double w[3])
 static void info_of(const sls_batch_view_t *b, size_t p, probinfo_t *pi)
 {
   size_t i0 = b->pair_ptr[b->loop_ptr[p]], i1 = b->pair_ptr[b->loop_ptr[p + 1]], m = i1 - i0, i, l;
-  double cx[3] = {0, 0, 0}, cy[3] = {0, 0, 0}, lo[2][3], hi[2][3], S[3][3], ax[3] = {0, 0, 0},
-         ay[3] = {0, 0, 0}, sx = 0, sy = 0, d[3];
+  double cx[3] = {0, 0, 0}, cy[3] = {0, 0, 0}, lo[2][3], hi[2][3], S[3][3], ax[3] = {0, 0, 0}, ay[3] = {0, 0, 0},
+         sx = 0, sy = 0, d[3];
   int a, c;
   memset(pi, 0, sizeof *pi);
   pi->m = m;
@@ -182,10 +181,14 @@ static void info_of(const sls_batch_view_t *b, size_t p, probinfo_t *pi)
       double xv = b->x[3 * i + a], yv = b->y[3 * i + a];
       cx[a] += xv - b->x[3 * i0 + a];
       cy[a] += yv - b->y[3 * i0 + a];
-      if (xv < lo[0][a]) lo[0][a] = xv;
-      if (xv > hi[0][a]) hi[0][a] = xv;
-      if (yv < lo[1][a]) lo[1][a] = yv;
-      if (yv > hi[1][a]) hi[1][a] = yv;
+      if (xv < lo[0][a])
+        lo[0][a] = xv;
+      if (xv > hi[0][a])
+        hi[0][a] = xv;
+      if (yv < lo[1][a])
+        lo[1][a] = yv;
+      if (yv > hi[1][a])
+        hi[1][a] = yv;
     }
   for (a = 0; a < 3; a++) {
     cx[a] = b->x[3 * i0 + a] + cx[a] / (double)m;
@@ -293,10 +296,9 @@ static void note(worst_t *w, int f, double d, double tol, double size, size_t p)
   }
 }
 
-static void compare(const sls_batch_t *bt, const sls_batch_view_t *b, const probinfo_t *info,
-                    sls_functional_t fn, int is_float, const sls_result_t *ro,
-                    const sls_result_t *rr, const double *mo, const double *mr, worst_t *w,
-                    int verbose)
+static void compare(const sls_batch_t *bt, const sls_batch_view_t *b, const probinfo_t *info, sls_functional_t fn,
+                    int is_float, const sls_result_t *ro, const sls_result_t *rr, const double *mo, const double *mr,
+                    worst_t *w, int verbose)
 {
   const double eps = is_float ? 1.1920929e-7 : 2.220446049250313e-16;
   const double tau = is_float ? 1e-3 : 1e-6;
@@ -327,8 +329,7 @@ static void compare(const sls_batch_t *bt, const sls_batch_view_t *b, const prob
               dx += s->uX[a] * pi->nX[a];
               dy += s->uY[a] * pi->nY[a];
             }
-            nearq |= near_thr(fabs(dx), SLS_ORIENTATION_MIN, f) ||
-                     near_thr(fabs(dy), SLS_ORIENTATION_MIN, f);
+            nearq |= near_thr(fabs(dx), SLS_ORIENTATION_MIN, f) || near_thr(fabs(dy), SLS_ORIENTATION_MIN, f);
           }
         }
         /* no_orientation is decided on the 3b vectors; a backend that did
@@ -407,24 +408,22 @@ static void compare(const sls_batch_t *bt, const sls_batch_view_t *b, const prob
       /* rounding of t and A z themselves (size of the offsets) adds eps |t| */
       for (a = 0; a < 3; a++)
         note(w, F_PHI, fabs(po[a] - pr[a]),
-             CA * eps * kappa * pi->Ly + 8 * 2.220446049250313e-16 * (fabs(pr[a]) + fabs(r->t[a])),
-             pi->Ly, p);
+             CA * eps * kappa * pi->Ly + 8 * 2.220446049250313e-16 * (fabs(pr[a]) + fabs(r->t[a])), pi->Ly, p);
     }
     for (a = 0; a < 3; a++) {
       note(w, F_U, fabs(o->uX[a] - r->uX[a]), Cu * eps * ku, 1, p);
       note(w, F_U, fabs(o->uY[a] - r->uY[a]), Cu * eps * ku, 1, p);
-      note(w, F_SIGMA, fabs(o->sigma[a] - r->sigma[a]), Cs * eps * ksig * r->sigma[0],
-           r->sigma[0], p);
+      note(w, F_SIGMA, fabs(o->sigma[a] - r->sigma[a]), Cs * eps * ksig * r->sigma[0], r->sigma[0], p);
     }
     note(w, F_RMS, fabs(o->rms - r->rms), CA * eps * kappa * pi->Ly, pi->Ly, p);
     for (j = 3 * b->inner_ptr[p]; j < 3 * b->inner_ptr[p + 1]; j++)
-      note(w, F_INNER, fabs(mo[j] - mr[j]),
-           CA * eps * kappa * pi->Ly + 8 * 2.220446049250313e-16 * fabs(mr[j]), pi->Ly, p);
+      note(w, F_INNER, fabs(mo[j] - mr[j]), CA * eps * kappa * pi->Ly + 8 * 2.220446049250313e-16 * fabs(mr[j]), pi->Ly,
+           p);
   }
 }
 
-static int run_case(sls_opencl_t *cl, const sls_batch_t *bt, const sls_batch_view_t *b,
-                    const probinfo_t *info, sls_functional_t fn, int is_float)
+static int run_case(sls_opencl_t *cl, const sls_batch_t *bt, const sls_batch_view_t *b, const probinfo_t *info,
+                    sls_functional_t fn, int is_float)
 {
   static const char *const fnames[] = {"H", "F", "G", "H-user"};
   sls_options_t opt;
@@ -469,24 +468,22 @@ static int run_case(sls_opencl_t *cl, const sls_batch_t *bt, const sls_batch_vie
       nst[rr[k].status < 8 ? rr[k].status : 0]++;
     }
     printf("%s %-6s: %zu problems (%zu compared, %zu both non-ok), opencl %.3f s, reference %.3f s\n",
-           is_float ? "float " : "double", fnames[fn], b->nproblems, w.compared, w.both_fail, t_ocl,
-           t_ref);
-    printf("   reference cases: 3a %zu 3b %zu 3c %zu F %zu G %zu H-user %zu none %zu; statuses:",
-           ncase[SLS_CASE_3A], ncase[SLS_CASE_3B], ncase[SLS_CASE_3C], ncase[SLS_CASE_F],
-           ncase[SLS_CASE_G], ncase[SLS_CASE_H_USER], ncase[SLS_CASE_NONE]);
+           is_float ? "float " : "double", fnames[fn], b->nproblems, w.compared, w.both_fail, t_ocl, t_ref);
+    printf("   reference cases: 3a %zu 3b %zu 3c %zu F %zu G %zu H-user %zu none %zu; statuses:", ncase[SLS_CASE_3A],
+           ncase[SLS_CASE_3B], ncase[SLS_CASE_3C], ncase[SLS_CASE_F], ncase[SLS_CASE_G], ncase[SLS_CASE_H_USER],
+           ncase[SLS_CASE_NONE]);
     for (k = 0; k <= SLS_SINGULAR; k++)
       if (nst[k])
         printf(" %s %zu", sls_status_string((sls_status_t)k), nst[k]);
-    printf("\n   status/case mismatches: %zu near a threshold (allowed), %zu elsewhere\n",
-           w.status_near, w.status_mismatch);
+    printf("\n   status/case mismatches: %zu near a threshold (allowed), %zu elsewhere\n", w.status_near,
+           w.status_mismatch);
     for (f = 0; f < F_COUNT; f++)
       printf("   %-7s max |d|/size %.3e (%s)  max |d|/tol %.3f (%s)\n", field_names[f], w.absd[f],
              w.absd[f] > 0 ? sls_batch_name(bt, w.where_abs[f]) : "-", w.ratio[f],
              w.ratio[f] > 0 ? sls_batch_name(bt, w.where[f]) : "-");
   }
   if (w.violations) {
-    fprintf(stderr, "FAIL: %zu violation(s) for %s %s\n", w.violations, is_float ? "float" : "double",
-            fnames[fn]);
+    fprintf(stderr, "FAIL: %zu violation(s) for %s %s\n", w.violations, is_float ? "float" : "double", fnames[fn]);
     goto cleanup;
   }
   rc = 0;
@@ -524,10 +521,9 @@ static int check_chunking(sls_opencl_t *cl, const sls_batch_view_t *b)
     }
     opt.device_mem_cap = 200 * 1024;
     memset(r1, 0xff, n * sizeof *r1);
-    if ((st = sls_project_opencl(cl, b, &opt, r1, m1)) != SLS_OK ||
-        memcmp(r0, r1, n * sizeof *r0) != 0 || memcmp(m0, m1, 3 * nin * sizeof *m0) != 0) {
-      fprintf(stderr, "chunking: device_mem_cap 200k changed the results (%s)\n",
-              sls_status_string(st));
+    if ((st = sls_project_opencl(cl, b, &opt, r1, m1)) != SLS_OK || memcmp(r0, r1, n * sizeof *r0) != 0 ||
+        memcmp(m0, m1, 3 * nin * sizeof *m0) != 0) {
+      fprintf(stderr, "chunking: device_mem_cap 200k changed the results (%s)\n", sls_status_string(st));
       goto cleanup;
     }
     opt.device_mem_cap = 0;
@@ -535,10 +531,8 @@ static int check_chunking(sls_opencl_t *cl, const sls_batch_view_t *b)
     memset(r1, 0xff, n * sizeof *r1);
     st = sls_project_opencl(cl, b, &opt, r1, m1);
     unsetenv("SWEEPLS_DEVICE_MEM_CAP");
-    if (st != SLS_OK || memcmp(r0, r1, n * sizeof *r0) != 0 ||
-        memcmp(m0, m1, 3 * nin * sizeof *m0) != 0) {
-      fprintf(stderr, "chunking: SWEEPLS_DEVICE_MEM_CAP=0.3M changed the results (%s)\n",
-              sls_status_string(st));
+    if (st != SLS_OK || memcmp(r0, r1, n * sizeof *r0) != 0 || memcmp(m0, m1, 3 * nin * sizeof *m0) != 0) {
+      fprintf(stderr, "chunking: SWEEPLS_DEVICE_MEM_CAP=0.3M changed the results (%s)\n", sls_status_string(st));
       goto cleanup;
     }
   }
@@ -546,12 +540,12 @@ static int check_chunking(sls_opencl_t *cl, const sls_batch_view_t *b)
   opt.device_mem_cap = 256; /* below any problem with a few pairs */
   st = sls_project_opencl(cl, b, &opt, r1, m1);
   if (st != SLS_ERR_DEVICE_MEMORY) {
-    fprintf(stderr, "chunking: a 256-byte cap gave %s, expected device_memory\n",
-            sls_status_string(st));
+    fprintf(stderr, "chunking: a 256-byte cap gave %s, expected device_memory\n", sls_status_string(st));
     goto cleanup;
   }
   printf("chunking: %zu problems identical with 200 KiB and 0.3 MiB caps (double, float); "
-         "256 B cap -> device_memory\n", n);
+         "256 B cap -> device_memory\n",
+         n);
   rc = 0;
 cleanup:
   free(r0);
@@ -610,12 +604,12 @@ static int check_svd3(sls_opencl_t *cl, int dbl)
       for (c = 0; c < 3; c++) {
         double v = 0;
         if (type <= 1)
-          v = g[3 * a + c];                                  /* full rank */
+          v = g[3 * a + c]; /* full rank */
         else if (type == 2)
-          v = g[a] * g[3 + c] + g[6 + a] * g[9 + c];         /* rank 2 */
+          v = g[a] * g[3 + c] + g[6 + a] * g[9 + c]; /* rank 2 */
         else if (type == 3)
-          v = g[a] * g[3 + c];                               /* rank 1 */
-        m[3 * a + c] = sc * v;                               /* type 4: zero */
+          v = g[a] * g[3 + c]; /* rank 1 */
+        m[3 * a + c] = sc * v; /* type 4: zero */
         if (type == 4)
           m[3 * a + c] = 0;
       }
@@ -642,20 +636,18 @@ static int check_svd3(sls_opencl_t *cl, int dbl)
   if (!k || !ba || !bs || !bu || !bv)
     goto fail_cl;
   gsz = (n + 15) / 16 * 16;
-  if (clSetKernelArg(k, 0, sizeof un, &un) != CL_SUCCESS ||
-      clSetKernelArg(k, 1, sizeof ba, &ba) != CL_SUCCESS ||
-      clSetKernelArg(k, 2, sizeof bs, &bs) != CL_SUCCESS ||
-      clSetKernelArg(k, 3, sizeof bu, &bu) != CL_SUCCESS ||
+  if (clSetKernelArg(k, 0, sizeof un, &un) != CL_SUCCESS || clSetKernelArg(k, 1, sizeof ba, &ba) != CL_SUCCESS ||
+      clSetKernelArg(k, 2, sizeof bs, &bs) != CL_SUCCESS || clSetKernelArg(k, 3, sizeof bu, &bu) != CL_SUCCESS ||
       clSetKernelArg(k, 4, sizeof bv, &bv) != CL_SUCCESS ||
       clEnqueueNDRangeKernel(q, k, 1, NULL, &gsz, NULL, 0, NULL, NULL) != CL_SUCCESS)
     goto fail_cl;
-#define SLS_READ_BACK(buf, dst, cnt)                                                               \
-  do {                                                                                             \
-    size_t z_;                                                                                     \
-    if (clEnqueueReadBuffer(q, buf, CL_TRUE, 0, (cnt) * rs, hbuf, 0, NULL, NULL) != CL_SUCCESS)   \
-      goto fail_cl;                                                                                \
-    for (z_ = 0; z_ < (cnt); z_++)                                                                 \
-      (dst)[z_] = dbl ? ((double *)hbuf)[z_] : ((float *)hbuf)[z_];                                \
+#define SLS_READ_BACK(buf, dst, cnt)                                                                                   \
+  do {                                                                                                                 \
+    size_t z_;                                                                                                         \
+    if (clEnqueueReadBuffer(q, buf, CL_TRUE, 0, (cnt)*rs, hbuf, 0, NULL, NULL) != CL_SUCCESS)                          \
+      goto fail_cl;                                                                                                    \
+    for (z_ = 0; z_ < (cnt); z_++)                                                                                     \
+      (dst)[z_] = dbl ? ((double *)hbuf)[z_] : ((float *)hbuf)[z_];                                                    \
   } while (0)
   SLS_READ_BACK(bs, S, 3 * n);
   SLS_READ_BACK(bu, U, 9 * n);
@@ -698,17 +690,16 @@ static int check_svd3(sls_opencl_t *cl, int dbl)
       if (rw[0] > 0)
         worst_sv = fmax(worst_sv, d / rw[0]);
       if (!(d <= 16 * eps * rw[0]) && bad++ < 5)
-        fprintf(stderr, "svd3: matrix %zu (type %d): singular values off by %g (s1 %g)\n", i, (int)(i % 5), d,
-                rw[0]);
+        fprintf(stderr, "svd3: matrix %zu (type %d): singular values off by %g (s1 %g)\n", i, (int)(i % 5), d, rw[0]);
     }
     if (!(rec <= 64 * eps * s[0]) || !(orth <= 64 * eps)) {
       if (bad++ < 5)
-        fprintf(stderr, "svd3: matrix %zu (type %d): |A - U S V^T| = %g (s1 %g), orthogonality %g\n",
-                i, (int)(i % 5), rec, s[0], orth);
+        fprintf(stderr, "svd3: matrix %zu (type %d): |A - U S V^T| = %g (s1 %g), orthogonality %g\n", i, (int)(i % 5),
+                rec, s[0], orth);
     }
   }
-  printf("sls_svd3 (%s): %zu matrices, max |A - U S V^T|/s1 = %.3g, max orthogonality error %.3g", dbl ? "double" : "float",
-         n, worst_rec, worst_orth);
+  printf("sls_svd3 (%s): %zu matrices, max |A - U S V^T|/s1 = %.3g, max orthogonality error %.3g",
+         dbl ? "double" : "float", n, worst_rec, worst_orth);
   if (!dbl)
     printf(", max |s_k - s_k(double reference)|/s1 = %.3g", worst_sv);
   printf(", %zu bad\n", bad);
@@ -717,12 +708,18 @@ static int check_svd3(sls_opencl_t *cl, int dbl)
 fail_cl:
   fprintf(stderr, "svd3: OpenCL failure\n");
 cleanup:
-  if (ba) clReleaseMemObject(ba);
-  if (bs) clReleaseMemObject(bs);
-  if (bu) clReleaseMemObject(bu);
-  if (bv) clReleaseMemObject(bv);
-  if (k) clReleaseKernel(k);
-  if (prog) clReleaseProgram(prog);
+  if (ba)
+    clReleaseMemObject(ba);
+  if (bs)
+    clReleaseMemObject(bs);
+  if (bu)
+    clReleaseMemObject(bu);
+  if (bv)
+    clReleaseMemObject(bv);
+  if (k)
+    clReleaseKernel(k);
+  if (prog)
+    clReleaseProgram(prog);
   free(A);
   free(S);
   free(U);
@@ -773,8 +770,8 @@ int main(int argc, char **argv)
   for (p = 0; p < n; p++)
     info_of(&v, p, &info[p]);
   tg = now_s() - t0;
-  printf("generated %zu problems, %zu pairs, %zu inner points in %.2f s\n", n,
-         sls_batch_view_npairs(&v), sls_batch_view_ninner(&v), tg);
+  printf("generated %zu problems, %zu pairs, %zu inner points in %.2f s\n", n, sls_batch_view_npairs(&v),
+         sls_batch_view_ninner(&v), tg);
   vs = v;
   vs.nproblems = nsub;
   for (prec = 0; prec < 2; prec++) {

@@ -150,8 +150,8 @@ static void test_rigid(sls_test_ctx_t *ctx, double bump, sls_case_t want, const 
 /* Inverse of a 3x3 by cofactors (independent of both backends). */
 static int inv3(const double M[9], double I[9])
 {
-  double det = M[0] * (M[4] * M[8] - M[5] * M[7]) - M[1] * (M[3] * M[8] - M[5] * M[6]) +
-               M[2] * (M[3] * M[7] - M[4] * M[6]);
+  double det =
+      M[0] * (M[4] * M[8] - M[5] * M[7]) - M[1] * (M[3] * M[8] - M[5] * M[6]) + M[2] * (M[3] * M[7] - M[4] * M[6]);
   if (det == 0)
     return -1;
   I[0] = (M[4] * M[8] - M[5] * M[7]) / det;
@@ -184,7 +184,9 @@ static void test_prop1_lemma8(sls_test_ctx_t *ctx)
     double p[3] = {pts[3 * i], pts[3 * i + 1], pts[3 * i + 2]}, s[3] = {1, 2, 3};
     affine(Q, s, p, pts + 3 * i);
   }
-  n[0] = Q[2]; n[1] = Q[5]; n[2] = Q[8]; /* Q e_z: the unit normal, oriented by the loop */
+  n[0] = Q[2];
+  n[1] = Q[5];
+  n[2] = Q[8]; /* Q e_z: the unit normal, oriented by the loop */
   sls_batch_new(&r.b);
   sls_batch_begin_problem(r.b, "prop1");
   sls_batch_begin_loop(r.b);
@@ -223,7 +225,8 @@ static void test_prop1_lemma8(sls_test_ctx_t *ctx)
     for (c = 0; c < 3; c++)
       AH[3 * a + c] = L[3 * a] * Ri[c] + L[3 * a + 1] * Ri[3 + c] + L[3 * a + 2] * Ri[6 + c];
   for (a = 0; a < 9; a++)
-    CHECK(sls_close(r.res[0].A[a], AH[a], TOL, TOL), "prop1: A[%d] = %.17g, closed form %.17g", a, r.res[0].A[a], AH[a]);
+    CHECK(sls_close(r.res[0].A[a], AH[a], TOL, TOL), "prop1: A[%d] = %.17g, closed form %.17g", a, r.res[0].A[a],
+          AH[a]);
   /* H-user with the automatic uX, uY reproduces it (eq. 8 route) */
   {
     run_t u = {0};
@@ -240,7 +243,8 @@ static void test_prop1_lemma8(sls_test_ctx_t *ctx)
     CHECK(u.res[0].status == SLS_OK && u.res[0].kase == SLS_CASE_H_USER, "h-user: %s",
           sls_status_string(u.res[0].status));
     for (a = 0; a < 9; a++)
-      CHECK(sls_close(u.res[0].A[a], AH[a], TOL, TOL), "h-user: A[%d] = %.17g, closed form %.17g", a, u.res[0].A[a], AH[a]);
+      CHECK(sls_close(u.res[0].A[a], AH[a], TOL, TOL), "h-user: A[%d] = %.17g, closed form %.17g", a, u.res[0].A[a],
+            AH[a]);
     run_free(&u);
   }
   (void)zero;
@@ -267,7 +271,9 @@ static void test_lemma9(sls_test_ctx_t *ctx)
           P[3 * i + j] += Q[3 * i + k] * F[3 * k + j];
       }
   }
-  mvec[0] = Q[2]; mvec[1] = Q[5]; mvec[2] = Q[8];
+  mvec[0] = Q[2];
+  mvec[1] = Q[5];
+  mvec[2] = Q[8];
   /* the orientation: Y's loop is the image of a CCW loop under the in-plane
    * map [[1.2,0.3],[-0.1,0.8]] (det > 0), so its pseudo-normal is +Q e_z */
   sls_batch_new(&r.b);
@@ -276,7 +282,8 @@ static void test_lemma9(sls_test_ctx_t *ctx)
   CHECK(r.res[0].status == SLS_OK && r.res[0].kase == SLS_CASE_3B, "lemma9: status %s case %s",
         sls_status_string(r.res[0].status), sls_case_string(r.res[0].kase));
   for (a = 0; a < 3; a++)
-    CHECK(sls_close(r.res[0].uY[a], mvec[a], TOL, 0), "lemma9: uY[%d] = %.17g, normal %.17g", a, r.res[0].uY[a], mvec[a]);
+    CHECK(sls_close(r.res[0].uY[a], mvec[a], TOL, 0), "lemma9: uY[%d] = %.17g, normal %.17g", a, r.res[0].uY[a],
+          mvec[a]);
   CHECK(dot3(r.res[0].uX, r.res[0].uX) > 1 - TOL, "lemma9: uX not unit");
   run_free(&r);
 }
@@ -316,7 +323,8 @@ static void test_affine(sls_test_ctx_t *ctx)
     {
       double Au[3];
       for (a = 0; a < 3; a++)
-        Au[a] = res[0].A[3 * a] * res[0].uX[0] + res[0].A[3 * a + 1] * res[0].uX[1] + res[0].A[3 * a + 2] * res[0].uX[2];
+        Au[a] =
+            res[0].A[3 * a] * res[0].uX[0] + res[0].A[3 * a + 1] * res[0].uX[1] + res[0].A[3 * a + 2] * res[0].uX[2];
       for (a = 0; a < 3; a++)
         CHECK(sls_close(Au[a], res[0].uY[a], TOL, 0), "H: (A uX)[%d] = %.17g vs uY %.17g", a, Au[a], res[0].uY[a]);
       CHECK(res[0].rms > 1e-3, "H must not reproduce a general affine map exactly (rms %g)", res[0].rms);
@@ -438,38 +446,48 @@ static void test_statuses(sls_test_ctx_t *ctx)
   loop_points(pts, N, 0, 0, 1.0, 0.0, 1);
   for (i = 0; i < N; i++) {
     double th = 2 * M_PI * i / N;
-    line[3 * i] = i; line[3 * i + 1] = 2.0 * i; line[3 * i + 2] = -1.0 * i;
-    same[3 * i] = 1; same[3 * i + 1] = 2; same[3 * i + 2] = 3;
-    eight[3 * i] = sin(th); eight[3 * i + 1] = sin(2 * th); eight[3 * i + 2] = 0; /* figure eight */
+    line[3 * i] = i;
+    line[3 * i + 1] = 2.0 * i;
+    line[3 * i + 2] = -1.0 * i;
+    same[3 * i] = 1;
+    same[3 * i + 1] = 2;
+    same[3 * i + 2] = 3;
+    eight[3 * i] = sin(th);
+    eight[3 * i + 1] = sin(2 * th);
+    eight[3 * i + 2] = 0; /* figure eight */
     memcpy(nanp + 3 * i, pts + 3 * i, 3 * sizeof(double));
   }
   nanp[7] = NAN;
   sls_batch_new(&b);
-  add_problem(b, pts, cnt, 1, I, t, pts, 1);          /* 0 ok */
-  add_problem(b, pts, three, 1, I, t, NULL, 0);       /* 1 too_few_points: 2 pairs */
-  add_problem(b, pts, two, 2, I, t, NULL, 0);         /* 2 too_few_points: a loop of 2 */
-  add_problem(b, nanp, cnt, 1, I, t, NULL, 0);        /* 3 bad_value: NaN */
-  add_problem(b, line, cnt, 1, I, t, NULL, 0);        /* 4 degenerate: collinear */
-  add_problem(b, same, cnt, 1, I, t, NULL, 0);        /* 5 degenerate: coincident */
-  add_problem(b, eight, cnt, 1, I, t, NULL, 0);       /* 6 no_pseudo_normal */
-  {                                                   /* 7 no_orientation: kernel of A_F in X's plane */
+  add_problem(b, pts, cnt, 1, I, t, pts, 1);    /* 0 ok */
+  add_problem(b, pts, three, 1, I, t, NULL, 0); /* 1 too_few_points: 2 pairs */
+  add_problem(b, pts, two, 2, I, t, NULL, 0);   /* 2 too_few_points: a loop of 2 */
+  add_problem(b, nanp, cnt, 1, I, t, NULL, 0);  /* 3 bad_value: NaN */
+  add_problem(b, line, cnt, 1, I, t, NULL, 0);  /* 4 degenerate: collinear */
+  add_problem(b, same, cnt, 1, I, t, NULL, 0);  /* 5 degenerate: coincident */
+  add_problem(b, eight, cnt, 1, I, t, NULL, 0); /* 6 no_pseudo_normal */
+  {                                             /* 7 no_orientation: kernel of A_F in X's plane */
     double xs[3 * N];
     for (i = 0; i < N; i++) {
       double th = 2 * M_PI * i / N;
-      xs[3 * i] = cos(th); xs[3 * i + 1] = sin(th); xs[3 * i + 2] = 0.5 * cos(2 * th);
+      xs[3 * i] = cos(th);
+      xs[3 * i + 1] = sin(th);
+      xs[3 * i + 2] = 0.5 * cos(2 * th);
     }
     memset(P, 0, sizeof P);
-    P[0] = 1; P[4] = 1; P[5] = 5000; /* y = (x1, x2 + 5000 x3, 0): ker = (0,-5000,1)/|.| */
+    P[0] = 1;
+    P[4] = 1;
+    P[5] = 5000; /* y = (x1, x2 + 5000 x3, 0): ker = (0,-5000,1)/|.| */
     add_problem(b, xs, cnt, 1, P, zero, NULL, 0);
   }
-  add_problem(b, pts, cnt, 1, I, t, pts + 3, 1);      /* 8 ok */
-  {                                                   /* 9 bad_value: Inf inner point */
+  add_problem(b, pts, cnt, 1, I, t, pts + 3, 1); /* 8 ok */
+  {                                              /* 9 bad_value: Inf inner point */
     double inf[3] = {INFINITY, 0, 0};
     add_problem(b, pts, cnt, 1, I, t, inf, 1);
   }
-  {                                                   /* 10, 11 bad_value: a NaN among 20 inner */
-    double in20[3 * 20];                              /* points, early and in the last one (the */
-    int w;                                            /* kernel scans them 8 values at a time) */
+  {                      /* 10, 11 bad_value: a NaN among 20 inner */
+    double in20[3 * 20]; /* points, early and in the last one (the */
+    int w;               /* kernel scans them 8 values at a time) */
     for (w = 0; w < 2; w++) {
       for (i = 0; i < 60; i++)
         in20[i] = 0.01 * i;
@@ -481,10 +499,9 @@ static void test_statuses(sls_test_ctx_t *ctx)
   sls_options_init(&opt);
   CHECK(sls_test_project(ctx, &v, &opt, res, mapped) == SLS_OK, "status batch call");
   {
-    static const sls_status_t want[12] = {SLS_OK, SLS_TOO_FEW_POINTS, SLS_TOO_FEW_POINTS, SLS_BAD_VALUE,
-                                          SLS_DEGENERATE, SLS_DEGENERATE, SLS_NO_PSEUDO_NORMAL,
-                                          SLS_NO_ORIENTATION, SLS_OK, SLS_BAD_VALUE, SLS_BAD_VALUE,
-                                          SLS_BAD_VALUE};
+    static const sls_status_t want[12] = {SLS_OK,         SLS_TOO_FEW_POINTS, SLS_TOO_FEW_POINTS,   SLS_BAD_VALUE,
+                                          SLS_DEGENERATE, SLS_DEGENERATE,     SLS_NO_PSEUDO_NORMAL, SLS_NO_ORIENTATION,
+                                          SLS_OK,         SLS_BAD_VALUE,      SLS_BAD_VALUE,        SLS_BAD_VALUE};
     for (i = 0; i < 12; i++)
       CHECK(res[i].status == want[i], "problem %d: status %s, expected %s", i, sls_status_string(res[i].status),
             sls_status_string(want[i]));

@@ -43,7 +43,7 @@ int main(void)
 {
   /* Verdict's regression hex (ALGORITHM.md 3) */
   static const double verdict[24] = {-.2, -.7, -.3, -.7, .4, -.6, -.5, .5, .3, -.3, -.5, .5,
-                                     .5, -.8, -.2, .4, .4, -.6, .2, .5, .2, .5, -.3, .8};
+                                     .5,  -.8, -.2, .4,  .4, -.6, .2,  .5, .2, .5,  -.3, .8};
   double p[24], q[24], f;
   int k, t;
   unsigned seed = 12345u;
@@ -119,7 +119,8 @@ int main(void)
     size_t hex[8] = {0, 1, 2, 3, 4, 5, 6, 7}, bad[8] = {0, 1, 2, 3, 4, 5, 6, 8};
     double fs = -1, sh = -1;
     CHECK(sls_hex_quality_reference(cube, 8, hex, 1, &fs, &sh) == SLS_OK && fs == sls_hex_fshape(cube) &&
-              sh == sls_hex_shape(cube), "mesh helper");
+              sh == sls_hex_shape(cube),
+          "mesh helper");
     CHECK(sls_hex_quality_reference(cube, 8, bad, 1, &fs, &sh) == SLS_ERR_INVALID_ARGUMENT, "bad index");
   }
 
@@ -151,7 +152,8 @@ int main(void)
       snprintf(expect, sizeof expect,
                "{\"elements\":4,\"inverted\":1,\"f_shape\":{\"min\":0,\"max\":1,\"mean\":0.5,\"std\":%s},"
                "\"shape\":{\"min\":0,\"max\":1,\"mean\":0.5},"
-               "\"histogram\":[1,0,0,0,0,0,0,0,0,0,2,0,0,0,0,0,0,0,0,1]}\n", e1);
+               "\"histogram\":[1,0,0,0,0,0,0,0,0,0,2,0,0,0,0,0,0,0,0,1]}\n",
+               e1);
       CHECK(strcmp(buf, expect) == 0, "json:\n%s\nexpected\n%s", buf, expect);
     }
     tf = tmpfile();

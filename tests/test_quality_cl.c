@@ -99,12 +99,15 @@ int main(void)
         checked++;
       }
     }
-    CHECK(fc[0] == 0.0 && sc[0] == 0.0 && fc[1] == 0.0 && sc[1] == 0.0, "degenerate hexes %g %g %g %g", fc[0],
-          sc[0], fc[1], sc[1]);
+    CHECK(fc[0] == 0.0 && sc[0] == 0.0 && fc[1] == 0.0 && sc[1] == 0.0, "degenerate hexes %g %g %g %g", fc[0], sc[0],
+          fc[1], sc[1]);
     /* the test means something only if it saw both kinds */
     CHECK(ninv > 10 && ninv < NH / 2, "%zu inverted of %d", ninv, NH);
     printf("%s: %zu hexes compared, %zu inverted in the reference\n",
-           prec == 1 ? "float" : prec == 2 ? "double, chunked" : "double", checked, ninv);
+           prec == 1       ? "float"
+               : prec == 2 ? "double, chunked"
+                           : "double",
+           checked, ninv);
     /* bad index is refused */
     hex[5] = nnodes;
     CHECK(sls_quality_cl_run(q, nodes, nnodes, hex, NH, fc, sc) == SLS_ERR_INVALID_ARGUMENT, "bad index");

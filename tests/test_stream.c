@@ -58,16 +58,16 @@ static void test_xsum(void)
     size_t n;
     double sum;
   } rows[] = {
-    {{1e16, 1.0, -1e16, 0}, 3, 1.0},                    /* doubles give 0 */
-    {{1.0, 0x1p-53, 0, 0}, 2, 1.0},                     /* a tie: to even */
-    {{1.0, 0x1p-53, 0x1p-105, 0}, 3, 1.0 + 0x1p-52},    /* just above the tie */
-    {{1.0 + 0x1p-52, 0x1p-53, 0, 0}, 2, 1.0 + 0x1p-51}, /* a tie from odd: up */
-    {{0x1p-1074, 0x1p-1074, 0x1p-1074, 0}, 3, 3 * 0x1p-1074},
-    {{-1.5, 0.25, 0, 0}, 2, -1.25},
-    {{DBL_MAX, DBL_MAX, 0, 0}, 2, INFINITY},
-    {{DBL_MAX, DBL_MAX, -DBL_MAX, 0}, 3, DBL_MAX},      /* the partial sum overflowed, the sum does not */
-    {{0.1, 0.2, -0.3, 0}, 3, 2.7755575615628914e-17},   /* the exact residue of the three doubles */
-    {{1e300, -1e300, 1e-300, 0}, 3, 1e-300},
+      {{1e16, 1.0, -1e16, 0}, 3, 1.0},                    /* doubles give 0 */
+      {{1.0, 0x1p-53, 0, 0}, 2, 1.0},                     /* a tie: to even */
+      {{1.0, 0x1p-53, 0x1p-105, 0}, 3, 1.0 + 0x1p-52},    /* just above the tie */
+      {{1.0 + 0x1p-52, 0x1p-53, 0, 0}, 2, 1.0 + 0x1p-51}, /* a tie from odd: up */
+      {{0x1p-1074, 0x1p-1074, 0x1p-1074, 0}, 3, 3 * 0x1p-1074},
+      {{-1.5, 0.25, 0, 0}, 2, -1.25},
+      {{DBL_MAX, DBL_MAX, 0, 0}, 2, INFINITY},
+      {{DBL_MAX, DBL_MAX, -DBL_MAX, 0}, 3, DBL_MAX},    /* the partial sum overflowed, the sum does not */
+      {{0.1, 0.2, -0.3, 0}, 3, 2.7755575615628914e-17}, /* the exact residue of the three doubles */
+      {{1e300, -1e300, 1e-300, 0}, 3, 1e-300},
   };
   size_t k;
   for (k = 0; k < sizeof rows / sizeof rows[0]; k++) {
@@ -188,10 +188,10 @@ static int same_volume(const sls_volume_t *a, const sls_volume_t *b)
 {
   size_t L1 = a->nlayers > 1 ? a->nlayers - 1 : 0;
   return !strcmp(a->name, b->name) && a->nnodes == b->nnodes && a->nquads == b->nquads && a->nlayers == b->nlayers &&
-         !memcmp(a->source, b->source, 3 * a->nnodes * sizeof(double)) &&
-         !memcmp(a->target, b->target, 3 * a->nnodes * sizeof(double)) &&
-         !memcmp(a->quads, b->quads, 4 * a->nquads * sizeof(size_t)) &&
-         (!L1 || !memcmp(a->layers, b->layers, 3 * L1 * a->nboundary * sizeof(double)));
+      !memcmp(a->source, b->source, 3 * a->nnodes * sizeof(double)) &&
+      !memcmp(a->target, b->target, 3 * a->nnodes * sizeof(double)) &&
+      !memcmp(a->quads, b->quads, 4 * a->nquads * sizeof(size_t)) &&
+      (!L1 || !memcmp(a->layers, b->layers, 3 * L1 * a->nboundary * sizeof(double)));
 }
 
 static void test_index_reader(const char *dir)
@@ -270,7 +270,8 @@ static void test_index_reader(const char *dir)
   /* a file of comments only, and a file that starts with numbers */
   write_text(path2, "# nothing\n\n");
   logbuf[0] = '\0';
-  CHECK(sls_volume_index_file(path2, cap_log, NULL, &e, &ne) == SLS_ERR_PARSE && strstr(logbuf, "no volume in the file"),
+  CHECK(sls_volume_index_file(path2, cap_log, NULL, &e, &ne) == SLS_ERR_PARSE &&
+            strstr(logbuf, "no volume in the file"),
         "empty: %s", logbuf);
   CHECK(sls_volume_reader_open(path2, cap_log, NULL, &r) == SLS_OK, "open empty");
   {
@@ -368,7 +369,8 @@ static void test_stream(const char *dir)
   whole.f_shape = malloc(r->nhexes * sizeof(double));
   whole.shape = malloc(r->nhexes * sizeof(double));
   CHECK(sls_hex_quality_reference(whole.nodes, whole.nnodes, whole.hex, whole.nhex, whole.f_shape, whole.shape) ==
-            SLS_OK, "quality");
+            SLS_OK,
+        "quality");
   CHECK(sls_hexstream_new(dir, SLS_HEXSTREAM_SHAPE, cap_log, NULL, &s) == SLS_OK, "stream");
   for (c = 0; c + 1 < sizeof cuts / sizeof cuts[0]; c++) {
     sls_hexmesh_t *p = part_of(r, &whole, cuts[c], cuts[c + 1]);

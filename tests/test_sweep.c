@@ -209,8 +209,10 @@ static void test_correction(sls_test_ctx_t *ctx)
           pc = r->nodes + 3 * ((size_t)k * v->nnodes + c);
           sa = v->source + 3 * a;
           sc = v->source + 3 * c;
-          l0 = sqrt((sa[0] - sc[0]) * (sa[0] - sc[0]) + (sa[1] - sc[1]) * (sa[1] - sc[1]) + (sa[2] - sc[2]) * (sa[2] - sc[2]));
-          l1 = sqrt((pa[0] - pc[0]) * (pa[0] - pc[0]) + (pa[1] - pc[1]) * (pa[1] - pc[1]) + (pa[2] - pc[2]) * (pa[2] - pc[2]));
+          l0 = sqrt((sa[0] - sc[0]) * (sa[0] - sc[0]) + (sa[1] - sc[1]) * (sa[1] - sc[1]) +
+                    (sa[2] - sc[2]) * (sa[2] - sc[2]));
+          l1 = sqrt((pa[0] - pc[0]) * (pa[0] - pc[0]) + (pa[1] - pc[1]) * (pa[1] - pc[1]) +
+                    (pa[2] - pc[2]) * (pa[2] - pc[2]));
           dev[corr] += fabs(l1 / l0 - 1);
           nedge++;
         }
@@ -235,7 +237,8 @@ static void test_correction(sls_test_ctx_t *ctx)
    * distance spreads each residual over the whole loop, so it follows only
    * part of the bulge); the bounds leave room for rounding, not for a
    * correction that does nothing */
-  CHECK(dev[1] < 0.65 * dev[0], "correction must make the inner nodes follow the boundary: %.4f vs %.4f", dev[1], dev[0]);
+  CHECK(dev[1] < 0.65 * dev[0], "correction must make the inner nodes follow the boundary: %.4f vs %.4f", dev[1],
+        dev[0]);
   CHECK(fmin[1] > fmin[0] + 0.02, "correction must raise min f_shape here: %.4f vs %.4f", fmin[1], fmin[0]);
   sls_volume_destroy(v);
 }
@@ -297,8 +300,8 @@ static void test_one_layer(sls_test_ctx_t *ctx)
   if (r) {
     CHECK(r->status[0] == SLS_OK && r->status[1] == SLS_OK, "statuses %s %s", sls_status_string(r->status[0]),
           sls_status_string(r->status[1]));
-    CHECK(r->hex_off[1] == v[0]->nquads && r->node_off[1] == 2 * N, "one layer: %zu hexes, %zu nodes",
-          r->hex_off[1], r->node_off[1]);
+    CHECK(r->hex_off[1] == v[0]->nquads && r->node_off[1] == 2 * N, "one layer: %zu hexes, %zu nodes", r->hex_off[1],
+          r->node_off[1]);
     CHECK(r->nproblems == 4, "fits %zu (the one-layer volume has none)", r->nproblems);
     for (i = 0; i < 3 * N; i++)
       CHECK(r->nodes[i] == v[0]->source[i] && r->nodes[3 * N + i] == v[0]->target[i], "caps kept at %zu", i);

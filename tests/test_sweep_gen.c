@@ -89,7 +89,8 @@ static void test_paper(sls_test_ctx_t *ctx)
       printf("paper2 %s: H min %.4f mean %.4f inverted %zu; F min %.4f mean %.4f inverted %zu\n",
              mode ? "advancing" : "caps", qh.fmin, qh.fmean, qh.inverted, qf.fmin, qf.fmean, qf.inverted);
       CHECK(qh.inverted == 0 && qh.fmin >= 0.95, "paper2 H: min f_shape %.4f, %zu inverted", qh.fmin, qh.inverted);
-      CHECK(qf.inverted > 0 || qf.fmin < 1e-6, "paper2 F must flip/flatten: min %.4g, %zu inverted", qf.fmin, qf.inverted);
+      CHECK(qf.inverted > 0 || qf.fmin < 1e-6, "paper2 F must flip/flatten: min %.4g, %zu inverted", qf.fmin,
+            qf.inverted);
     }
     sls_sweep_result_destroy(h);
     sls_sweep_result_destroy(f);
@@ -119,8 +120,8 @@ static void test_paper(sls_test_ctx_t *ctx)
   if (!v)
     return;
   for (mode = 0; mode < 2; mode++) {
-    sls_sweep_result_t *h = sweep(v, n, SLS_FUNCTIONAL_H, mode ? SLS_SWEEP_ADVANCING : SLS_SWEEP_CAPS,
-                                  SLS_PRECISION_DOUBLE, ctx->cl);
+    sls_sweep_result_t *h =
+        sweep(v, n, SLS_FUNCTIONAL_H, mode ? SLS_SWEEP_ADVANCING : SLS_SWEEP_CAPS, SLS_PRECISION_DOUBLE, ctx->cl);
     if (h) {
       qstat_t qh = quality(h);
       CHECK(h->status[0] == SLS_OK && qh.inverted == 0 && qh.fmin > 0, "holes H: %zu inverted", qh.inverted);
@@ -166,8 +167,7 @@ static double max_quality_diff(const sls_sweep_result_t *a, const sls_sweep_resu
   double *fb = malloc((b->nhexes + 1) * sizeof *fb), *sb = malloc((b->nhexes + 1) * sizeof *sb);
   double worst = 0;
   size_t i, v, h;
-  if (fa && sa && fb && sb &&
-      sls_hex_quality_reference(a->nodes, a->nnodes, a->hexes, a->nhexes, fa, sa) == SLS_OK &&
+  if (fa && sa && fb && sb && sls_hex_quality_reference(a->nodes, a->nnodes, a->hexes, a->nhexes, fa, sa) == SLS_OK &&
       sls_hex_quality_reference(b->nodes, b->nnodes, b->hexes, b->nhexes, fb, sb) == SLS_OK)
     for (v = 0; v < b->nvolumes; v++) {
       if (b->status[v] != SLS_OK || a->status[v] != SLS_OK)
@@ -214,7 +214,10 @@ static void test_crosscheck(sls_test_ctx_t *ctx)
             size_t bad = 0;
             double dn = max_node_diff(a, b, &bad), dq = max_quality_diff(a, b);
             printf("crosscheck %-6s %-9s %s %s: nodes %.3e of size, quality %.3e\n", names[g],
-                   mode ? "advancing" : "caps", fu == 0 ? "H" : fu == 1 ? "F" : "G",
+                   mode ? "advancing" : "caps",
+                   fu == 0       ? "H"
+                       : fu == 1 ? "F"
+                                 : "G",
                    is_float ? "float" : "double", dn, dq);
             CHECK(bad == 0, "%s: %zu status mismatches", names[g], bad);
             CHECK(dn <= ntol, "%s mode %d functional %d prec %d: nodes differ by %.3e of the size", names[g], mode, fu,

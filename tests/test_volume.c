@@ -28,19 +28,19 @@ static size_t gquads[8][4] = {{0, 1, 4, 3}, {1, 2, 5, 4}, {3, 4, 7, 6}, {4, 5, 8
 
 typedef struct {
   size_t nn, nq, L;
-  size_t nn_header, nq_header;       /* what the headers claim */
-  int node_lines_delta;              /* lines written = nn + delta */
-  const char *node_override;         /* replace node line override_idx */
+  size_t nn_header, nq_header; /* what the headers claim */
+  int node_lines_delta;        /* lines written = nn + delta */
+  const char *node_override;   /* replace node line override_idx */
   size_t override_idx;
   const char *target_override;
   size_t target_idx;
   int target_collinear;
-  size_t nb;                         /* boundary nodes: lines per layer block */
+  size_t nb; /* boundary nodes: lines per layer block */
   size_t layer_blocks;
-  int short_block;                   /* last layer block one line short */
+  int short_block; /* last layer block one line short */
   /* lines recorded */
-  size_t header, node_line[16], quads_header, quad_line[8], target_header, target_line[16], layers_header,
-      end_line, extra_line;
+  size_t header, node_line[16], quads_header, quad_line[8], target_header, target_line[16], layers_header, end_line,
+      extra_line;
 } vspec_t;
 
 static void spec_default(vspec_t *s)
@@ -79,8 +79,8 @@ static void emit(tb_t *t, vspec_t *s, const char *name)
     if (i == s->target_idx)
       s->target_line[i] = tb_line(t, "%s", s->target_override);
     else
-      s->target_line[i] = tb_line(t, "%.17g %.17g %.17g", gnodes[i][0], s->target_collinear ? 0.0 : gnodes[i][1],
-                                  gnodes[i][2] + 3.0);
+      s->target_line[i] =
+          tb_line(t, "%.17g %.17g %.17g", gnodes[i][0], s->target_collinear ? 0.0 : gnodes[i][1], gnodes[i][2] + 3.0);
   }
   s->layers_header = tb_line(t, "layers %zu", s->L);
   for (k = 0; k < s->layer_blocks; k++) {
@@ -136,12 +136,11 @@ static void expect_error(const char *what, tb_t *t, size_t line, const char *wor
 
 static int volumes_equal(const sls_volume_t *a, const sls_volume_t *b)
 {
-  return a->nnodes == b->nnodes && a->nquads == b->nquads && a->nlayers == b->nlayers &&
-         a->nboundary == b->nboundary && !strcmp(a->name, b->name) &&
-         !memcmp(a->source, b->source, 3 * a->nnodes * sizeof(double)) &&
-         !memcmp(a->target, b->target, 3 * a->nnodes * sizeof(double)) &&
-         !memcmp(a->quads, b->quads, 4 * a->nquads * sizeof(size_t)) &&
-         (a->nlayers < 2 || !memcmp(a->layers, b->layers, 3 * a->nboundary * (a->nlayers - 1) * sizeof(double)));
+  return a->nnodes == b->nnodes && a->nquads == b->nquads && a->nlayers == b->nlayers && a->nboundary == b->nboundary &&
+      !strcmp(a->name, b->name) && !memcmp(a->source, b->source, 3 * a->nnodes * sizeof(double)) &&
+      !memcmp(a->target, b->target, 3 * a->nnodes * sizeof(double)) &&
+      !memcmp(a->quads, b->quads, 4 * a->nquads * sizeof(size_t)) &&
+      (a->nlayers < 2 || !memcmp(a->layers, b->layers, 3 * a->nboundary * (a->nlayers - 1) * sizeof(double)));
 }
 
 int main(void)
@@ -184,8 +183,8 @@ int main(void)
     CHECK(!strcmp(a->name, "gridA") && a->nnodes == 9 && a->nquads == 4 && a->nlayers == 3, "A sizes");
     CHECK(a->nboundary == 8 && !memcmp(a->boundary, bnd, sizeof bnd), "A boundary");
     CHECK(a->nloops == 1 && a->loop_ptr[1] == 8 && !memcmp(a->loop_nodes, loop, sizeof loop), "A loop order");
-    CHECK(a->ninner == 1 && a->inner[0] == 4 && a->boundary_index[4] == SLS_NOT_BOUNDARY &&
-              a->boundary_index[5] == 4, "A inner");
+    CHECK(a->ninner == 1 && a->inner[0] == 4 && a->boundary_index[4] == SLS_NOT_BOUNDARY && a->boundary_index[5] == 4,
+          "A inner");
     CHECK(a->layers && a->layers[3 * (8 + 4) + 2] == 2.0 + 0.01 * 5, "A layer 2, boundary node 5: %g",
           a->layers ? a->layers[3 * (8 + 4) + 2] : -1.0);
     CHECK(sls_volume_boundary_position(a, 0, 4) == a->source + 15 &&
@@ -193,7 +192,8 @@ int main(void)
               sls_volume_boundary_position(a, 1, 4) == a->layers + 12 && !sls_volume_boundary_position(a, 4, 0),
           "boundary positions");
     CHECK(strstr(b->name, tmpname) && b->nnodes == 4 && b->nlayers == 1 && b->nboundary == 4 && b->ninner == 0 &&
-              b->nloops == 1, "B");
+              b->nloops == 1,
+          "B");
     CHECK(b->source[3 * 2 + 0] == 1.0 && b->target[3 * 3 + 2] == 1.0, "B coordinates");
     /* writer round trip, exact (%.17g) */
     {
@@ -205,8 +205,9 @@ int main(void)
       if (nw == 2) {
         CHECK(volumes_equal(v[0], w[0]), "round trip A");
         /* B had no name: it gets the one the reader made up, written back as is */
-        CHECK(volumes_equal(v[1], w[1]) || (v[1]->nnodes == w[1]->nnodes &&
-                                            !memcmp(v[1]->source, w[1]->source, 12 * sizeof(double))), "round trip B");
+        CHECK(volumes_equal(v[1], w[1]) ||
+                  (v[1]->nnodes == w[1]->nnodes && !memcmp(v[1]->source, w[1]->source, 12 * sizeof(double))),
+              "round trip B");
       }
       sls_volume_list_destroy(w, nw);
       remove("test_volume_rt.vol");
@@ -401,8 +402,10 @@ int main(void)
       CHECK(sls_volume_new("ring2", 16, 8, 2, &g) == SLS_OK, "new");
       memcpy(g->source, h->source, 48 * sizeof(double));
       memcpy(g->target, h->target, 48 * sizeof(double));
-      memcpy(tmp, g->source, sizeof tmp), memcpy(g->source, g->source + 15, sizeof tmp), memcpy(g->source + 15, tmp, sizeof tmp);
-      memcpy(tmp, g->target, sizeof tmp), memcpy(g->target, g->target + 15, sizeof tmp), memcpy(g->target + 15, tmp, sizeof tmp);
+      memcpy(tmp, g->source, sizeof tmp), memcpy(g->source, g->source + 15, sizeof tmp),
+          memcpy(g->source + 15, tmp, sizeof tmp);
+      memcpy(tmp, g->target, sizeof tmp), memcpy(g->target, g->target + 15, sizeof tmp),
+          memcpy(g->target + 15, tmp, sizeof tmp);
       for (a = 0; a < 32; a++)
         g->quads[a] = h->quads[a] == 0 ? 5 : h->quads[a] == 5 ? 0 : h->quads[a];
       logbuf[0] = 0;
@@ -411,13 +414,14 @@ int main(void)
             g->loop_ptr[1], g->nloops);
       for (a = 12; a < 16 && g->nloops == 2; a++) {
         const double *pp = g->source + 3 * g->loop_nodes[a];
-        CHECK(pp[0] >= 1 && pp[0] <= 2 && pp[1] >= 1 && pp[1] <= 2, "ring2: hole node %zu at %g %g",
-              g->loop_nodes[a], pp[0], pp[1]);
+        CHECK(pp[0] >= 1 && pp[0] <= 2 && pp[1] >= 1 && pp[1] <= 2, "ring2: hole node %zu at %g %g", g->loop_nodes[a],
+              pp[0], pp[1]);
       }
       /* the target with its hole blown up past the outer loop does not fit */
       g->target[3 * 0] = -10, g->target[3 * 0 + 1] = -10; /* node 0 is now the hole's corner */
       logbuf[0] = 0;
-      CHECK(sls_volume_analyse(g, cap_log, NULL) == SLS_ERR_INVALID_ARGUMENT && strstr(logbuf, "target cap does not fit"),
+      CHECK(sls_volume_analyse(g, cap_log, NULL) == SLS_ERR_INVALID_ARGUMENT &&
+                strstr(logbuf, "target cap does not fit"),
             "ring2 bad target: %s", logbuf);
       printf("%-32s -> %s", "target hole outgrows the outer", logbuf);
       sls_volume_destroy(g);

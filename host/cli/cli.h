@@ -47,22 +47,21 @@ extern const char sls_cli_sample_batch[];
 void sls_cli_log(void *user, sls_log_level_t level, const char *msg);
 void sls_cli_error(const char *fmt, ...)
 #if defined(__GNUC__)
-  __attribute__((format(printf, 1, 2)))
+    __attribute__((format(printf, 1, 2)))
 #endif
-  ;
+    ;
 void sls_cli_warning(const char *fmt, ...)
 #if defined(__GNUC__)
-  __attribute__((format(printf, 1, 2)))
+    __attribute__((format(printf, 1, 2)))
 #endif
-  ;
+    ;
 
 /* ---- option parsing ------------------------------------------------ */
 /* Matches argv[*i] against "--name VALUE", "--name=VALUE" or (when short_name
  * is not NULL) "-o VALUE".  Returns 1 and sets *value (advancing *i past a
  * separate value) when it matches, 0 when not, -1 (after a message) when
  * the value is missing. */
-int sls_cli_opt(int argc, char **argv, int *i, const char *name, const char *short_name,
-                const char **value);
+int sls_cli_opt(int argc, char **argv, int *i, const char *name, const char *short_name, const char **value);
 int sls_cli_is_help(const char *arg); /* "--help" or "-h" */
 
 typedef enum sls_cli_backend_kind {
@@ -108,9 +107,8 @@ typedef struct sls_cli_engine {
 int sls_cli_engine_open(sls_cli_engine_t *e, const sls_cli_proj_t *p);
 /* Projects the batch; in auto mode a failing OpenCL call falls back to the
  * reference (one warning).  Returns the whole-call status. */
-sls_status_t sls_cli_engine_project(sls_cli_engine_t *e, const sls_cli_proj_t *p,
-                                    const sls_batch_view_t *v, sls_result_t *results,
-                                    double *mapped);
+sls_status_t sls_cli_engine_project(sls_cli_engine_t *e, const sls_cli_proj_t *p, const sls_batch_view_t *v,
+                                    sls_result_t *results, double *mapped);
 void sls_cli_engine_close(sls_cli_engine_t *e);
 const char *sls_cli_engine_name(const sls_cli_engine_t *e);
 
@@ -133,7 +131,7 @@ typedef struct sls_cli_inputs {
   size_t n, cap;
   sls_cli_model_t *models;
   size_t nmodels;
-  size_t nfailed;   /* model volumes that could not be prepared (named on stderr) */
+  size_t nfailed; /* model volumes that could not be prepared (named on stderr) */
 } sls_cli_inputs_t;
 
 /* Reads the files (volume files and gmsh models) and the built-in set gen
@@ -161,9 +159,9 @@ sls_status_t sls_cli_mesh_quality(sls_cli_engine_t *e, const sls_cli_proj_t *p, 
  * with it and a launcher (mpirun) started the process; SWEEPLS_NO_MPI=1
  * keeps it off.  Every collective is an identity in one process. */
 typedef struct sls_cli_par {
-  int mpi;                     /* MPI is initialised */
-  int rank, size;              /* in the world */
-  int local_rank, local_size;  /* on this node */
+  int mpi;                    /* MPI is initialised */
+  int rank, size;             /* in the world */
+  int local_rank, local_size; /* on this node */
 } sls_cli_par_t;
 
 void sls_cli_par_init(sls_cli_par_t *par, int *argc, char ***argv);
@@ -192,8 +190,8 @@ typedef struct sls_cli_sweep_args {
   char **files;
   size_t nfiles;
   const char *out, *qjson;
-  uint64_t budget;       /* bytes */
-  int budget_given;      /* --memory was given */
+  uint64_t budget;  /* bytes */
+  int budget_given; /* --memory was given */
   sls_cli_proj_t *p;
   sls_sweep_options_t *so;
 } sls_cli_sweep_args_t;

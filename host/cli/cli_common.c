@@ -71,8 +71,7 @@ void sls_cli_warning(const char *fmt, ...)
 
 int sls_cli_is_help(const char *arg) { return !strcmp(arg, "--help") || !strcmp(arg, "-h"); }
 
-int sls_cli_opt(int argc, char **argv, int *i, const char *name, const char *short_name,
-                const char **value)
+int sls_cli_opt(int argc, char **argv, int *i, const char *name, const char *short_name, const char **value)
 {
   const char *a = argv[*i];
   size_t n = strlen(name);
@@ -105,8 +104,7 @@ int sls_cli_proj_option(int argc, char **argv, int *i, unsigned allowed, sls_cli
   const char *v;
   char *end;
   int m;
-  if ((allowed & SLS_CLI_OPT_FUNCTIONAL) &&
-      (m = sls_cli_opt(argc, argv, i, "--functional", NULL, &v)) != 0) {
+  if ((allowed & SLS_CLI_OPT_FUNCTIONAL) && (m = sls_cli_opt(argc, argv, i, "--functional", NULL, &v)) != 0) {
     if (m < 0)
       return -1;
     if (!strcmp(v, "H"))
@@ -134,8 +132,7 @@ int sls_cli_proj_option(int argc, char **argv, int *i, unsigned allowed, sls_cli
     }
     return 1;
   }
-  if ((allowed & SLS_CLI_OPT_BACKEND) &&
-      (m = sls_cli_opt(argc, argv, i, "--backend", NULL, &v)) != 0) {
+  if ((allowed & SLS_CLI_OPT_BACKEND) && (m = sls_cli_opt(argc, argv, i, "--backend", NULL, &v)) != 0) {
     if (m < 0)
       return -1;
     if (!strcmp(v, "auto"))
@@ -150,8 +147,7 @@ int sls_cli_proj_option(int argc, char **argv, int *i, unsigned allowed, sls_cli
     }
     return 1;
   }
-  if ((allowed & SLS_CLI_OPT_PRECISION) &&
-      (m = sls_cli_opt(argc, argv, i, "--precision", NULL, &v)) != 0) {
+  if ((allowed & SLS_CLI_OPT_PRECISION) && (m = sls_cli_opt(argc, argv, i, "--precision", NULL, &v)) != 0) {
     if (m < 0)
       return -1;
     if (!strcmp(v, "double"))
@@ -164,8 +160,7 @@ int sls_cli_proj_option(int argc, char **argv, int *i, unsigned allowed, sls_cli
     }
     return 1;
   }
-  if ((allowed & SLS_CLI_OPT_DEVICE) &&
-      (m = sls_cli_opt(argc, argv, i, "--device", NULL, &v)) != 0) {
+  if ((allowed & SLS_CLI_OPT_DEVICE) && (m = sls_cli_opt(argc, argv, i, "--device", NULL, &v)) != 0) {
     long d;
     if (m < 0)
       return -1;
@@ -189,8 +184,8 @@ int sls_cli_load_batch(const char *path, const sls_cli_proj_t *p, sls_batch_t **
   if (path)
     st = sls_batch_read_path(path, flags, out, err, sizeof err);
   else
-    st = sls_batch_read_memory(sls_cli_sample_batch, strlen(sls_cli_sample_batch),
-                               SLS_CLI_SAMPLE_NAME, flags, out, err, sizeof err);
+    st = sls_batch_read_memory(sls_cli_sample_batch, strlen(sls_cli_sample_batch), SLS_CLI_SAMPLE_NAME, flags, out, err,
+                               sizeof err);
   if (st != SLS_OK) {
     sls_cli_error("%s", err[0] ? err : sls_status_string(st));
     return 1;
@@ -199,20 +194,18 @@ int sls_cli_load_batch(const char *path, const sls_cli_proj_t *p, sls_batch_t **
 }
 
 /* Opens device `device` (-1: the library's pick) and builds the kernels. */
-static sls_status_t try_device(sls_cli_engine_t *e, const sls_cli_proj_t *p, int device,
-                               char *why, size_t whylen)
+static sls_status_t try_device(sls_cli_engine_t *e, const sls_cli_proj_t *p, int device, char *why, size_t whylen)
 {
   sls_status_t st = sls_opencl_new_auto(device, sls_cli_log, NULL, &e->cl);
   if (st != SLS_OK) {
     e->cl = NULL;
-    snprintf(why, whylen, "%s", st == SLS_ERR_NO_PLATFORM ? "no OpenCL platform or device"
-                                                           : sls_status_string(st));
+    snprintf(why, whylen, "%s", st == SLS_ERR_NO_PLATFORM ? "no OpenCL platform or device" : sls_status_string(st));
     return st;
   }
   st = sls_opencl_build(e->cl, p->opt.precision);
   if (st != SLS_OK) {
-    snprintf(why, whylen, "the kernels did not build on '%s' (%s)",
-             sls_opencl_device_name(e->cl), sls_status_string(st));
+    snprintf(why, whylen, "the kernels did not build on '%s' (%s)", sls_opencl_device_name(e->cl),
+             sls_status_string(st));
     sls_opencl_destroy(e->cl);
     e->cl = NULL;
   }
@@ -226,8 +219,8 @@ static int open_opencl(sls_cli_engine_t *e, const sls_cli_proj_t *p, char *why, 
   size_t n = 0, k;
   /* auto with no --device: the library's pick did not build, so try the
    * other devices in turn before giving up on OpenCL. */
-  if (st != SLS_OK && st != SLS_ERR_NO_PLATFORM && p->backend == SLS_CLI_BACKEND_AUTO &&
-      p->device < 0 && sls_opencl_list_devices(info, 16, &n) == SLS_OK) {
+  if (st != SLS_OK && st != SLS_ERR_NO_PLATFORM && p->backend == SLS_CLI_BACKEND_AUTO && p->device < 0 &&
+      sls_opencl_list_devices(info, 16, &n) == SLS_OK) {
     for (k = 0; k < n && k < 16 && st != SLS_OK; k++)
       st = try_device(e, p, info[k].index, why, whylen);
   }
@@ -267,17 +260,15 @@ int sls_cli_engine_open(sls_cli_engine_t *e, const sls_cli_proj_t *p)
   return 0;
 }
 
-sls_status_t sls_cli_engine_project(sls_cli_engine_t *e, const sls_cli_proj_t *p,
-                                    const sls_batch_view_t *v, sls_result_t *results,
-                                    double *mapped)
+sls_status_t sls_cli_engine_project(sls_cli_engine_t *e, const sls_cli_proj_t *p, const sls_batch_view_t *v,
+                                    sls_result_t *results, double *mapped)
 {
   sls_status_t st;
   if (e->cl) {
     st = sls_project_opencl(e->cl, v, &p->opt, results, mapped);
     if (st == SLS_OK || p->backend != SLS_CLI_BACKEND_AUTO)
       return st;
-    sls_cli_warning("OpenCL backend failed (%s); using the reference backend",
-                    sls_status_string(st));
+    sls_cli_warning("OpenCL backend failed (%s); using the reference backend", sls_status_string(st));
     sls_opencl_destroy(e->cl);
     e->cl = NULL;
     e->fell_back = 1;

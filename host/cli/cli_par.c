@@ -17,8 +17,8 @@
 
 static int launched_by_mpi(void)
 {
-  static const char *const vars[] = {"OMPI_COMM_WORLD_SIZE", "PMIX_RANK", "PMI_RANK", "PMI_SIZE",
-                                     "MPI_LOCALNRANKS", "MV2_COMM_WORLD_RANK", NULL};
+  static const char *const vars[] = {"OMPI_COMM_WORLD_SIZE", "PMIX_RANK",           "PMI_RANK", "PMI_SIZE",
+                                     "MPI_LOCALNRANKS",      "MV2_COMM_WORLD_RANK", NULL};
   int k;
   const char *off = getenv("SWEEPLS_NO_MPI");
   if (off && *off && strcmp(off, "0"))

@@ -38,10 +38,26 @@ int sls_cli_parse_size(const char *s, uint64_t *bytes)
     return -1;
   switch (*end) {
   case '\0': break;
-  case 'k': case 'K': mult = 1024.0; end++; break;
-  case 'm': case 'M': mult = MIB; end++; break;
-  case 'g': case 'G': mult = MIB * 1024.0; end++; break;
-  case 't': case 'T': mult = MIB * MIB; end++; break;
+  case 'k':
+  case 'K':
+    mult = 1024.0;
+    end++;
+    break;
+  case 'm':
+  case 'M':
+    mult = MIB;
+    end++;
+    break;
+  case 'g':
+  case 'G':
+    mult = MIB * 1024.0;
+    end++;
+    break;
+  case 't':
+  case 'T':
+    mult = MIB * MIB;
+    end++;
+    break;
   default: return -1;
   }
   if (mult > 1 && (!strcmp(end, "B") || !strcmp(end, "iB")))
@@ -69,15 +85,15 @@ typedef struct vol_at {
 typedef struct vsrc {
   char **files;
   size_t nfiles;
-  int ranged;             /* reading this rank's entries [pos, last) of at */
+  int ranged; /* reading this rank's entries [pos, last) of at */
   const vol_at_t *at;
   size_t pos, last;
-  size_t file;            /* the file being read */
+  size_t file; /* the file being read */
   sls_volume_reader_t *rd;
-  size_t next;            /* the number of the next volume among all inputs */
-  sls_volume_t *pending;  /* read, not yet in a group */
+  size_t next;           /* the number of the next volume among all inputs */
+  sls_volume_t *pending; /* read, not yet in a group */
   size_t pending_file, pending_no;
-  int done;               /* no volume left */
+  int done; /* no volume left */
   uint64_t bytes_total, bytes_before;
 } vsrc_t;
 
@@ -107,8 +123,8 @@ static sls_status_t vsrc_ranged(vsrc_t *s, sls_volume_t **v, size_t *file, size_
   if ((st = sls_volume_reader_next(s->rd, v)) != SLS_OK)
     return st;
   if (!*v) {
-    sls_cli_error("%s: no volume at line %llu where the index found one (was the file changed?)",
-                  s->files[e->file], (unsigned long long)e->line);
+    sls_cli_error("%s: no volume at line %llu where the index found one (was the file changed?)", s->files[e->file],
+                  (unsigned long long)e->line);
     return SLS_ERR_PARSE;
   }
   if (sls_volume_reader_at_volume(s->rd) < 0) {
@@ -249,7 +265,7 @@ typedef struct run {
   const sls_cli_par_t *par;
   sls_cli_engine_t eng;
   sls_quality_cl_t *q;
-  int q_failed;           /* the quality kernel failed once: the reference from then on */
+  int q_failed; /* the quality kernel failed once: the reference from then on */
   sls_hexstream_t *hs;
   sls_quality_acc_t acc;
   uint64_t nvol, nfailed, nproblems;
@@ -399,7 +415,8 @@ static int share_volumes(vsrc_t *s, const sls_cli_par_t *par, vol_at_t **at_out)
   if (par->rank == 0 && !bad) {
     char msg[160];
     snprintf(msg, sizeof msg, "index: %llu volumes in %llu bytes, %.3f s", (unsigned long long)n,
-             (unsigned long long)s->bytes_total, (double)(t1.tv_sec - t0.tv_sec) + 1e-9 * (double)(t1.tv_nsec - t0.tv_nsec));
+             (unsigned long long)s->bytes_total,
+             (double)(t1.tv_sec - t0.tv_sec) + 1e-9 * (double)(t1.tv_nsec - t0.tv_nsec));
     sls_cli_log(NULL, SLS_LOG_INFO, msg);
   }
   head[0] = (uint64_t)bad;
@@ -520,8 +537,8 @@ done:
 typedef struct staged {
   FILE *anon;
   int anon_fd;
-  char stage[4096];  /* the hidden name, when not anon */
-  char path[2048];   /* the piece */
+  char stage[4096]; /* the hidden name, when not anon */
+  char path[2048];  /* the piece */
   int published;
 } staged_t;
 
@@ -669,8 +686,8 @@ static int finish(run_t *R)
   sls_cli_par_quality(par, &R->acc, 2);
   sls_quality_acc_finish(&R->acc, &qs);
   if (par->rank == 0) {
-    sls_cli_print_summary((size_t)tot[0], (size_t)tot[1], (size_t)tot[2], 0, 0, (size_t)tot[3], (size_t)tot[4],
-                          &R->eng, R->a->p, R->a->so);
+    sls_cli_print_summary((size_t)tot[0], (size_t)tot[1], (size_t)tot[2], 0, 0, (size_t)tot[3], (size_t)tot[4], &R->eng,
+                          R->a->p, R->a->so);
     sls_quality_print(stdout, &qs);
     fflush(stdout);
     if (R->a->qjson && sls_quality_write_json_file(R->a->qjson, &qs, sls_cli_log, NULL) != SLS_OK)
@@ -760,12 +777,15 @@ int sls_cli_sweep_stream(const sls_cli_sweep_args_t *a, const sls_cli_par_t *par
     goto cleanup;
   st = read_group(&src, a->budget, R.eng.cl != NULL, &g);
   if (st == SLS_OK && !par->mpi && src.done) { /* everything in one group */
-    rc = in_memory(&R, &g); /* the volumes stay g's */
+    rc = in_memory(&R, &g);                    /* the volumes stay g's */
     goto cleanup;
   }
   dir_of(a->out, dir, sizeof dir);
   if (st == SLS_OK)
-    st = sls_hexstream_new(dir, !a->out ? SLS_HEXSTREAM_NO_MESH : strcmp(R.ext, ".msh") ? SLS_HEXSTREAM_SHAPE : 0,
+    st = sls_hexstream_new(dir,
+                           !a->out                     ? SLS_HEXSTREAM_NO_MESH
+                               : strcmp(R.ext, ".msh") ? SLS_HEXSTREAM_SHAPE
+                                                       : 0,
                            sls_cli_log, NULL, &R.hs);
   while (st == SLS_OK) {
     if (g.n) {

@@ -377,12 +377,13 @@ void sls_cli_print_summary(size_t nvolumes, size_t nfailed, size_t nproblems, in
          sls_cli_engine_name(eng),
          eng->cl ? (p->opt.precision == SLS_PRECISION_FLOAT || !sls_opencl_has_fp64(eng->cl) ? " (float)" : " (double)")
                  : "",
-         p->opt.functional == SLS_FUNCTIONAL_F ? "F" : p->opt.functional == SLS_FUNCTIONAL_G ? "G" : "H",
+         p->opt.functional == SLS_FUNCTIONAL_F       ? "F"
+             : p->opt.functional == SLS_FUNCTIONAL_G ? "G"
+                                                     : "H",
          so->mode == SLS_SWEEP_ADVANCING ? "advancing" : "caps", so->correction ? "on" : "off");
 }
 
-void sls_cli_piece_name(const char *out, int r, const char *ext, char *name, size_t namecap, char *path,
-                        size_t pathcap)
+void sls_cli_piece_name(const char *out, int r, const char *ext, char *name, size_t namecap, char *path, size_t pathcap)
 {
   const char *slash = strrchr(out, '/'), *base = slash ? slash + 1 : out, *dot = strrchr(base, '.');
   int dirlen = (int)(base - out), stemlen = (int)(dot ? (size_t)(dot - base) : strlen(base));
@@ -405,8 +406,10 @@ sls_status_t sls_cli_write_hexmesh(const char *out, const sls_hexmesh_t *mesh)
   if ((st = sls_hexmesh_write_vtu(path, &wm, sls_cli_log, NULL)) != SLS_OK)
     return st;
   pieces[0] = name;
-  st = sls_pvtu_write(out, pieces, 1, (wm.f_shape ? SLS_PVTU_QUALITY : 0) | (wm.cell_volume ? SLS_PVTU_VOLUME : 0) |
-                                       (wm.cell_layer ? SLS_PVTU_LAYER : 0), sls_cli_log, NULL);
+  st = sls_pvtu_write(out, pieces, 1,
+                      (wm.f_shape ? SLS_PVTU_QUALITY : 0) | (wm.cell_volume ? SLS_PVTU_VOLUME : 0) |
+                          (wm.cell_layer ? SLS_PVTU_LAYER : 0),
+                      sls_cli_log, NULL);
   if (st != SLS_OK)
     remove(path);
   return st;

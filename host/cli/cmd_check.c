@@ -23,8 +23,7 @@
 #define CHECK_TOL_FLOAT 1e-3
 
 enum { F_A, F_T, F_CX, F_CY, F_UX, F_UY, F_SIGMA, F_RMS, F_INNER, F_COUNT };
-static const char *const field_names[F_COUNT] = {"A",  "t",     "cX",  "cY",   "uX",
-                                                 "uY", "sigma", "rms", "inner"};
+static const char *const field_names[F_COUNT] = {"A", "t", "cX", "cY", "uX", "uY", "sigma", "rms", "inner"};
 
 typedef struct field_stat {
   size_t count;
@@ -50,8 +49,8 @@ static void usage(FILE *f)
           CHECK_TOL_DOUBLE, CHECK_TOL_FLOAT);
 }
 
-static void compare(field_stat_t *fs, size_t p, const double *v, const double *r, size_t n,
-                    double scale, double tol, int *fail)
+static void compare(field_stat_t *fs, size_t p, const double *v, const double *r, size_t n, double scale, double tol,
+                    int *fail)
 {
   size_t k;
   double d, rel;
@@ -240,28 +239,25 @@ int sls_cli_check(int argc, char **argv)
 
   printf("sweepls check: %zu problems, functional %s, tau %g; opencl on '%s' (%s) against the "
          "reference (double)\n",
-         v.nproblems, functional_name(p.opt.functional), p.opt.tau,
-         sls_opencl_device_name(eng.cl), is_float ? "float" : "double");
+         v.nproblems, functional_name(p.opt.functional), p.opt.tau, sls_opencl_device_name(eng.cl),
+         is_float ? "float" : "double");
   printf("pass when |opencl - ref| <= tol * max(|ref|, S), tol = %g; rel = |opencl - ref| / "
          "max(|ref|, S)\n",
          tol);
-  printf("%-6s %10s %12s %12s  %-8s %s\n", "field", "values", "max_abs", "max_rel", "verdict",
-         "worst problem");
+  printf("%-6s %10s %12s %12s  %-8s %s\n", "field", "values", "max_abs", "max_rel", "verdict", "worst problem");
   for (i = 0; i < F_COUNT; i++) {
     any_fail |= fail[i];
-    printf("%-6s %10zu %12.3e %12.3e  %-8s %s\n", field_names[i], fs[i].count, fs[i].max_abs,
-           fs[i].max_rel, fail[i] ? "FAIL" : "ok",
-           fs[i].seen_worst && fs[i].max_rel > 0 ? sls_batch_name(b, fs[i].worst) : "-");
+    printf("%-6s %10zu %12.3e %12.3e  %-8s %s\n", field_names[i], fs[i].count, fs[i].max_abs, fs[i].max_rel,
+           fail[i] ? "FAIL" : "ok", fs[i].seen_worst && fs[i].max_rel > 0 ? sls_batch_name(b, fs[i].worst) : "-");
   }
   printf("problems compared: %zu (both ok, same case)\n", compared);
   printf("status mismatches: %zu\n", status_mis);
   printf("case mismatches: %zu\n", case_mis);
   if (status_mis || case_mis) {
     any_fail = 1;
-    printf("first mismatch: problem '%s': opencl %s/%s, reference %s/%s\n",
-           sls_batch_name(b, first_mis), sls_status_string(rc_res[first_mis].status),
-           sls_case_string(rc_res[first_mis].kase), sls_status_string(rr_res[first_mis].status),
-           sls_case_string(rr_res[first_mis].kase));
+    printf("first mismatch: problem '%s': opencl %s/%s, reference %s/%s\n", sls_batch_name(b, first_mis),
+           sls_status_string(rc_res[first_mis].status), sls_case_string(rc_res[first_mis].kase),
+           sls_status_string(rr_res[first_mis].status), sls_case_string(rr_res[first_mis].kase));
   }
   printf("result: %s\n", any_fail ? "FAIL" : "PASS");
   rc = any_fail ? SLS_CLI_EXIT_FAILED : SLS_CLI_EXIT_OK;
@@ -305,8 +301,8 @@ static int node_diff(const sls_cli_inputs_t *set, const sls_sweep_result_t *rc_,
     double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY}, size = 0;
     if (rc_->status[v] != rr->status[v]) {
       mism++;
-      printf("volume %zu '%s': status opencl %s, reference %s\n", v, set->v[v]->name,
-             sls_status_string(rc_->status[v]), sls_status_string(rr->status[v]));
+      printf("volume %zu '%s': status opencl %s, reference %s\n", v, set->v[v]->name, sls_status_string(rc_->status[v]),
+             sls_status_string(rr->status[v]));
       continue;
     }
     if (rr->status[v] != SLS_OK)

@@ -43,8 +43,9 @@ int sls_cli_convert(int argc, char **argv)
       rc = SLS_CLI_EXIT_OK;
       goto cleanup;
     }
-    if ((m = sls_cli_proj_option(argc, argv, &i, SLS_CLI_OPT_TAU | SLS_CLI_OPT_BACKEND | SLS_CLI_OPT_PRECISION |
-                                                     SLS_CLI_OPT_DEVICE, &p)) != 0) {
+    if ((m = sls_cli_proj_option(argc, argv, &i,
+                                 SLS_CLI_OPT_TAU | SLS_CLI_OPT_BACKEND | SLS_CLI_OPT_PRECISION | SLS_CLI_OPT_DEVICE,
+                                 &p)) != 0) {
       if (m < 0)
         goto cleanup;
       continue;

@@ -46,12 +46,11 @@ int sls_cli_devices(int argc, char **argv)
     sls_cli_error("listing OpenCL devices failed: %s", sls_status_string(st));
     goto cleanup;
   }
-  printf("%-5s %-4s %-4s %12s  %-32s %s\n", "index", "type", "fp64", "global_mem", "platform",
-         "device");
+  printf("%-5s %-4s %-4s %12s  %-32s %s\n", "index", "type", "fp64", "global_mem", "platform", "device");
   for (k = 0; k < n && k < cap; k++)
     printf("%-5d %-4s %-4s %8.2f GiB  %-32.32s %s\n", d[k].index, d[k].is_gpu ? "gpu" : "cpu",
-           d[k].has_fp64 ? "yes" : "no", (double)d[k].global_mem_bytes / (1024.0 * 1024.0 * 1024.0),
-           d[k].platform_name, d[k].device_name);
+           d[k].has_fp64 ? "yes" : "no", (double)d[k].global_mem_bytes / (1024.0 * 1024.0 * 1024.0), d[k].platform_name,
+           d[k].device_name);
   if (n > cap)
     printf("(%zu more devices not shown)\n", n - cap);
   rc = SLS_CLI_EXIT_OK;

@@ -134,7 +134,8 @@ int sls_cli_report(int argc, char **argv)
   fflush(stdout);
   execvp(python, args);
   sls_cli_error("report: cannot run '%s' (%s); the report needs Python 3 with numpy, meshio and matplotlib "
-                "(set SWEEPLS_PYTHON)", python, strerror(errno));
+                "(set SWEEPLS_PYTHON)",
+                python, strerror(errno));
   free(args);
   return SLS_CLI_EXIT_USAGE;
 }

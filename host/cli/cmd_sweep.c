@@ -235,7 +235,8 @@ static int check_output(const char *out, const sls_cli_par_t *par)
   if (par->size > 1 && (!strcmp(ext, ".vtk") || !strcmp(ext, ".vtu"))) {
     if (par->rank == 0)
       sls_cli_error("-o %s: with %d ranks the mesh is written in pieces: use .pvtu (a .vtu piece per rank and "
-                    "its index) or .msh (gmsh's partitioned files)", out, par->size);
+                    "its index) or .msh (gmsh's partitioned files)",
+                    out, par->size);
     return -1;
   }
   return 0;

@@ -11,15 +11,15 @@ typedef struct sls_cli_command {
 
 /* One line per subcommand. */
 static const sls_cli_command_t commands[] = {
-  {"project", sls_cli_project, "project a batch of layers (JSON Lines out)"},
-  {"sweep", sls_cli_sweep, "sweep volumes and gmsh models into a hexahedral mesh, with quality"},
-  {"convert", sls_cli_convert, "write the volumes of gmsh models as sweepls-volume files"},
-  {"check", sls_cli_check, "compare the OpenCL and reference backends on a batch or volume"},
-  {"quality", sls_cli_quality, "quality summary of a .vtk or .msh hex mesh"},
-  {"report", sls_cli_report, "HTML quality report of hex meshes, with pictures (Python)"},
-  {"gen", sls_cli_gen, "write built-in volumes (paper1, paper2, twist, holes, bulk)"},
-  {"devices", sls_cli_devices, "list the OpenCL platforms and devices"},
-  {"sample", sls_cli_sample, "print the built-in sample batch"},
+    {"project", sls_cli_project, "project a batch of layers (JSON Lines out)"},
+    {"sweep", sls_cli_sweep, "sweep volumes and gmsh models into a hexahedral mesh, with quality"},
+    {"convert", sls_cli_convert, "write the volumes of gmsh models as sweepls-volume files"},
+    {"check", sls_cli_check, "compare the OpenCL and reference backends on a batch or volume"},
+    {"quality", sls_cli_quality, "quality summary of a .vtk or .msh hex mesh"},
+    {"report", sls_cli_report, "HTML quality report of hex meshes, with pictures (Python)"},
+    {"gen", sls_cli_gen, "write built-in volumes (paper1, paper2, twist, holes, bulk)"},
+    {"devices", sls_cli_devices, "list the OpenCL platforms and devices"},
+    {"sample", sls_cli_sample, "print the built-in sample batch"},
 };
 
 static void usage(FILE *f)

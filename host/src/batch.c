@@ -10,10 +10,7 @@ size_t sls_batch_view_npairs(const sls_batch_view_t *b)
   return b->nproblems ? b->pair_ptr[b->loop_ptr[b->nproblems]] : 0;
 }
 
-size_t sls_batch_view_ninner(const sls_batch_view_t *b)
-{
-  return b->nproblems ? b->inner_ptr[b->nproblems] : 0;
-}
+size_t sls_batch_view_ninner(const sls_batch_view_t *b) { return b->nproblems ? b->inner_ptr[b->nproblems] : 0; }
 
 sls_status_t sls_batch_view_validate(const sls_batch_view_t *b)
 {
@@ -41,13 +38,13 @@ sls_status_t sls_batch_view_validate(const sls_batch_view_t *b)
 }
 
 struct sls_batch {
-  size_t np, cap_p;     /* problems */
-  size_t nl, cap_l;     /* loops */
-  size_t nx, cap_x;     /* pairs */
-  size_t nz, cap_z;     /* inner points */
-  size_t *loop_ptr;     /* cap_p + 1 */
-  size_t *pair_ptr;     /* cap_l + 1 */
-  size_t *inner_ptr;    /* cap_p + 1 */
+  size_t np, cap_p;  /* problems */
+  size_t nl, cap_l;  /* loops */
+  size_t nx, cap_x;  /* pairs */
+  size_t nz, cap_z;  /* inner points */
+  size_t *loop_ptr;  /* cap_p + 1 */
+  size_t *pair_ptr;  /* cap_l + 1 */
+  size_t *inner_ptr; /* cap_p + 1 */
   double *x, *y, *z, *u;
   char **names;
   int has_u;
@@ -149,8 +146,7 @@ static int grow_pairs(sls_batch_t *b, size_t need)
   return 0;
 }
 
-sls_status_t sls_batch_reserve(sls_batch_t *b, size_t problems, size_t loops, size_t pairs,
-                               size_t inner)
+sls_status_t sls_batch_reserve(sls_batch_t *b, size_t problems, size_t loops, size_t pairs, size_t inner)
 {
   if (!b)
     return SLS_ERR_INVALID_ARGUMENT;
@@ -235,10 +231,7 @@ sls_status_t sls_batch_set_user_u(sls_batch_t *b, const double ux[3], const doub
 
 size_t sls_batch_nproblems(const sls_batch_t *b) { return b ? b->np : 0; }
 
-const char *sls_batch_name(const sls_batch_t *b, size_t p)
-{
-  return (b && p < b->np) ? b->names[p] : NULL;
-}
+const char *sls_batch_name(const sls_batch_t *b, size_t p) { return (b && p < b->np) ? b->names[p] : NULL; }
 
 sls_batch_view_t sls_batch_view(const sls_batch_t *b)
 {

@@ -12,18 +12,18 @@
 #define FILE_CHUNK 65536
 
 typedef struct reader {
-  FILE *f;               /* NULL when reading memory */
-  const char *data;      /* the bytes: mem, or buf when reading a stream */
-  char *buf;             /* stream buffer */
-  size_t cap, len, pos;  /* buffer capacity, bytes held, read position */
+  FILE *f;              /* NULL when reading memory */
+  const char *data;     /* the bytes: mem, or buf when reading a stream */
+  char *buf;            /* stream buffer */
+  size_t cap, len, pos; /* buffer capacity, bytes held, read position */
   int eof;
-  char *line;            /* copy of the current line, cut into tokens */
+  char *line; /* copy of the current line, cut into tokens */
   unsigned long long lineno;
   const char *fname;
   char *err;
   size_t errlen;
   char *tok[MAX_TOKENS];
-  int ntok;              /* number of tokens on the line (may exceed MAX_TOKENS) */
+  int ntok; /* number of tokens on the line (may exceed MAX_TOKENS) */
 } reader_t;
 
 static sls_status_t fail(reader_t *r, sls_status_t st, const char *fmt, ...)
@@ -96,10 +96,7 @@ static sls_status_t next_raw_line(reader_t *r, int *got)
   return SLS_OK;
 }
 
-static int is_space(char c)
-{
-  return c == ' ' || c == '\t' || c == '\r' || c == '\v' || c == '\f';
-}
+static int is_space(char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\v' || c == '\f'; }
 
 static void tokenize(reader_t *r)
 {
@@ -145,8 +142,7 @@ static int parse_number(const char *s, double *out)
 
 static int is_keyword(const char *s)
 {
-  return !strcmp(s, "problem") || !strcmp(s, "loop") || !strcmp(s, "inner") ||
-         !strcmp(s, "user") || !strcmp(s, "end");
+  return !strcmp(s, "problem") || !strcmp(s, "loop") || !strcmp(s, "inner") || !strcmp(s, "user") || !strcmp(s, "end");
 }
 
 /* A decimal count in [0, SLS_BATCH_MAX_COUNT]. */
@@ -155,19 +151,16 @@ static sls_status_t parse_count(reader_t *r, const char *what, size_t *out)
   const char *s;
   unsigned long long v = 0;
   if (r->ntok != 2)
-    return fail(r, SLS_ERR_PARSE, "expected '%s', got %d token%s", what, r->ntok,
-                r->ntok == 1 ? "" : "s");
+    return fail(r, SLS_ERR_PARSE, "expected '%s', got %d token%s", what, r->ntok, r->ntok == 1 ? "" : "s");
   s = r->tok[1];
   if (*s == '-' || *s == '+')
-    return fail(r, SLS_ERR_PARSE, "expected a non-negative decimal count in '%s', got '%s'", what,
-                s);
+    return fail(r, SLS_ERR_PARSE, "expected a non-negative decimal count in '%s', got '%s'", what, s);
   for (; *s; s++) {
     if (*s < '0' || *s > '9')
       return fail(r, SLS_ERR_PARSE, "expected a decimal count in '%s', got '%s'", what, r->tok[1]);
     v = v * 10 + (unsigned long long)(*s - '0');
     if (v > SLS_BATCH_MAX_COUNT)
-      return fail(r, SLS_ERR_PARSE, "count '%s' is larger than the limit %llu", r->tok[1],
-                  SLS_BATCH_MAX_COUNT);
+      return fail(r, SLS_ERR_PARSE, "count '%s' is larger than the limit %llu", r->tok[1], SLS_BATCH_MAX_COUNT);
   }
   *out = (size_t)v;
   return SLS_OK;
@@ -183,12 +176,11 @@ static sls_status_t read_data(reader_t *r, int n, const char *fields, double *v,
   if (!got)
     return fail(r, SLS_ERR_PARSE, "unexpected end of file: expected %s (%s)", ctx, fields);
   if (is_keyword(r->tok[0]))
-    return fail(r, SLS_ERR_PARSE,
-                "expected %s (%s), got '%s': fewer data lines than the count says", ctx, fields,
+    return fail(r, SLS_ERR_PARSE, "expected %s (%s), got '%s': fewer data lines than the count says", ctx, fields,
                 r->tok[0]);
   if (r->ntok != n)
-    return fail(r, SLS_ERR_PARSE, "expected %d numbers (%s) for %s, got %d token%s", n, fields,
-                ctx, r->ntok, r->ntok == 1 ? "" : "s");
+    return fail(r, SLS_ERR_PARSE, "expected %d numbers (%s) for %s, got %d token%s", n, fields, ctx, r->ntok,
+                r->ntok == 1 ? "" : "s");
   for (i = 0; i < n; i++)
     if (!parse_number(r->tok[i], &v[i]))
       return fail(r, SLS_ERR_PARSE, "expected a number, got '%s' (%s)", r->tok[i], ctx);
@@ -211,11 +203,11 @@ static sls_status_t parse(reader_t *r, unsigned flags, sls_batch_t *b)
     return fail(r, SLS_ERR_PARSE, "expected '%s %d', got an empty file", SLS_BATCH_FORMAT_MAGIC,
                 SLS_BATCH_FORMAT_VERSION);
   if (strcmp(r->tok[0], SLS_BATCH_FORMAT_MAGIC) != 0)
-    return fail(r, SLS_ERR_PARSE, "expected '%s %d' (the format's first line), got '%s'",
-                SLS_BATCH_FORMAT_MAGIC, SLS_BATCH_FORMAT_VERSION, r->tok[0]);
+    return fail(r, SLS_ERR_PARSE, "expected '%s %d' (the format's first line), got '%s'", SLS_BATCH_FORMAT_MAGIC,
+                SLS_BATCH_FORMAT_VERSION, r->tok[0]);
   if (r->ntok != 2 || strcmp(r->tok[1], "1") != 0)
-    return fail(r, SLS_ERR_PARSE, "expected '%s %d': unsupported format version '%s'",
-                SLS_BATCH_FORMAT_MAGIC, SLS_BATCH_FORMAT_VERSION, r->ntok > 1 ? r->tok[1] : "");
+    return fail(r, SLS_ERR_PARSE, "expected '%s %d': unsupported format version '%s'", SLS_BATCH_FORMAT_MAGIC,
+                SLS_BATCH_FORMAT_VERSION, r->ntok > 1 ? r->tok[1] : "");
 
   for (;;) {
     if ((st = next_line(r, &got)) != SLS_OK)
@@ -225,11 +217,9 @@ static sls_status_t parse(reader_t *r, unsigned flags, sls_batch_t *b)
     if (strcmp(r->tok[0], "problem") != 0)
       return fail(r, SLS_ERR_PARSE, "expected 'problem NAME', got '%s'", r->tok[0]);
     if (r->ntok != 2)
-      return fail(r, SLS_ERR_PARSE, "expected 'problem NAME' with NAME one token, got %d tokens",
-                  r->ntok);
+      return fail(r, SLS_ERR_PARSE, "expected 'problem NAME' with NAME one token, got %d tokens", r->ntok);
     if (strlen(r->tok[1]) > SLS_BATCH_MAX_NAME)
-      return fail(r, SLS_ERR_PARSE, "expected a problem name of at most %d bytes",
-                  SLS_BATCH_MAX_NAME);
+      return fail(r, SLS_ERR_PARSE, "expected a problem name of at most %d bytes", SLS_BATCH_MAX_NAME);
     for (i = 0; r->tok[1][i]; i++)
       if ((unsigned char)r->tok[1][i] < 0x20 || r->tok[1][i] == 0x7f)
         return fail(r, SLS_ERR_PARSE, "expected a problem name without control characters");
@@ -243,8 +233,7 @@ static sls_status_t parse(reader_t *r, unsigned flags, sls_batch_t *b)
       if ((st = next_line(r, &got)) != SLS_OK)
         return st;
       if (!got)
-        return fail(r, SLS_ERR_PARSE,
-                    "unexpected end of file: expected %s in problem '%s' (line %llu)", ex_body, name,
+        return fail(r, SLS_ERR_PARSE, "unexpected end of file: expected %s in problem '%s' (line %llu)", ex_body, name,
                     start_line);
       if (!strcmp(r->tok[0], "loop")) {
         if ((st = parse_count(r, "loop K", &k)) != SLS_OK)
@@ -253,8 +242,7 @@ static sls_status_t parse(reader_t *r, unsigned flags, sls_batch_t *b)
         if ((st = sls_batch_begin_loop(b)) != SLS_OK)
           return fail(r, st, "out of memory");
         for (i = 0; i < k; i++) {
-          snprintf(ctx, sizeof ctx, "pair %zu of %zu of loop %zu of problem '%s'", i + 1, k, nloop,
-                   name);
+          snprintf(ctx, sizeof ctx, "pair %zu of %zu of loop %zu of problem '%s'", i + 1, k, nloop, name);
           if ((st = read_data(r, 6, "sx sy sz tx ty tz", v, ctx)) != SLS_OK)
             return st;
           if ((st = sls_batch_add_pair(b, v, v + 3)) != SLS_OK)
@@ -262,8 +250,7 @@ static sls_status_t parse(reader_t *r, unsigned flags, sls_batch_t *b)
         }
       } else if (!strcmp(r->tok[0], "inner")) {
         if (seen_inner)
-          return fail(r, SLS_ERR_PARSE, "expected one 'inner Q' line in problem '%s', got a second",
-                      name);
+          return fail(r, SLS_ERR_PARSE, "expected one 'inner Q' line in problem '%s', got a second", name);
         seen_inner = 1;
         if ((st = parse_count(r, "inner Q", &k)) != SLS_OK)
           return st;
@@ -276,12 +263,10 @@ static sls_status_t parse(reader_t *r, unsigned flags, sls_batch_t *b)
         }
       } else if (!strcmp(r->tok[0], "user")) {
         if (seen_user)
-          return fail(r, SLS_ERR_PARSE, "expected one 'user' line in problem '%s', got a second",
-                      name);
+          return fail(r, SLS_ERR_PARSE, "expected one 'user' line in problem '%s', got a second", name);
         seen_user = 1;
         if (r->ntok != 7)
-          return fail(r, SLS_ERR_PARSE, "expected 'user ux uy uz vx vy vz' (6 numbers), got %d",
-                      r->ntok - 1);
+          return fail(r, SLS_ERR_PARSE, "expected 'user ux uy uz vx vy vz' (6 numbers), got %d", r->ntok - 1);
         for (i = 0; i < 6; i++)
           if (!parse_number(r->tok[i + 1], &v[i]))
             return fail(r, SLS_ERR_PARSE, "expected a number in 'user', got '%s'", r->tok[i + 1]);
@@ -298,8 +283,7 @@ static sls_status_t parse(reader_t *r, unsigned flags, sls_batch_t *b)
         break;
       } else {
         double dummy;
-        return fail(r, SLS_ERR_PARSE, "expected %s in problem '%s', got '%s'%s", ex_body, name,
-                    r->tok[0],
+        return fail(r, SLS_ERR_PARSE, "expected %s in problem '%s', got '%s'%s", ex_body, name, r->tok[0],
                     parse_number(r->tok[0], &dummy) ? ": more data lines than the count says" : "");
       }
     }
@@ -333,8 +317,8 @@ cleanup:
   return st;
 }
 
-sls_status_t sls_batch_read_memory(const char *data, size_t len, const char *filename,
-                                   unsigned flags, sls_batch_t **out, char *err, size_t errlen)
+sls_status_t sls_batch_read_memory(const char *data, size_t len, const char *filename, unsigned flags,
+                                   sls_batch_t **out, char *err, size_t errlen)
 {
   reader_t r;
   if (!out || (len && !data))
@@ -349,8 +333,8 @@ sls_status_t sls_batch_read_memory(const char *data, size_t len, const char *fil
   return read_any(&r, flags, out);
 }
 
-sls_status_t sls_batch_read_file(FILE *f, const char *filename, unsigned flags, sls_batch_t **out,
-                                 char *err, size_t errlen)
+sls_status_t sls_batch_read_file(FILE *f, const char *filename, unsigned flags, sls_batch_t **out, char *err,
+                                 size_t errlen)
 {
   reader_t r;
   sls_status_t st;
@@ -373,8 +357,7 @@ sls_status_t sls_batch_read_file(FILE *f, const char *filename, unsigned flags, 
   return st;
 }
 
-sls_status_t sls_batch_read_path(const char *path, unsigned flags, sls_batch_t **out, char *err,
-                                 size_t errlen)
+sls_status_t sls_batch_read_path(const char *path, unsigned flags, sls_batch_t **out, char *err, size_t errlen)
 {
   FILE *f;
   sls_status_t st;

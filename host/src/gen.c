@@ -15,15 +15,15 @@ enum { G_PAPER1, G_PAPER2, G_TWIST, G_HOLES, G_ROTATED };
 
 typedef struct shape {
   int kind;
-  int nx, ny;          /* cells */
+  int nx, ny; /* cells */
   int L;
-  double u0, u1, v0, v1; /* cap parameter domain */
-  double h;            /* cell size */
-  double H;            /* sweep length */
-  double A, C, eps;    /* amplitudes (meaning per kind) */
+  double u0, u1, v0, v1;   /* cap parameter domain */
+  double h;                /* cell size */
+  double H;                /* sweep length */
+  double A, C, eps;        /* amplitudes (meaning per kind) */
   double theta, omega, s1; /* twist: arc angle, rotation, final scale */
-  double tilt;         /* holes: target plane slope in x */
-  double offset[3];    /* placement (bulk) */
+  double tilt;             /* holes: target plane slope in x */
+  double offset[3];        /* placement (bulk) */
 } shape_t;
 
 static const char *const gen_names[] = {"paper1", "paper2", "twist", "holes", "bulk", "rotated", NULL};
@@ -92,7 +92,7 @@ static void position(const shape_t *s, int k, double u, double v, int on_side_u1
     out[2] = -r * sin(a);
     break;
   }
-  default: { /* G_HOLES: linking sides ruled, (1-t) S + t T */
+  default: {                                            /* G_HOLES: linking sides ruled, (1-t) S + t T */
     double bump = s->C * (1.0 - u * u) * (1.0 - v * v); /* lifts the holes' loops */
     double ru = u * cos(s->omega) - v * sin(s->omega), rv = u * sin(s->omega) + v * cos(s->omega);
     out[0] = (1.0 - t) * u + t * ru;
@@ -265,8 +265,8 @@ static void make_shape(shape_t *s, int kind, int res, int L, double f)
   }
 }
 
-sls_status_t sls_gen(const char *name, const sls_gen_params_t *p, sls_log_fn log, void *log_user,
-                     sls_volume_t ***vols, size_t *count)
+sls_status_t sls_gen(const char *name, const sls_gen_params_t *p, sls_log_fn log, void *log_user, sls_volume_t ***vols,
+                     size_t *count)
 {
   sls_status_t st = SLS_OK;
   sls_gen_params_t def;
@@ -307,7 +307,8 @@ sls_status_t sls_gen(const char *name, const sls_gen_params_t *p, sls_log_fn log
       (double)(res + 1) * (1.5 * res + 1) * (L + 1) * K > 1e8) {
     sls_io_logf(log, log_user, SLS_LOG_ERROR,
                 "gen %s: bad parameters (res %d, layers %d, count %d): need res >= 2, layers >= 1, "
-                "count >= 1 and at most 10^8 nodes", name, res, L, K);
+                "count >= 1 and at most 10^8 nodes",
+                name, res, L, K);
     return SLS_ERR_INVALID_ARGUMENT;
   }
   list = calloc((size_t)K, sizeof *list);

@@ -47,8 +47,7 @@ static size_t utf8_len(const unsigned char *s)
       return 0;
     cp = (cp << 6) | (s[i] & 0x3fu);
   }
-  if ((n == 3 && cp < 0x800) || (n == 4 && (cp < 0x10000 || cp > 0x10ffff)) ||
-      (cp >= 0xd800 && cp <= 0xdfff))
+  if ((n == 3 && cp < 0x800) || (n == 4 && (cp < 0x10000 || cp > 0x10ffff)) || (cp >= 0xd800 && cp <= 0xdfff))
     return 0;
   return n;
 }
@@ -62,13 +61,34 @@ sls_status_t sls_jsonl_write_string(FILE *f, const char *s)
   fputc('"', f);
   while (*p) {
     switch (*p) {
-    case '"': fputs("\\\"", f); p++; continue;
-    case '\\': fputs("\\\\", f); p++; continue;
-    case '\n': fputs("\\n", f); p++; continue;
-    case '\r': fputs("\\r", f); p++; continue;
-    case '\t': fputs("\\t", f); p++; continue;
-    case '\b': fputs("\\b", f); p++; continue;
-    case '\f': fputs("\\f", f); p++; continue;
+    case '"':
+      fputs("\\\"", f);
+      p++;
+      continue;
+    case '\\':
+      fputs("\\\\", f);
+      p++;
+      continue;
+    case '\n':
+      fputs("\\n", f);
+      p++;
+      continue;
+    case '\r':
+      fputs("\\r", f);
+      p++;
+      continue;
+    case '\t':
+      fputs("\\t", f);
+      p++;
+      continue;
+    case '\b':
+      fputs("\\b", f);
+      p++;
+      continue;
+    case '\f':
+      fputs("\\f", f);
+      p++;
+      continue;
     default: break;
     }
     if (*p < 0x20 || *p == 0x7f) {
@@ -97,8 +117,7 @@ const char *sls_jsonl_status_message(sls_status_t s)
   case SLS_BAD_VALUE: return "NaN or Inf in the problem's data";
   case SLS_DEGENERATE: return "rank of A_F is at most 1 (Table 1, case 3c): no map";
   case SLS_NO_PSEUDO_NORMAL: return "pseudo-area is zero at the loop's scale: no pseudo-normal";
-  case SLS_NO_ORIENTATION:
-    return "case 3b orientation undefined: |uX.nX| or |uY.nY| is below 1e-3";
+  case SLS_NO_ORIENTATION: return "case 3b orientation undefined: |uX.nX| or |uY.nY| is below 1e-3";
   case SLS_SINGULAR:
     return "the normal matrix is singular (G: X planar with cY - cX in its plane or cY = cX; "
            "H-user: uX in the plane of a planar X)";
@@ -127,8 +146,8 @@ static void put_vec(FILE *f, const char *key, const double *v, size_t n)
   fputc(']', f);
 }
 
-sls_status_t sls_jsonl_write_result(FILE *f, const char *name, const sls_result_t *r,
-                                    const double *inner, size_t ninner)
+sls_status_t sls_jsonl_write_result(FILE *f, const char *name, const sls_result_t *r, const double *inner,
+                                    size_t ninner)
 {
   size_t i;
   if (!f || !r || (ninner && !inner))
@@ -176,8 +195,7 @@ sls_status_t sls_jsonl_write_result(FILE *f, const char *name, const sls_result_
   return ferror(f) ? SLS_ERR_IO : SLS_OK;
 }
 
-sls_status_t sls_jsonl_write_batch(FILE *f, const sls_batch_t *b, const sls_result_t *results,
-                                   const double *mapped)
+sls_status_t sls_jsonl_write_batch(FILE *f, const sls_batch_t *b, const sls_result_t *results, const double *mapped)
 {
   sls_batch_view_t v;
   size_t p;
@@ -189,8 +207,7 @@ sls_status_t sls_jsonl_write_batch(FILE *f, const sls_batch_t *b, const sls_resu
     return SLS_ERR_INVALID_ARGUMENT;
   for (p = 0; p < v.nproblems && st == SLS_OK; p++) {
     size_t i0 = v.inner_ptr[p], q = v.inner_ptr[p + 1] - i0;
-    st = sls_jsonl_write_result(f, sls_batch_name(b, p), &results[p], q ? mapped + 3 * i0 : NULL,
-                                q);
+    st = sls_jsonl_write_result(f, sls_batch_name(b, p), &results[p], q ? mapped + 3 * i0 : NULL, q);
   }
   return st;
 }

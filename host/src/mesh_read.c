@@ -20,18 +20,18 @@ typedef struct mreader {
   size_t nh, cap_h;
   size_t *hex_line; /* line of each hex (msh: to report unknown node tags) */
   size_t cap_hl;
-  size_t skipped;   /* cells that are not hexes */
-  int *layer;       /* [nh] .vtk cell data sweep_layer, or NULL */
-  int *volume;      /* [nh] .vtk cell data volume, or NULL */
+  size_t skipped; /* cells that are not hexes */
+  int *layer;     /* [nh] .vtk cell data sweep_layer, or NULL */
+  int *volume;    /* [nh] .vtk cell data volume, or NULL */
 } mreader_t;
 
 #define NOT_HEX ((size_t)-1)
 
-#define RERR(R, ...)                                                                                \
-  do {                                                                                              \
-    char m_[768];                                                                                   \
-    snprintf(m_, sizeof m_, __VA_ARGS__);                                                           \
-    sls_io_logf((R)->log, (R)->user, SLS_LOG_ERROR, "%s:%zu: %s", (R)->r.name, (R)->r.line, m_);    \
+#define RERR(R, ...)                                                                                                   \
+  do {                                                                                                                 \
+    char m_[768];                                                                                                      \
+    snprintf(m_, sizeof m_, __VA_ARGS__);                                                                              \
+    sls_io_logf((R)->log, (R)->user, SLS_LOG_ERROR, "%s:%zu: %s", (R)->r.name, (R)->r.line, m_);                       \
   } while (0)
 
 static sls_status_t tok_size(mreader_t *m, const char *what, size_t *out)
@@ -101,8 +101,7 @@ static sls_status_t finish(mreader_t *m, sls_hexmesh_t **out)
     return SLS_ERR_NO_MEMORY;
   }
   if (m->skipped)
-    sls_io_logf(m->log, m->user, SLS_LOG_INFO, "%s: skipped %zu cells that are not hexahedra", m->r.name,
-                m->skipped);
+    sls_io_logf(m->log, m->user, SLS_LOG_INFO, "%s: skipped %zu cells that are not hexahedra", m->r.name, m->skipped);
   *out = h;
   return SLS_OK;
 }
@@ -355,8 +354,7 @@ static char *tok_need(mreader_t *m, const char *what)
  * of one component the mesh keeps): the values go to the hexes (cell_hex:
  * the hex of each cell, or NOT_HEX) as ints; an array with a value that is
  * not an int is left out (logged).  Otherwise the values are skipped. */
-static sls_status_t vtk_values(mreader_t *m, const char *name, size_t n, size_t nc, const size_t *cell_hex,
-                               int **dst)
+static sls_status_t vtk_values(mreader_t *m, const char *name, size_t n, size_t nc, const size_t *cell_hex, int **dst)
 {
   size_t i, k;
   int *vals = NULL, ints = 1;
@@ -531,8 +529,7 @@ static sls_status_t vtk_attributes(mreader_t *m, size_t ncells, const size_t *ce
   return st;
 }
 
-sls_status_t sls_hexmesh_read_vtk_stream(FILE *f, const char *path, sls_log_fn log, void *log_user,
-                                         sls_hexmesh_t **out)
+sls_status_t sls_hexmesh_read_vtk_stream(FILE *f, const char *path, sls_log_fn log, void *log_user, sls_hexmesh_t **out)
 {
   sls_status_t st;
   mreader_t m;
@@ -729,7 +726,8 @@ static sls_status_t msh_nodes(mreader_t *m, int v4, msh_tags_t *t)
   size_t nblocks = 1, nb, n, i, dummy;
   sls_status_t st;
   if (v4) {
-    if ((st = tok_size(m, "entity block count", &nblocks)) != SLS_OK || (st = tok_size(m, "node count", &dummy)) != SLS_OK)
+    if ((st = tok_size(m, "entity block count", &nblocks)) != SLS_OK ||
+        (st = tok_size(m, "node count", &dummy)) != SLS_OK)
       return st;
     sls_reader_skip_line(&m->r); /* min and max tags */
   }
@@ -851,8 +849,7 @@ static sls_status_t msh_resolve(mreader_t *m, msh_tags_t *t, const char *path)
   return SLS_OK;
 }
 
-sls_status_t sls_hexmesh_read_msh_stream(FILE *f, const char *path, sls_log_fn log, void *log_user,
-                                         sls_hexmesh_t **out)
+sls_status_t sls_hexmesh_read_msh_stream(FILE *f, const char *path, sls_log_fn log, void *log_user, sls_hexmesh_t **out)
 {
   sls_status_t st;
   mreader_t m;

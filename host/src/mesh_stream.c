@@ -131,15 +131,11 @@ void sls_hexstream_destroy(sls_hexstream_t *s)
 size_t sls_hexstream_nnodes(const sls_hexstream_t *s) { return s ? s->nnodes : 0; }
 size_t sls_hexstream_nhex(const sls_hexstream_t *s) { return s ? s->nhex : 0; }
 
-void sls_hexstream_box(const sls_hexstream_t *s, double box[6])
-{
-  memcpy(box, s->box, sizeof s->box);
-}
+void sls_hexstream_box(const sls_hexstream_t *s, double box[6]) { memcpy(box, s->box, sizeof s->box); }
 
 /* The part's volumes: counts that add up, hexes inside their volume, and
  * the last layer the first one shifted (the layered numbering). */
-static sls_status_t check_part(const sls_hexmesh_t *m, size_t nvol, const size_t *N, const size_t *F,
-                               const size_t *L)
+static sls_status_t check_part(const sls_hexmesh_t *m, size_t nvol, const size_t *N, const size_t *F, const size_t *L)
 {
   size_t v, n0 = 0, h0 = 0, q, c;
   for (v = 0; v < nvol; v++) {
@@ -270,14 +266,14 @@ static void st_reals(const sls_mesh_src_t *src, sls_wbuf_t *w, int which, int ta
 /* A run of volumes read back for one round of hex lines. */
 typedef struct hexchunk {
   size_t nv, cap;
-  size_t *first;      /* [nv + 1] first hex of each volume, from the chunk's start */
-  size_t *base;       /* [nv] the volume's first node in the file's numbering */
-  size_t *N, *F;      /* [nv] */
-  size_t *conn_at;    /* [nv] where its first-layer hexes are in conn */
-  size_t *conn;       /* the records' hexes */
+  size_t *first;   /* [nv + 1] first hex of each volume, from the chunk's start */
+  size_t *base;    /* [nv] the volume's first node in the file's numbering */
+  size_t *N, *F;   /* [nv] */
+  size_t *conn_at; /* [nv] where its first-layer hexes are in conn */
+  size_t *conn;    /* the records' hexes */
   size_t nconn, conn_cap;
   const sls_hexline_t *fmt;
-  size_t hex0;        /* the chunk's first hex in the file */
+  size_t hex0; /* the chunk's first hex in the file */
 } hexchunk_t;
 
 static size_t chunk_line(const void *ctx, size_t i, char *o, const sls_fmt_tab_t *t)

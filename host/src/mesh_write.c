@@ -57,8 +57,8 @@ static sls_status_t check_mesh(const sls_hexmesh_t *m, const char *path, sls_log
     return SLS_ERR_INVALID_ARGUMENT;
   for (i = 0; i < 8 * m->nhex; i++)
     if (m->hex[i] >= m->nnodes) {
-      sls_io_logf(log, user, SLS_LOG_ERROR, "%s: hex %zu uses node %zu of %zu; nothing written", path, i / 8,
-                  m->hex[i], m->nnodes);
+      sls_io_logf(log, user, SLS_LOG_ERROR, "%s: hex %zu uses node %zu of %zu; nothing written", path, i / 8, m->hex[i],
+                  m->nnodes);
       return SLS_ERR_INVALID_ARGUMENT;
     }
   return SLS_OK;
@@ -124,8 +124,7 @@ static void mem_source(const sls_hexmesh_t *m, sls_mesh_src_t *s)
 /* ---- the formats ----------------------------------------------------------- */
 
 /* A writer's start: path's temporary file, or the caller's open stream f. */
-static sls_status_t src_open(const char *path, FILE *f, sls_atomic_file_t *a, sls_wbuf_t *w, sls_log_fn log,
-                             void *user)
+static sls_status_t src_open(const char *path, FILE *f, sls_atomic_file_t *a, sls_wbuf_t *w, sls_log_fn log, void *user)
 {
   if (f)
     return sls_wb_open(w, f);
@@ -189,13 +188,15 @@ sls_status_t sls_src_write_vtu(const char *path, FILE *f, const sls_mesh_src_t *
   int k;
   if ((st = src_open(path, f, &a, &w, log, log_user)) != SLS_OK)
     return st;
-  sls_wb_puts(&w, "<?xml version=\"1.0\"?>\n"
+  sls_wb_puts(&w,
+              "<?xml version=\"1.0\"?>\n"
               "<VTKFile type=\"UnstructuredGrid\" version=\"1.0\" byte_order=\"LittleEndian\" header_type=\"UInt64\">\n"
               "  <UnstructuredGrid>\n");
   sls_wb_printf(&w, "    <Piece NumberOfPoints=\"%zu\" NumberOfCells=\"%zu\">\n", s->nnodes, s->nhex);
   sls_wb_puts(&w, "      <Points>\n        <DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"ascii\">\n");
   s->xyz(s, &w);
-  sls_wb_puts(&w, "        </DataArray>\n      </Points>\n      <Cells>\n"
+  sls_wb_puts(&w,
+              "        </DataArray>\n      </Points>\n      <Cells>\n"
               "        <DataArray type=\"Int64\" Name=\"connectivity\" format=\"ascii\">\n");
   s->hexes(s, &w, &hl);
   sls_wb_puts(&w, "        </DataArray>\n        <DataArray type=\"Int64\" Name=\"offsets\" format=\"ascii\">\n");
@@ -206,7 +207,10 @@ sls_status_t sls_src_write_vtu(const char *path, FILE *f, const sls_mesh_src_t *
   sls_wb_puts(&w, "        </DataArray>\n      </Cells>\n");
   if (any_cell_data(s)) {
     sls_wb_printf(&w, "      <CellData Scalars=\"%s\">\n",
-                  s->has_real[0] ? "f_shape" : s->has_real[1] ? "shape" : s->has_int[0] ? "volume" : "sweep_layer");
+                  s->has_real[0]       ? "f_shape"
+                      : s->has_real[1] ? "shape"
+                      : s->has_int[0]  ? "volume"
+                                       : "sweep_layer");
     for (k = 0; k < 2; k++)
       if (s->has_real[k]) {
         sls_wb_printf(&w, "        <DataArray type=\"Float64\" Name=\"%s\" format=\"ascii\">\n", real_name[k]);
@@ -341,15 +345,20 @@ sls_status_t sls_pvtu_write(const char *path, const char *const *pieces, size_t 
       return SLS_ERR_INVALID_ARGUMENT;
   if ((st = sls_writer_open(path, &a, &w, log, log_user)) != SLS_OK)
     return st;
-  sls_wb_puts(&w, "<?xml version=\"1.0\"?>\n"
-              "<VTKFile type=\"PUnstructuredGrid\" version=\"1.0\" byte_order=\"LittleEndian\" header_type=\"UInt64\">\n"
-              "  <PUnstructuredGrid GhostLevel=\"0\">\n"
-              "    <PPoints>\n      <PDataArray type=\"Float64\" NumberOfComponents=\"3\"/>\n    </PPoints>\n");
+  sls_wb_puts(
+      &w,
+      "<?xml version=\"1.0\"?>\n"
+      "<VTKFile type=\"PUnstructuredGrid\" version=\"1.0\" byte_order=\"LittleEndian\" header_type=\"UInt64\">\n"
+      "  <PUnstructuredGrid GhostLevel=\"0\">\n"
+      "    <PPoints>\n      <PDataArray type=\"Float64\" NumberOfComponents=\"3\"/>\n    </PPoints>\n");
   if (cell_data) { /* in the order the pieces have them (sls_src_write_vtu) */
     sls_wb_printf(&w, "    <PCellData Scalars=\"%s\">\n",
-                  cell_data & SLS_PVTU_QUALITY ? "f_shape" : cell_data & SLS_PVTU_VOLUME ? "volume" : "sweep_layer");
+                  cell_data & SLS_PVTU_QUALITY      ? "f_shape"
+                      : cell_data & SLS_PVTU_VOLUME ? "volume"
+                                                    : "sweep_layer");
     if (cell_data & SLS_PVTU_QUALITY)
-      sls_wb_puts(&w, "      <PDataArray type=\"Float64\" Name=\"f_shape\"/>\n"
+      sls_wb_puts(&w,
+                  "      <PDataArray type=\"Float64\" Name=\"f_shape\"/>\n"
                   "      <PDataArray type=\"Float64\" Name=\"shape\"/>\n");
     if (cell_data & SLS_PVTU_VOLUME)
       sls_wb_puts(&w, "      <PDataArray type=\"Int32\" Name=\"volume\"/>\n");

@@ -11,8 +11,8 @@
 
 #include "sls_wbuf.h"
 
-enum { SLS_SRC_FSHAPE = 0, SLS_SRC_SHAPE = 1 };  /* reals */
-enum { SLS_SRC_VOLUME = 0, SLS_SRC_LAYER = 1 };  /* ints */
+enum { SLS_SRC_FSHAPE = 0, SLS_SRC_SHAPE = 1 }; /* reals */
+enum { SLS_SRC_VOLUME = 0, SLS_SRC_LAYER = 1 }; /* ints */
 
 typedef struct sls_mesh_src sls_mesh_src_t;
 struct sls_mesh_src {

@@ -174,7 +174,8 @@ static sls_status_t volume_roles(sls_model_t *M, size_t v)
     if (r == 3) {
       sls_mvol_fail(V, SLS_ERR_INVALID_ARGUMENT,
                     "surface %d is in both a source and a target group of volume '%s' (name the role of a shared "
-                    "face per volume: source:NAME, target:NAME)", s, V->name);
+                    "face per volume: source:NAME, target:NAME)",
+                    s, V->name);
       continue;
     }
     if ((r == 1 && (st = add_surf(&V->source_surf, &V->nsource, s)) != SLS_OK) ||
@@ -184,8 +185,8 @@ static sls_status_t volume_roles(sls_model_t *M, size_t v)
   if (!V->nsource || !V->ntarget) {
     const char *r = V->nsource ? "target" : "source";
     sls_mvol_fail(V, SLS_ERR_INVALID_ARGUMENT,
-                  "volume has no %s surface: put its %s face in the physical surface group \"%s\" or \"%s:%s\"%s", r,
-                  r, r, r, V->name,
+                  "volume has no %s surface: put its %s face in the physical surface group \"%s\" or \"%s:%s\"%s", r, r,
+                  r, r, V->name,
                   m->has_entities ? ""
                                   : " (a MSH 2.2 file keeps physical tags only when written without Mesh.SaveAll: "
                                     "put every surface in a physical group instead)");
@@ -408,8 +409,7 @@ sls_status_t sls_model_prepare(sls_msh_t *msh, const sls_options_t *opt, sls_ope
   else
     sls_options_init(&P.opt);
   if (!msh->nent[2]) {
-    sls_io_logf(P.opt.log, P.opt.log_user, SLS_LOG_ERROR, "%s: the model has no surfaces to sweep between",
-                msh->name);
+    sls_io_logf(P.opt.log, P.opt.log_user, SLS_LOG_ERROR, "%s: the model has no surfaces to sweep between", msh->name);
     st = SLS_ERR_INVALID_ARGUMENT;
     goto done;
   }

@@ -216,7 +216,8 @@ static sls_status_t orient_cap(sls_mprep_t *P, size_t v, size_t *quads, size_t F
           } else if (flip[q2] != want) {
             st = sls_mvol_fail(V, SLS_ERR_INVALID_ARGUMENT,
                                "the source cap cannot be oriented (a Moebius strip?): see its edge between node tags "
-                               "%zu and %zu", tag[nd[h[e].lo]], tag[nd[h[e].hi]]);
+                               "%zu and %zu",
+                               tag[nd[h[e].lo]], tag[nd[h[e].hi]]);
             goto done;
           }
         }
@@ -224,8 +225,8 @@ static sls_status_t orient_cap(sls_mprep_t *P, size_t v, size_t *quads, size_t F
     }
   }
   if (pieces > 1) {
-    st = sls_mvol_fail(V, SLS_ERR_INVALID_ARGUMENT,
-                       "the source cap is in %zu pieces: give each piece its own volume", pieces);
+    st = sls_mvol_fail(V, SLS_ERR_INVALID_ARGUMENT, "the source cap is in %zu pieces: give each piece its own volume",
+                       pieces);
     goto done;
   }
   for (i = 0; i < F; i++)
@@ -358,7 +359,8 @@ static sls_status_t walk(sls_mprep_t *P, size_t v, const sidemesh_t *S, size_t a
         if (q != NONE)
           return sls_mvol_fail(V, SLS_ERR_INVALID_ARGUMENT,
                                "the linking sides are not a structured quad mesh: their edge between node tags %zu and "
-                               "%zu is used by %zu quads", tag[a], tag[b], c);
+                               "%zu is used by %zu quads",
+                               tag[a], tag[b], c);
         q = S->h[i].q;
       }
     if (q == NONE)
@@ -368,7 +370,8 @@ static sls_status_t walk(sls_mprep_t *P, size_t v, const sidemesh_t *S, size_t a
     if (k + 1 >= cap || k >= S->nq)
       return sls_mvol_fail(V, SLS_ERR_INVALID_ARGUMENT,
                            "the walk up the linking sides from node tags %zu, %zu does not reach the target (the "
-                           "sides are not structured quads)", tag[ca[0]], tag[cb[0]]);
+                           "sides are not structured quads)",
+                           tag[ca[0]], tag[cb[0]]);
     Q = S->quads + 4 * q;
     while (Q[ia] != a)
       ia++;
@@ -389,7 +392,8 @@ static sls_status_t walk(sls_mprep_t *P, size_t v, const sidemesh_t *S, size_t a
   if (k == 0)
     return sls_mvol_fail(V, SLS_ERR_INVALID_ARGUMENT,
                          "the source cap's boundary edge between node tags %zu and %zu is on no quad of the linking "
-                         "sides %s", tag[a], tag[b], SLS_MSH_SAVEALL_HINT);
+                         "sides %s",
+                         tag[a], tag[b], SLS_MSH_SAVEALL_HINT);
   *len = k;
   return SLS_OK;
 }
@@ -478,8 +482,9 @@ static sls_status_t side_mesh(sls_mprep_t *P, size_t v, sidemesh_t *S)
       side[ns++] = s;
   }
   if (!ns)
-    st = sls_mvol_fail(V, SLS_ERR_INVALID_ARGUMENT, "volume has no linking side surface (all its surfaces are "
-                                                    "source or target)");
+    st = sls_mvol_fail(V, SLS_ERR_INVALID_ARGUMENT,
+                       "volume has no linking side surface (all its surfaces are "
+                       "source or target)");
   else if ((st = check_quads(P, v, side, ns, "side")) == SLS_OK &&
            (st = gather_quads(P->m, side, ns, &S->quads, &S->surf, &S->nq)) == SLS_OK)
     st = (S->h = make_hedges(S->quads, S->nq)) ? SLS_OK : SLS_ERR_NO_MEMORY;
@@ -532,15 +537,18 @@ sls_status_t sls_mcap_sides(sls_mprep_t *P, size_t v)
         goto done;
       }
     } else if (len != L) {
-      st = sls_mvol_fail(V, SLS_ERR_INVALID_ARGUMENT,
-                         "the linking sides have different layer counts: surface %d has %zu layers, surface %d has %zu; "
-                         "L must be the same on every side", surf0, L, surf, len);
+      st =
+          sls_mvol_fail(V, SLS_ERR_INVALID_ARGUMENT,
+                        "the linking sides have different layer counts: surface %d has %zu layers, surface %d has %zu; "
+                        "L must be the same on every side",
+                        surf0, L, surf, len);
       goto done;
     }
     if (!on_target(P->m, V, tnode, ca[L]) || !on_target(P->m, V, tnode, cb[L])) {
       st = sls_mvol_fail(V, SLS_ERR_INVALID_ARGUMENT,
                          "the linking side surface %d ends at node tags %zu and %zu, which are not on the target "
-                         "surface", surf, tag[ca[L]], tag[cb[L]]);
+                         "surface",
+                         surf, tag[ca[L]], tag[cb[L]]);
       goto done;
     }
     ba = W->bpos[a];
@@ -553,8 +561,8 @@ sls_status_t sls_mcap_sides(sls_mprep_t *P, size_t v)
         if (have[bp[t]] && dst[k] != cs[t][k]) {
           st = sls_mvol_fail(V, SLS_ERR_INVALID_ARGUMENT,
                              "the linking sides are not structured quads: the two columns above node tag %zu differ "
-                             "at layer %zu (node tags %zu and %zu; surface %d)", tag[cs[t][0]], k, tag[dst[k]],
-                             tag[cs[t][k]], surf);
+                             "at layer %zu (node tags %zu and %zu; surface %d)",
+                             tag[cs[t][0]], k, tag[dst[k]], tag[cs[t][k]], surf);
           goto done;
         }
       }
@@ -633,7 +641,7 @@ static int match_quads(sls_mprep_t *P, size_t v, const size_t *tq, size_t ntq, i
   sls_mwork_t *W = &P->work[v];
   hedge_t *th = make_hedges(tq, ntq), *sh = make_hedges(W->quads, W->F);
   size_t *queue = malloc((W->F ? 2 * W->F + 1 : 1) * sizeof *queue);
-  size_t *inv = sls_mprep_scratch(P); /* target node -> cap node */
+  size_t *inv = sls_mprep_scratch(P);                                                  /* target node -> cap node */
   unsigned char *used = calloc(ntq ? ntq : 1, 1), *state = calloc(W->F ? W->F : 1, 1); /* 1 queued, 2 matched */
   size_t i, qh = 0, qt = 0, nmatched = 0, n4 = 4 * ntq, s4 = 4 * W->F, cap = 2 * W->F + 1, stall = 0;
   int ok = 0;
@@ -664,7 +672,7 @@ static int match_quads(sls_mprep_t *P, size_t v, const size_t *tq, size_t ntq, i
     }
     if (hit == NONE) {
       if (!undecided || ++stall > qt - qh + 1)
-        goto done; /* no target quad fits, or no progress in a whole round */
+        goto done;           /* no target quad fits, or no progress in a whole round */
       queue[qt++ % cap] = q; /* later, when more of its neighbours are known */
       continue;
     }

@@ -9,18 +9,18 @@
 
 /* A volume's working state while it is prepared. */
 typedef struct sls_mwork {
-  size_t N;           /* cap nodes */
-  size_t *node;       /* [N] model node index of cap node j (increasing) */
-  size_t F;           /* cap quads */
-  size_t *quads;      /* [4F] local indices, consistently oriented */
-  size_t B;           /* boundary nodes */
-  size_t *bpos;       /* [N] position among the boundary nodes (increasing j), or (size_t)-1 */
-  size_t L;           /* element layers */
-  size_t *col;        /* [B (L+1)] model node of boundary node b on layer k at b (L+1) + k */
-  size_t *tmap;       /* [N] model node of cap node j on the target (layer L); (size_t)-1 unknown */
-  int need_make;      /* the target cap must be made */
-  int has_shape;      /* the target has elements (else its boundary must be planar) */
-  sls_volume_t *vol;  /* built when the target is known */
+  size_t N;          /* cap nodes */
+  size_t *node;      /* [N] model node index of cap node j (increasing) */
+  size_t F;          /* cap quads */
+  size_t *quads;     /* [4F] local indices, consistently oriented */
+  size_t B;          /* boundary nodes */
+  size_t *bpos;      /* [N] position among the boundary nodes (increasing j), or (size_t)-1 */
+  size_t L;          /* element layers */
+  size_t *col;       /* [B (L+1)] model node of boundary node b on layer k at b (L+1) + k */
+  size_t *tmap;      /* [N] model node of cap node j on the target (layer L); (size_t)-1 unknown */
+  int need_make;     /* the target cap must be made */
+  int has_shape;     /* the target has elements (else its boundary must be planar) */
+  sls_volume_t *vol; /* built when the target is known */
 } sls_mwork_t;
 
 typedef struct sls_mprep {
@@ -30,8 +30,8 @@ typedef struct sls_mprep {
   sls_opencl_t *cl;
   size_t next_node_tag; /* tags for new nodes and elements */
   size_t next_elem_tag;
-  sls_mwork_t *work;    /* [M->nvolumes] */
-  size_t *scratch;      /* [scratch_n] one entry per model node, (size_t)-1 between uses */
+  sls_mwork_t *work; /* [M->nvolumes] */
+  size_t *scratch;   /* [scratch_n] one entry per model node, (size_t)-1 between uses */
   size_t scratch_n;
 } sls_mprep_t;
 
@@ -42,13 +42,13 @@ size_t *sls_mprep_scratch(sls_mprep_t *P);
 /* Mark volume v failed with a message (printf-style); returns st. */
 sls_status_t sls_mvol_fail(sls_model_volume_t *v, sls_status_t st, const char *fmt, ...)
 #if defined(__GNUC__)
-  __attribute__((format(printf, 3, 4)))
+    __attribute__((format(printf, 3, 4)))
 #endif
-  ;
+    ;
 
 /* Gmsh's hint when a surface has no elements. */
-#define SLS_MSH_SAVEALL_HINT                                                                                      \
-  "(gmsh writes only the elements of physical groups when there are any: set Mesh.SaveAll = 1 or put the "        \
+#define SLS_MSH_SAVEALL_HINT                                                                                           \
+  "(gmsh writes only the elements of physical groups when there are any: set Mesh.SaveAll = 1 or put the "             \
   "surface in a physical group)"
 
 /* model_cap.c: the source cap, the layers, the target (matched or marked

@@ -19,14 +19,14 @@
 
 typedef struct shape {
   size_t ntri;
-  double *tri;  /* [9 ntri] corners */
-  double *nrm;  /* [3 ntri] unit normals (the elements' orientation) */
-  int *surf;    /* [ntri] surface of each */
+  double *tri; /* [9 ntri] corners */
+  double *nrm; /* [3 ntri] unit normals (the elements' orientation) */
+  int *surf;   /* [ntri] surface of each */
   double lo[3], h;
   size_t dim[3];
   size_t *cell_ptr, *cell_tri;
   size_t *stamp, query; /* triangles seen by the current query */
-  int plane;    /* no elements: the plane (c, n) */
+  int plane;            /* no elements: the plane (c, n) */
   double c[3], n[3];
   int plane_surf;
 } shape_t;
@@ -355,10 +355,13 @@ static sls_status_t shape_plane(sls_mprep_t *P, size_t v, shape_t *s)
       s->n[a] += c[a];
   }
   len = sqrt(dot3(s->n, s->n));
-  size = sqrt((hi[0] - lo[0]) * (hi[0] - lo[0]) + (hi[1] - lo[1]) * (hi[1] - lo[1]) + (hi[2] - lo[2]) * (hi[2] - lo[2]));
+  size =
+      sqrt((hi[0] - lo[0]) * (hi[0] - lo[0]) + (hi[1] - lo[1]) * (hi[1] - lo[1]) + (hi[2] - lo[2]) * (hi[2] - lo[2]));
   if (!(len > 0))
-    return sls_mvol_fail(V, SLS_ERR_INVALID_ARGUMENT, "target surface %d has no elements and its boundary encloses "
-                                                      "no area: there is no shape to put the cap on", s->plane_surf);
+    return sls_mvol_fail(V, SLS_ERR_INVALID_ARGUMENT,
+                         "target surface %d has no elements and its boundary encloses "
+                         "no area: there is no shape to put the cap on",
+                         s->plane_surf);
   for (a = 0; a < 3; a++)
     s->n[a] /= len;
   for (i = 0; i < vol->nboundary; i++) {
@@ -420,7 +423,8 @@ static sls_status_t check_folds(sls_mprep_t *P, size_t v, shape_t *s, const doub
         return sls_mvol_fail(V, SLS_ERR_INVALID_ARGUMENT,
                              "the target cap made on surface %d would tangle: its quad at source node tags %zu %zu %zu "
                              "%zu folds over near (%.6g, %.6g, %.6g); mesh the target with quads that match the source "
-                             "cap", V->target_surf[0], tag[W->node[Q[0]]], tag[W->node[Q[1]]], tag[W->node[Q[2]]],
+                             "cap",
+                             V->target_surf[0], tag[W->node[Q[0]]], tag[W->node[Q[1]]], tag[W->node[Q[2]]],
                              tag[W->node[Q[3]]], p[0], p[1], p[2]);
       }
     }

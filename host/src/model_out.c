@@ -257,7 +257,8 @@ static sls_status_t add_plain_volume(sls_msh_t *dst, const sls_volume_t *vol, co
   hex = malloc((8 * nh + 1) * sizeof *hex);
   etag = malloc((nh + 1) * sizeof *etag);
   if (!hex || !etag || (st = sls_msh_add_entity(dst, 3, &e)) != SLS_OK ||
-      (st = sls_msh_add_physical(dst, 3, phys, vol->name)) != SLS_OK || (st = sls_msh_grow_nodes(dst, nn, &first)) != SLS_OK)
+      (st = sls_msh_add_physical(dst, 3, phys, vol->name)) != SLS_OK ||
+      (st = sls_msh_grow_nodes(dst, nn, &first)) != SLS_OK)
     goto fail;
   memcpy(dst->xyz + 3 * first, r->nodes + 3 * n0, 3 * nn * sizeof(double));
   for (i = 0; i < nn; i++) {

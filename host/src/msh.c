@@ -183,8 +183,8 @@ sls_status_t sls_msh_take_block(sls_msh_t *m, int dim, int tag, int type, size_t
   return SLS_OK;
 }
 
-sls_status_t sls_msh_add_block(sls_msh_t *m, int dim, int tag, int type, size_t nper, size_t count,
-                               const size_t *etag, const size_t *nodes)
+sls_status_t sls_msh_add_block(sls_msh_t *m, int dim, int tag, int type, size_t nper, size_t count, const size_t *etag,
+                               const size_t *nodes)
 {
   sls_msh_block_t *b;
   if (!m || !nper || (count && (!etag || !nodes)) || count > SIZE_MAX / 8 / nper)
@@ -271,8 +271,8 @@ sls_status_t sls_msh_add_physical(sls_msh_t *m, int dim, int tag, const char *na
 size_t sls_msh_type_nodes(int type)
 {
   /* gmsh's element types 1..31 (Gmsh reference manual, MSH file format) */
-  static const unsigned char n[32] = {0, 2, 3, 4, 4, 8, 6, 5, 3, 6, 9, 10, 27, 18, 14, 1,
-                                      8, 20, 15, 13, 9, 10, 12, 15, 15, 21, 4, 5, 6, 20, 35, 56};
+  static const unsigned char n[32] = {0, 2,  3,  4,  4, 8,  6,  5,  3,  6,  9, 10, 27, 18, 14, 1,
+                                      8, 20, 15, 13, 9, 10, 12, 15, 15, 21, 4, 5,  6,  20, 35, 56};
   if (type >= 1 && type <= 31)
     return n[type];
   if (type == 92)

@@ -20,10 +20,10 @@
 typedef struct mp {
   const char *buf; /* NUL-terminated copy of the file */
   size_t len, pos;
-  size_t line;     /* line of pos (ASCII files) */
-  int binary;      /* a binary file: its data sections are binary */
-  int swap;        /* the file's byte order is not ours */
-  int v2;          /* MSH 2.2 */
+  size_t line; /* line of pos (ASCII files) */
+  int binary;  /* a binary file: its data sections are binary */
+  int swap;    /* the file's byte order is not ours */
+  int v2;      /* MSH 2.2 */
   const char *name;
   sls_log_fn log;
   void *user;
@@ -32,9 +32,9 @@ typedef struct mp {
 
 static void perr(mp_t *p, const char *fmt, ...)
 #if defined(__GNUC__)
-  __attribute__((format(printf, 2, 3)))
+    __attribute__((format(printf, 2, 3)))
 #endif
-  ;
+    ;
 static void perr(mp_t *p, const char *fmt, ...)
 {
   char msg[640];
@@ -342,7 +342,8 @@ static sls_status_t read_format(mp_t *p)
   }
   p->v2 = version < 3.0;
   if (ftype > 1 || (ftype == 1 && p->v2)) {
-    perr(p, ftype == 1 ? "binary MSH 2.2 is not read (MSH 4.1 binary and 2.2 ASCII are)" : "file type %zu is not 0 or 1",
+    perr(p,
+         ftype == 1 ? "binary MSH 2.2 is not read (MSH 4.1 binary and 2.2 ASCII are)" : "file type %zu is not 0 or 1",
          ftype);
     return ftype == 1 ? SLS_ERR_UNSUPPORTED : SLS_ERR_PARSE;
   }
@@ -492,7 +493,8 @@ static sls_status_t grow_nodes(sls_msh_t *m, size_t n, size_t *cap)
   size_t c1 = *cap, c2 = *cap, c3 = *cap, c4 = *cap;
   if (sls_grow((void **)&m->node_tag, &c1, need, sizeof *m->node_tag) ||
       sls_grow((void **)&m->xyz, &c2, need, 3 * sizeof(double)) ||
-      sls_grow((void **)&m->node_dim, &c3, need, sizeof(int)) || sls_grow((void **)&m->node_ent, &c4, need, sizeof(int)))
+      sls_grow((void **)&m->node_dim, &c3, need, sizeof(int)) ||
+      sls_grow((void **)&m->node_ent, &c4, need, sizeof(int)))
     return SLS_ERR_NO_MEMORY;
   *cap = c1;
   return SLS_OK;
@@ -504,7 +506,8 @@ static sls_status_t read_nodes4(mp_t *p, size_t *cap)
   sls_status_t st;
   sls_msh_t *m = p->m;
   if ((st = rd_size(p, "the number of node blocks", &nblocks)) != SLS_OK ||
-      (st = rd_size(p, "the number of nodes", &total)) != SLS_OK || (st = rd_size(p, "the smallest node tag", &lo)) != SLS_OK ||
+      (st = rd_size(p, "the number of nodes", &total)) != SLS_OK ||
+      (st = rd_size(p, "the smallest node tag", &lo)) != SLS_OK ||
       (st = rd_size(p, "the largest node tag", &hi)) != SLS_OK ||
       (st = check_count(p, "node block count", nblocks, 20)) != SLS_OK)
     return st;
@@ -513,7 +516,8 @@ static sls_status_t read_nodes4(mp_t *p, size_t *cap)
     size_t n, first, extra;
     if ((st = rd_int(p, "a node block's entity dimension", &dim)) != SLS_OK ||
         (st = rd_int(p, "a node block's entity tag", &tag)) != SLS_OK ||
-        (st = rd_int(p, "the parametric flag", &param)) != SLS_OK || (st = rd_size(p, "a node block's node count", &n)) != SLS_OK)
+        (st = rd_int(p, "the parametric flag", &param)) != SLS_OK ||
+        (st = rd_size(p, "a node block's node count", &n)) != SLS_OK)
       return st;
     if (dim < 0 || dim > 3 || param < 0 || param > 1) {
       perr(p, "node block (%d, %d): dimension %d or parametric flag %d out of range", dim, tag, dim, param);
@@ -633,14 +637,24 @@ static sls_status_t read_elements4(mp_t *p)
 static int type_dim(int type)
 {
   switch (type) {
-  case 15:
-    return 0;
-  case 1: case 8: case 26: case 27: case 28:
-    return 1;
-  case 2: case 3: case 9: case 10: case 16: case 20: case 21: case 22: case 23: case 24: case 25:
-    return 2;
-  default:
-    return 3;
+  case 15: return 0;
+  case 1:
+  case 8:
+  case 26:
+  case 27:
+  case 28: return 1;
+  case 2:
+  case 3:
+  case 9:
+  case 10:
+  case 16:
+  case 20:
+  case 21:
+  case 22:
+  case 23:
+  case 24:
+  case 25: return 2;
+  default: return 3;
   }
 }
 
@@ -682,7 +696,8 @@ static sls_status_t read_elements2(mp_t *p)
   size_t n, i, k, nt, cap_e = 0, cap_n = 0;
   sls_status_t st;
   sls_msh_block_t *b = NULL;
-  if ((st = a_size(p, "the number of elements", &n)) != SLS_OK || (st = check_count(p, "element count", n, 10)) != SLS_OK)
+  if ((st = a_size(p, "the number of elements", &n)) != SLS_OK ||
+      (st = check_count(p, "element count", n, 10)) != SLS_OK)
     return st;
   for (i = 0; i < n; i++) {
     size_t etag;
@@ -987,8 +1002,7 @@ static sls_status_t parse(mp_t *p)
       if (p->binary && p->pos < p->len)
         p->pos++; /* binary data starts after the keyword's newline */
       st = read_entities(p);
-    }
-    else if (tok_is(s, n, "$Nodes") && !have_nodes) {
+    } else if (tok_is(s, n, "$Nodes") && !have_nodes) {
       if (!p->v2 && !p->m->has_entities)
         sls_io_logf(p->log, p->user, SLS_LOG_WARNING, "%s: no $Entities before $Nodes", p->name);
       skip_line(p);

@@ -18,7 +18,7 @@ typedef struct wgroup {
 } wgroup_t;
 
 typedef struct wplan {
-  size_t *order;    /* used nodes, grouped by entity */
+  size_t *order; /* used nodes, grouped by entity */
   size_t nused;
   wgroup_t *groups; /* sorted by (dim, tag) */
   size_t ngroups;

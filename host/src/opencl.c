@@ -19,9 +19,10 @@
 /* What each program is made of                                         */
 
 static const char *const prog_files[SLS_CL_PROG_COUNT][8] = {
-  [SLS_CL_PROG_PROJECT] = {"common.cl", "project_layout.h", "linalg3.cl", "svd3.cl", "moments.cl", "solve.cl", "apply.cl", NULL},
-  [SLS_CL_PROG_SWEEP] = {"common.cl", "sweep_layout.h", "sweep.cl", NULL},
-  [SLS_CL_PROG_QUALITY] = {"common.cl", "quality.cl", NULL},
+    [SLS_CL_PROG_PROJECT] = {"common.cl", "project_layout.h", "linalg3.cl", "svd3.cl", "moments.cl", "solve.cl",
+                             "apply.cl", NULL},
+    [SLS_CL_PROG_SWEEP] = {"common.cl", "sweep_layout.h", "sweep.cl", NULL},
+    [SLS_CL_PROG_QUALITY] = {"common.cl", "quality.cl", NULL},
 };
 static const char *const prog_names[SLS_CL_PROG_COUNT] = {"projector", "sweep", "quality"};
 
@@ -29,20 +30,20 @@ static const struct {
   sls_cl_prog_id_t prog;
   const char *name;
 } kernel_table[SLS_CLK_COUNT] = {
-  [SLS_CLK_MOMENTS] = {SLS_CL_PROG_PROJECT, "sls_moments"},
-  [SLS_CLK_MOMENTS_TAIL] = {SLS_CL_PROG_PROJECT, "sls_moments_tail"},
-  [SLS_CLK_COMBINE] = {SLS_CL_PROG_PROJECT, "sls_combine"},
-  [SLS_CLK_SOLVE_H] = {SLS_CL_PROG_PROJECT, "sls_solve_h"},
-  [SLS_CLK_SOLVE_F] = {SLS_CL_PROG_PROJECT, "sls_solve_f"},
-  [SLS_CLK_SOLVE_G] = {SLS_CL_PROG_PROJECT, "sls_solve_g"},
-  [SLS_CLK_SOLVE_HU] = {SLS_CL_PROG_PROJECT, "sls_solve_hu"},
-  [SLS_CLK_RESIDUAL] = {SLS_CL_PROG_PROJECT, "sls_residual"},
-  [SLS_CLK_RESIDUAL_TAIL] = {SLS_CL_PROG_PROJECT, "sls_residual_tail"},
-  [SLS_CLK_APPLY] = {SLS_CL_PROG_PROJECT, "sls_apply"},
-  [SLS_CLK_SVD3] = {SLS_CL_PROG_PROJECT, "sls_svd3"},
-  [SLS_CLK_SWEEP_INNER] = {SLS_CL_PROG_SWEEP, "sls_sweep_inner"},
-  [SLS_CLK_SWEEP_CAPS4] = {SLS_CL_PROG_SWEEP, "sls_sweep_caps4"},
-  [SLS_CLK_HEX_QUALITY] = {SLS_CL_PROG_QUALITY, "sls_hex_quality"},
+    [SLS_CLK_MOMENTS] = {SLS_CL_PROG_PROJECT, "sls_moments"},
+    [SLS_CLK_MOMENTS_TAIL] = {SLS_CL_PROG_PROJECT, "sls_moments_tail"},
+    [SLS_CLK_COMBINE] = {SLS_CL_PROG_PROJECT, "sls_combine"},
+    [SLS_CLK_SOLVE_H] = {SLS_CL_PROG_PROJECT, "sls_solve_h"},
+    [SLS_CLK_SOLVE_F] = {SLS_CL_PROG_PROJECT, "sls_solve_f"},
+    [SLS_CLK_SOLVE_G] = {SLS_CL_PROG_PROJECT, "sls_solve_g"},
+    [SLS_CLK_SOLVE_HU] = {SLS_CL_PROG_PROJECT, "sls_solve_hu"},
+    [SLS_CLK_RESIDUAL] = {SLS_CL_PROG_PROJECT, "sls_residual"},
+    [SLS_CLK_RESIDUAL_TAIL] = {SLS_CL_PROG_PROJECT, "sls_residual_tail"},
+    [SLS_CLK_APPLY] = {SLS_CL_PROG_PROJECT, "sls_apply"},
+    [SLS_CLK_SVD3] = {SLS_CL_PROG_PROJECT, "sls_svd3"},
+    [SLS_CLK_SWEEP_INNER] = {SLS_CL_PROG_SWEEP, "sls_sweep_inner"},
+    [SLS_CLK_SWEEP_CAPS4] = {SLS_CL_PROG_SWEEP, "sls_sweep_caps4"},
+    [SLS_CLK_HEX_QUALITY] = {SLS_CL_PROG_QUALITY, "sls_hex_quality"},
 };
 
 /* ------------------------------------------------------------------ */
@@ -79,20 +80,15 @@ void sls_cl_log_leave(sls_opencl_t *cl, const sls_cl_log_scope_t *saved)
 sls_status_t sls_cl_status(cl_int err)
 {
   switch (err) {
-  case CL_SUCCESS:
-    return SLS_OK;
+  case CL_SUCCESS: return SLS_OK;
   case CL_MEM_OBJECT_ALLOCATION_FAILURE:
   case CL_OUT_OF_RESOURCES:
-  case CL_INVALID_BUFFER_SIZE:
-    return SLS_ERR_DEVICE_MEMORY;
-  case CL_OUT_OF_HOST_MEMORY:
-    return SLS_ERR_NO_MEMORY;
+  case CL_INVALID_BUFFER_SIZE: return SLS_ERR_DEVICE_MEMORY;
+  case CL_OUT_OF_HOST_MEMORY: return SLS_ERR_NO_MEMORY;
   case CL_BUILD_PROGRAM_FAILURE:
   case CL_INVALID_PROGRAM_EXECUTABLE:
-  case CL_INVALID_KERNEL_NAME:
-    return SLS_ERR_BUILD;
-  default:
-    return SLS_ERR_OPENCL;
+  case CL_INVALID_KERNEL_NAME: return SLS_ERR_BUILD;
+  default: return SLS_ERR_OPENCL;
   }
 }
 
@@ -161,16 +157,16 @@ static void query_device(sls_opencl_t *cl)
     cl->global_mem = v;
   if (clGetDeviceInfo(cl->dev, CL_DEVICE_MAX_MEM_ALLOC_SIZE, sizeof v, &v, NULL) == CL_SUCCESS)
     cl->max_alloc = v;
-  cl->host_unified = clGetDeviceInfo(cl->dev, CL_DEVICE_HOST_UNIFIED_MEMORY, sizeof hu, &hu, NULL) ==
-                         CL_SUCCESS && hu == CL_TRUE;
+  cl->host_unified =
+      clGetDeviceInfo(cl->dev, CL_DEVICE_HOST_UNIFIED_MEMORY, sizeof hu, &hu, NULL) == CL_SUCCESS && hu == CL_TRUE;
   if (clGetDeviceInfo(cl->dev, CL_DEVICE_TYPE, sizeof type, &type, NULL) == CL_SUCCESS)
     cl->is_gpu = (type & CL_DEVICE_TYPE_GPU) != 0;
   if (clGetCommandQueueInfo(cl->queue, CL_QUEUE_PROPERTIES, sizeof qp, &qp, NULL) == CL_SUCCESS)
     cl->profiling = (qp & CL_QUEUE_PROFILING_ENABLE) != 0;
 }
 
-sls_status_t sls_opencl_new(cl_context ctx, cl_device_id dev, cl_command_queue queue,
-                            sls_log_fn log, void *log_user, sls_opencl_t **out)
+sls_status_t sls_opencl_new(cl_context ctx, cl_device_id dev, cl_command_queue queue, sls_log_fn log, void *log_user,
+                            sls_opencl_t **out)
 {
   sls_opencl_t *cl;
   if (!out)
@@ -242,8 +238,8 @@ int sls_cl_runs_double(sls_opencl_t *cl, sls_precision_t p)
   if (cl->has_fp64)
     return 1;
   if (!cl->warned_fp64) {
-    sls_cl_logf(cl, SLS_LOG_WARNING,
-                "device '%s' has no cl_khr_fp64: running in single precision instead of double", cl->name);
+    sls_cl_logf(cl, SLS_LOG_WARNING, "device '%s' has no cl_khr_fp64: running in single precision instead of double",
+                cl->name);
     cl->warned_fp64 = 1;
   }
   return 0;
@@ -259,11 +255,10 @@ static void build_options(sls_cl_variant_t v, char *opts, size_t n)
            "-DSLS_ST_SINGULAR=%d -DSLS_CASE_NONE=%d -DSLS_CASE_3A=%d -DSLS_CASE_3B=%d "
            "-DSLS_CASE_3C=%d -DSLS_CASE_F=%d -DSLS_CASE_G=%d -DSLS_CASE_H_USER=%d "
            "-DSLS_FN_H=%d -DSLS_FN_F=%d -DSLS_FN_G=%d -DSLS_FN_H_USER=%d -DSLS_ORIENT_MIN=%.17g",
-           v == SLS_CL_DOUBLE ? "-DSLS_DOUBLE=1" : "", v == SLS_CL_FLOAT_IO_DOUBLE ? " -DSLS_IO_DOUBLE=1" : "",
-           SLS_OK, SLS_TOO_FEW_POINTS, SLS_BAD_VALUE, SLS_DEGENERATE, SLS_NO_PSEUDO_NORMAL,
-           SLS_NO_ORIENTATION, SLS_SINGULAR, SLS_CASE_NONE, SLS_CASE_3A, SLS_CASE_3B, SLS_CASE_3C,
-           SLS_CASE_F, SLS_CASE_G, SLS_CASE_H_USER, SLS_FUNCTIONAL_H, SLS_FUNCTIONAL_F, SLS_FUNCTIONAL_G,
-           SLS_FUNCTIONAL_H_USER, SLS_ORIENTATION_MIN);
+           v == SLS_CL_DOUBLE ? "-DSLS_DOUBLE=1" : "", v == SLS_CL_FLOAT_IO_DOUBLE ? " -DSLS_IO_DOUBLE=1" : "", SLS_OK,
+           SLS_TOO_FEW_POINTS, SLS_BAD_VALUE, SLS_DEGENERATE, SLS_NO_PSEUDO_NORMAL, SLS_NO_ORIENTATION, SLS_SINGULAR,
+           SLS_CASE_NONE, SLS_CASE_3A, SLS_CASE_3B, SLS_CASE_3C, SLS_CASE_F, SLS_CASE_G, SLS_CASE_H_USER,
+           SLS_FUNCTIONAL_H, SLS_FUNCTIONAL_F, SLS_FUNCTIONAL_G, SLS_FUNCTIONAL_H_USER, SLS_ORIENTATION_MIN);
 }
 
 /* The build log of a program that did not build, through the log. */
@@ -283,8 +278,7 @@ static void log_build_failure(sls_opencl_t *cl, cl_program prog, const char *wha
   free(blog);
 }
 
-static sls_status_t build_program(sls_opencl_t *cl, sls_cl_prog_id_t id, sls_cl_variant_t v,
-                                  sls_cl_program_t *p)
+static sls_status_t build_program(sls_opencl_t *cl, sls_cl_prog_id_t id, sls_cl_variant_t v, sls_cl_program_t *p)
 {
   const char *missing = NULL, *srcp;
   char what[64], opts[1024];
@@ -293,7 +287,9 @@ static sls_status_t build_program(sls_opencl_t *cl, sls_cl_prog_id_t id, sls_cl_
   cl_int err = CL_SUCCESS;
   int k;
   snprintf(what, sizeof what, "%s (%s)", prog_names[id],
-           v == SLS_CL_DOUBLE ? "double" : v == SLS_CL_FLOAT ? "float" : "float, double arrays");
+           v == SLS_CL_DOUBLE      ? "double"
+               : v == SLS_CL_FLOAT ? "float"
+                                   : "float, double arrays");
   if (!src) {
     sls_cl_logf(cl, SLS_LOG_ERROR, "kernel source %s not found", missing ? missing : "(out of memory)");
     return missing ? SLS_ERR_BUILD : SLS_ERR_NO_MEMORY;
@@ -326,8 +322,7 @@ release:
   return st == SLS_OK ? SLS_ERR_BUILD : st;
 }
 
-sls_status_t sls_cl_program(sls_opencl_t *cl, sls_cl_prog_id_t id, sls_cl_variant_t v,
-                            const sls_cl_program_t **out)
+sls_status_t sls_cl_program(sls_opencl_t *cl, sls_cl_prog_id_t id, sls_cl_variant_t v, const sls_cl_program_t **out)
 {
   sls_cl_program_t *p;
   sls_status_t st;
@@ -357,9 +352,21 @@ static unsigned long long parse_bytes(const char *s, int *ok)
   while (*end && isspace((unsigned char)*end))
     end++;
   switch (*end) {
-  case 'k': case 'K': v *= 1024.0; end++; break;
-  case 'm': case 'M': v *= 1024.0 * 1024.0; end++; break;
-  case 'g': case 'G': v *= 1024.0 * 1024.0 * 1024.0; end++; break;
+  case 'k':
+  case 'K':
+    v *= 1024.0;
+    end++;
+    break;
+  case 'm':
+  case 'M':
+    v *= 1024.0 * 1024.0;
+    end++;
+    break;
+  case 'g':
+  case 'G':
+    v *= 1024.0 * 1024.0 * 1024.0;
+    end++;
+    break;
   default: break;
   }
   if (*end == 'B' || *end == 'b')
@@ -393,8 +400,8 @@ size_t sls_cl_memory_budget(sls_opencl_t *cl, const sls_options_t *opt, size_t *
   return budget;
 }
 
-sls_status_t sls_cl_buffer(sls_opencl_t *cl, cl_mem_flags flags, size_t bytes, const void *host,
-                           cl_mem *out, const char *what)
+sls_status_t sls_cl_buffer(sls_opencl_t *cl, cl_mem_flags flags, size_t bytes, const void *host, cl_mem *out,
+                           const char *what)
 {
   cl_int err = CL_SUCCESS;
   char msg[128];
@@ -415,8 +422,7 @@ void sls_cl_release(cl_mem *m)
   *m = NULL;
 }
 
-sls_status_t sls_cl_buf_reserve(sls_opencl_t *cl, sls_cl_buf_t *b, cl_mem_flags flags, size_t bytes,
-                                const char *what)
+sls_status_t sls_cl_buf_reserve(sls_opencl_t *cl, sls_cl_buf_t *b, cl_mem_flags flags, size_t bytes, const char *what)
 {
   sls_status_t st;
   if (bytes < 64)
@@ -439,15 +445,14 @@ void sls_cl_buf_release(sls_cl_buf_t *b)
 /* ------------------------------------------------------------------ */
 /* Arguments and launches                                               */
 
-sls_status_t sls_cl_set_args(const sls_opencl_t *cl, cl_kernel k, const sls_cl_arg_t *args, size_t n,
-                             const char *what)
+sls_status_t sls_cl_set_args(const sls_opencl_t *cl, cl_kernel k, const sls_cl_arg_t *args, size_t n, const char *what)
 {
   size_t i;
   for (i = 0; i < n; i++) {
     cl_int err = clSetKernelArg(k, (cl_uint)i, args[i].size, args[i].value);
     if (err != CL_SUCCESS) {
-      sls_cl_logf(cl, SLS_LOG_ERROR, "setting argument %zu of %s failed (%s, %d)", i, what,
-                  sls_cl_error_name(err), (int)err);
+      sls_cl_logf(cl, SLS_LOG_ERROR, "setting argument %zu of %s failed (%s, %d)", i, what, sls_cl_error_name(err),
+                  (int)err);
       return sls_cl_status(err);
     }
   }
@@ -457,8 +462,8 @@ sls_status_t sls_cl_set_args(const sls_opencl_t *cl, cl_kernel k, const sls_cl_a
 sls_status_t sls_cl_launch(const sls_opencl_t *cl, cl_kernel k, size_t gsize, size_t lsize, cl_uint nwait,
                            const cl_event *wait, cl_event *ev, const char *what)
 {
-  cl_int err = clEnqueueNDRangeKernel(cl->queue, k, 1, NULL, &gsize, lsize ? &lsize : NULL, nwait, nwait ? wait : NULL,
-                                      ev);
+  cl_int err =
+      clEnqueueNDRangeKernel(cl->queue, k, 1, NULL, &gsize, lsize ? &lsize : NULL, nwait, nwait ? wait : NULL, ev);
   return sls_cl_check(cl, err, what);
 }
 
@@ -479,6 +484,5 @@ sls_status_t sls_opencl_build(sls_opencl_t *cl, sls_precision_t precision)
   const sls_cl_program_t *p;
   if (!cl)
     return SLS_ERR_INVALID_ARGUMENT;
-  return sls_cl_program(cl, SLS_CL_PROG_PROJECT, sls_cl_runs_double(cl, precision) ? SLS_CL_DOUBLE : SLS_CL_FLOAT,
-                        &p);
+  return sls_cl_program(cl, SLS_CL_PROG_PROJECT, sls_cl_runs_double(cl, precision) ? SLS_CL_DOUBLE : SLS_CL_FLOAT, &p);
 }

@@ -11,8 +11,7 @@
 /* Enumerate every device of every platform, in a fixed order; fn is called
  * for each with its global index.  Returns the number of devices (0 when
  * there is no platform). */
-typedef int (*dev_visit_fn)(void *user, int index, int pidx, cl_platform_id plat,
-                            cl_device_id dev);
+typedef int (*dev_visit_fn)(void *user, int index, int pidx, cl_platform_id plat, cl_device_id dev);
 
 static size_t for_each_device(dev_visit_fn fn, void *user)
 {
@@ -94,7 +93,7 @@ sls_status_t sls_opencl_list_devices(sls_device_info_t *out, size_t cap, size_t 
 }
 
 typedef struct pick_ctx {
-  int want;      /* index wanted, or -1 for first GPU */
+  int want; /* index wanted, or -1 for first GPU */
   int found;
   cl_platform_id plat;
   cl_device_id dev;
@@ -120,8 +119,7 @@ static int pick_visit(void *user, int index, int pidx, cl_platform_id plat, cl_d
     }
     return 0;
   }
-  if (clGetDeviceInfo(dev, CL_DEVICE_TYPE, sizeof type, &type, NULL) == CL_SUCCESS &&
-      (type & CL_DEVICE_TYPE_GPU)) {
+  if (clGetDeviceInfo(dev, CL_DEVICE_TYPE, sizeof type, &type, NULL) == CL_SUCCESS && (type & CL_DEVICE_TYPE_GPU)) {
     pc->found = 1;
     pc->plat = plat;
     pc->dev = dev;
@@ -130,8 +128,7 @@ static int pick_visit(void *user, int index, int pidx, cl_platform_id plat, cl_d
   return 0;
 }
 
-sls_status_t sls_opencl_new_auto(int device_index, sls_log_fn log, void *log_user,
-                                 sls_opencl_t **out)
+sls_status_t sls_opencl_new_auto(int device_index, sls_log_fn log, void *log_user, sls_opencl_t **out)
 {
   pick_ctx_t pc;
   size_t n;
@@ -157,8 +154,7 @@ sls_status_t sls_opencl_new_auto(int device_index, sls_log_fn log, void *log_use
   }
   if (!pc.found) {
     if (device_index >= 0) {
-      sls_cl_logf(&tmp, SLS_LOG_ERROR, "OpenCL device index %d does not exist (%zu device(s))",
-                  device_index, n);
+      sls_cl_logf(&tmp, SLS_LOG_ERROR, "OpenCL device index %d does not exist (%zu device(s))", device_index, n);
       return SLS_ERR_INVALID_ARGUMENT;
     }
     pc.plat = pc.first_plat;

@@ -46,27 +46,27 @@ typedef enum sls_cl_variant {
 /* Every kernel of the library; the table in opencl.c says which program
  * holds it. */
 typedef enum sls_cl_kernel_id {
-  SLS_CLK_MOMENTS,       /* project: per-segment partial moments */
-  SLS_CLK_MOMENTS_TAIL,  /* project: the same, indices clamped (last segments) */
-  SLS_CLK_COMBINE,       /* project: segments -> per-problem moments */
-  SLS_CLK_SOLVE_H,       /* project: solve, one kernel per functional, */
-  SLS_CLK_SOLVE_F,       /*   in the order of sls_functional_t */
+  SLS_CLK_MOMENTS,      /* project: per-segment partial moments */
+  SLS_CLK_MOMENTS_TAIL, /* project: the same, indices clamped (last segments) */
+  SLS_CLK_COMBINE,      /* project: segments -> per-problem moments */
+  SLS_CLK_SOLVE_H,      /* project: solve, one kernel per functional, */
+  SLS_CLK_SOLVE_F,      /*   in the order of sls_functional_t */
   SLS_CLK_SOLVE_G,
   SLS_CLK_SOLVE_HU,
-  SLS_CLK_RESIDUAL,      /* project: per-segment residual sums */
+  SLS_CLK_RESIDUAL, /* project: per-segment residual sums */
   SLS_CLK_RESIDUAL_TAIL,
-  SLS_CLK_APPLY,         /* project: mapped and checked inner points */
-  SLS_CLK_SVD3,          /* project: the standalone batched 3x3 SVD */
-  SLS_CLK_SWEEP_INNER,   /* sweep: inner nodes, one per work-item */
-  SLS_CLK_SWEEP_CAPS4,   /* sweep: caps mode with kept weights, 4 nodes */
-  SLS_CLK_HEX_QUALITY,   /* quality: 8 hexes per work-item */
+  SLS_CLK_APPLY,       /* project: mapped and checked inner points */
+  SLS_CLK_SVD3,        /* project: the standalone batched 3x3 SVD */
+  SLS_CLK_SWEEP_INNER, /* sweep: inner nodes, one per work-item */
+  SLS_CLK_SWEEP_CAPS4, /* sweep: caps mode with kept weights, 4 nodes */
+  SLS_CLK_HEX_QUALITY, /* quality: 8 hexes per work-item */
   SLS_CLK_COUNT
 } sls_cl_kernel_id_t;
 
 typedef struct sls_cl_program {
-  cl_program prog; /* NULL until built */
-  int is_double;   /* real_t is double */
-  int io_double;   /* the coordinate arrays (in_t) are double */
+  cl_program prog;            /* NULL until built */
+  int is_double;              /* real_t is double */
+  int io_double;              /* the coordinate arrays (in_t) are double */
   cl_kernel k[SLS_CLK_COUNT]; /* this program's kernels; NULL for others' */
 } sls_cl_program_t;
 
@@ -74,8 +74,7 @@ typedef struct sls_cl_program {
  * the enum values passed with -D, the build log through the log helper on
  * failure: SLS_ERR_BUILD).  The same object is returned on every later
  * call. */
-sls_status_t sls_cl_program(sls_opencl_t *cl, sls_cl_prog_id_t id, sls_cl_variant_t v,
-                            const sls_cl_program_t **out);
+sls_status_t sls_cl_program(sls_opencl_t *cl, sls_cl_prog_id_t id, sls_cl_variant_t v, const sls_cl_program_t **out);
 
 /* 1 when precision p runs in double on this device.  Double asked for on
  * a device without cl_khr_fp64 gives 0, said once as a warning. */
@@ -84,7 +83,7 @@ int sls_cl_runs_double(sls_opencl_t *cl, sls_precision_t p);
 /* ---- the backend object -------------------------------------------- */
 
 struct sls_cl_project; /* the projector's reusable buffers (opencl_project.c) */
-struct sls_cl_staged;   /* the bench hooks' staged batch (opencl_stage.c) */
+struct sls_cl_staged;  /* the bench hooks' staged batch (opencl_stage.c) */
 
 struct sls_opencl {
   cl_context ctx;
@@ -113,9 +112,9 @@ void sls_cl_staged_free(struct sls_cl_staged *s);
 /* printf-style message through the backend's current callback. */
 void sls_cl_logf(const sls_opencl_t *cl, sls_log_level_t level, const char *fmt, ...)
 #if defined(__GNUC__)
-  __attribute__((format(printf, 3, 4)))
+    __attribute__((format(printf, 3, 4)))
 #endif
-  ;
+    ;
 
 /* A call's own callback (when log is not NULL) takes over from the
  * backend's until sls_cl_log_leave restores what *saved holds. */
@@ -152,15 +151,14 @@ typedef struct sls_cl_buf {
   cl_mem mem;
   size_t cap; /* bytes */
 } sls_cl_buf_t;
-sls_status_t sls_cl_buf_reserve(sls_opencl_t *cl, sls_cl_buf_t *b, cl_mem_flags flags, size_t bytes,
-                                const char *what);
+sls_status_t sls_cl_buf_reserve(sls_opencl_t *cl, sls_cl_buf_t *b, cl_mem_flags flags, size_t bytes, const char *what);
 void sls_cl_buf_release(sls_cl_buf_t *b);
 
 /* A new buffer of bytes (at least 8, so that empty arrays still have one);
  * host: its initial contents (CL_MEM_COPY_HOST_PTR), or the memory it
  * wraps when flags hold CL_MEM_USE_HOST_PTR. */
-sls_status_t sls_cl_buffer(sls_opencl_t *cl, cl_mem_flags flags, size_t bytes, const void *host,
-                           cl_mem *out, const char *what);
+sls_status_t sls_cl_buffer(sls_opencl_t *cl, cl_mem_flags flags, size_t bytes, const void *host, cl_mem *out,
+                           const char *what);
 /* clReleaseMemObject when *m is set; *m becomes NULL. */
 void sls_cl_release(cl_mem *m);
 
@@ -171,11 +169,13 @@ typedef struct sls_cl_arg {
   const void *value;
 } sls_cl_arg_t;
 /* {sizeof x, &x}: one kernel argument from an lvalue */
-#define SLS_CL_ARG(x) {sizeof(x), &(x)}
+#define SLS_CL_ARG(x)                                                                                                  \
+  {                                                                                                                    \
+    sizeof(x), &(x)                                                                                                    \
+  }
 
 /* Arguments 0 .. n-1 of k from the table. */
-sls_status_t sls_cl_set_args(const sls_opencl_t *cl, cl_kernel k, const sls_cl_arg_t *args, size_t n,
-                             const char *what);
+sls_status_t sls_cl_set_args(const sls_opencl_t *cl, cl_kernel k, const sls_cl_arg_t *args, size_t n, const char *what);
 
 /* Enqueue a 1-D launch of gsize work-items in groups of lsize (0: the
  * runtime picks) on cl's queue, after the nwait events of wait; *ev (when

@@ -30,13 +30,46 @@
 
 /* The device buffers of a set, in the order the kernels name them. */
 enum {
-  PB_PROB_LOOP, PB_LOOP_PAIR, PB_PROB_INNER, PB_PROB_SEG, PB_SEG_PROB, PB_SEG_FIRST, PB_TILE_PROB,
-  PB_U, PB_X, PB_Y, PB_Z, PB_OUT, PB_PART, PB_RPART, PB_ZBAD, PB_MOM, PB_MAP, PB_STATUS, PB_CASE, PB_COUNT
+  PB_PROB_LOOP,
+  PB_LOOP_PAIR,
+  PB_PROB_INNER,
+  PB_PROB_SEG,
+  PB_SEG_PROB,
+  PB_SEG_FIRST,
+  PB_TILE_PROB,
+  PB_U,
+  PB_X,
+  PB_Y,
+  PB_Z,
+  PB_OUT,
+  PB_PART,
+  PB_RPART,
+  PB_ZBAD,
+  PB_MOM,
+  PB_MAP,
+  PB_STATUS,
+  PB_CASE,
+  PB_COUNT
 };
-static const char *const pb_names[PB_COUNT] = {
-  "problem loops", "loop pairs", "problem inner points", "problem segments", "segment problems", "segment firsts",
-  "apply tiles", "user vectors", "x", "y", "z", "mapped points", "partial moments", "partial residuals",
-  "inner point checks", "moments", "maps", "statuses", "cases"};
+static const char *const pb_names[PB_COUNT] = {"problem loops",
+                                               "loop pairs",
+                                               "problem inner points",
+                                               "problem segments",
+                                               "segment problems",
+                                               "segment firsts",
+                                               "apply tiles",
+                                               "user vectors",
+                                               "x",
+                                               "y",
+                                               "z",
+                                               "mapped points",
+                                               "partial moments",
+                                               "partial residuals",
+                                               "inner point checks",
+                                               "moments",
+                                               "maps",
+                                               "statuses",
+                                               "cases"};
 /* staging index of x, y, z, out */
 enum { ST_X, ST_Y, ST_Z, ST_OUT, ST_COUNT };
 
@@ -72,23 +105,23 @@ void sls_cl_project_free(struct sls_cl_project *p)
 
 /* A chunk: problems [p0, p0 + np) and what they own. */
 typedef struct proj_chunk {
-  size_t p0, lb, ib, zb;         /* first problem, loop, pair, inner point (batch indices) */
+  size_t p0, lb, ib, zb; /* first problem, loop, pair, inner point (batch indices) */
   size_t np, npad, nl, npairs, ninner;
-  size_t nseg, nmain;            /* pair segments; the first nmain need no clamping */
-  size_t ntiles;                 /* sls_apply's tiles */
+  size_t nseg, nmain; /* pair segments; the first nmain need no clamping */
+  size_t ntiles;      /* sls_apply's tiles */
 } proj_chunk_t;
 
 /* The host side of a buffer set. */
 typedef struct proj_set {
-  size_t chunk; /* the chunk it holds (SIZE_MAX: none) */
-  cl_uint *h[PB_U]; /* packed offsets and segments, indexed by PB_* */
+  size_t chunk;       /* the chunk it holds (SIZE_MAX: none) */
+  cl_uint *h[PB_U];   /* packed offsets and segments, indexed by PB_* */
   cl_uint *prob_pair; /* host only: each problem's first pair */
   void *u, *mom, *map, *rpart;
   cl_int *status, *kase, *zbad;
-  void *stage[ST_COUNT];  /* x, y, z, out staging; NULL where the caller's arrays serve */
-  cl_mem pinned[ST_COUNT]; /* pipelined: the pinned buffers behind stage[] */
-  cl_mem wrap[ST_COUNT];   /* zero-copy: the chunk's x, y, z, out over host memory */
-  cl_mem dev[PB_COUNT];    /* the buffers this chunk's kernels use */
+  void *stage[ST_COUNT];    /* x, y, z, out staging; NULL where the caller's arrays serve */
+  cl_mem pinned[ST_COUNT];  /* pipelined: the pinned buffers behind stage[] */
+  cl_mem wrap[ST_COUNT];    /* zero-copy: the chunk's x, y, z, out over host memory */
+  cl_mem dev[PB_COUNT];     /* the buffers this chunk's kernels use */
   cl_event up, kdone, down; /* the chunk's last upload, last kernel, last download */
 } proj_set_t;
 
@@ -104,7 +137,7 @@ struct sls_cl_run {
   int pipelined;
   int fn;
   double tau;
-  size_t rs, ins; /* bytes of real_t, of in_t */
+  size_t rs, ins;        /* bytes of real_t, of in_t */
   cl_uint lanes, alanes; /* work-group sizes: moments and residual; apply */
   proj_chunk_t *chunks;
   size_t nchunks, nsets;
@@ -155,8 +188,8 @@ static size_t chunk_bytes(const sls_cl_run_t *r, const proj_chunk_t *c)
 {
   const size_t npad = sls_cl_round_up(c->np, 64), rs = r->rs;
   return (c->np + 1) * 4 * 3 + (c->nl + 1) * 4 + npad * (6 + SLS_MF_COUNT + SLS_PF_COUNT) * rs + npad * 8 +
-         c->npairs * 6 * r->ins + c->ninner * 6 * r->ins + (c->np + 1) * 4 +
-         c->nseg * (8 + (SLS_PT_COUNT + 1) * rs) + ntiles_of(c->ninner, r->alanes) * 4 + 1024;
+      c->npairs * 6 * r->ins + c->ninner * 6 * r->ins + (c->np + 1) * 4 + c->nseg * (8 + (SLS_PT_COUNT + 1) * rs) +
+      ntiles_of(c->ninner, r->alanes) * 4 + 1024;
 }
 
 static int chunk_add(const sls_cl_run_t *r, proj_chunk_t *c, size_t p)
@@ -202,8 +235,8 @@ static sls_status_t plan_greedy(sls_cl_run_t *r, size_t target, size_t set_budge
         break;
     }
     if (p == p0) {
-      sls_cl_logf(r->cl, SLS_LOG_ERROR, "problem %zu does not fit the device memory budget of %zu bytes on its own",
-                  p0, set_budget);
+      sls_cl_logf(r->cl, SLS_LOG_ERROR, "problem %zu does not fit the device memory budget of %zu bytes on its own", p0,
+                  set_budget);
       return SLS_ERR_DEVICE_MEMORY;
     }
     if (r->nchunks == cap) {
@@ -261,8 +294,8 @@ static sls_status_t pin_stage(sls_cl_run_t *r, proj_set_t *s, int k, size_t byte
 {
   sls_opencl_t *cl = r->cl;
   cl_int err = CL_SUCCESS;
-  sls_status_t st = sls_cl_buffer(cl, CL_MEM_READ_WRITE | CL_MEM_ALLOC_HOST_PTR, bytes, NULL, &s->pinned[k],
-                                  "pinned staging");
+  sls_status_t st =
+      sls_cl_buffer(cl, CL_MEM_READ_WRITE | CL_MEM_ALLOC_HOST_PTR, bytes, NULL, &s->pinned[k], "pinned staging");
   if (st != SLS_OK)
     return st;
   s->stage[k] = clEnqueueMapBuffer(cl->queue, s->pinned[k], CL_TRUE, CL_MAP_READ | CL_MAP_WRITE, 0,
@@ -275,8 +308,8 @@ static sls_status_t pin_stage(sls_cl_run_t *r, proj_set_t *s, int k, size_t byte
  * none (the kernels use the caller's arrays). */
 static sls_status_t stage_alloc(sls_cl_run_t *r, proj_set_t *s)
 {
-  const size_t bytes[ST_COUNT] = {3 * r->max.npairs * r->ins, 3 * r->max.npairs * r->ins,
-                                  3 * r->max.ninner * r->ins, 3 * r->max.ninner * r->ins};
+  const size_t bytes[ST_COUNT] = {3 * r->max.npairs * r->ins, 3 * r->max.npairs * r->ins, 3 * r->max.ninner * r->ins,
+                                  3 * r->max.ninner * r->ins};
   sls_status_t st;
   int k;
   if (!r->host_shift && !r->pipelined)
@@ -320,11 +353,25 @@ static sls_status_t device_alloc(sls_cl_run_t *r, int si)
 {
   const proj_chunk_t *m = &r->max;
   const size_t u = sizeof(cl_uint), rs = r->rs, ins = r->ins;
-  const size_t bytes[PB_COUNT] = {
-    (m->np + 1) * u, (m->nl + 1) * u, (m->np + 1) * u, (m->np + 1) * u, m->nseg * u, m->nseg * u, m->ntiles * u,
-    6 * m->npad * rs, 3 * m->npairs * ins, 3 * m->npairs * ins, 3 * m->ninner * ins,
-    3 * m->ninner * ins, SLS_PT_COUNT * m->nseg * rs, m->nseg * rs, m->npad * u, SLS_MF_COUNT * m->npad * rs,
-    SLS_PF_COUNT * m->npad * rs, m->npad * sizeof(cl_int), m->npad * sizeof(cl_int)};
+  const size_t bytes[PB_COUNT] = {(m->np + 1) * u,
+                                  (m->nl + 1) * u,
+                                  (m->np + 1) * u,
+                                  (m->np + 1) * u,
+                                  m->nseg * u,
+                                  m->nseg * u,
+                                  m->ntiles * u,
+                                  6 * m->npad * rs,
+                                  3 * m->npairs * ins,
+                                  3 * m->npairs * ins,
+                                  3 * m->ninner * ins,
+                                  3 * m->ninner * ins,
+                                  SLS_PT_COUNT * m->nseg * rs,
+                                  m->nseg * rs,
+                                  m->npad * u,
+                                  SLS_MF_COUNT * m->npad * rs,
+                                  SLS_PF_COUNT * m->npad * rs,
+                                  m->npad * sizeof(cl_int),
+                                  m->npad * sizeof(cl_int)};
   sls_cl_buf_t *buf = r->cl->project->buf[si];
   sls_status_t st;
   int k;
@@ -709,10 +756,9 @@ static sls_status_t write_inputs(sls_cl_run_t *r, const proj_chunk_t *c, proj_se
   release_event(&s->up);
   for (k = 0; k <= last && st == SLS_OK; k++)
     if (bytes[k])
-      st = sls_cl_check(r->cl,
-                        clEnqueueWriteBuffer(q, s->dev[k], CL_FALSE, 0, bytes[k], host[k], 0, NULL,
-                                             k == last ? &s->up : NULL),
-                        pb_names[k]);
+      st = sls_cl_check(
+          r->cl, clEnqueueWriteBuffer(q, s->dev[k], CL_FALSE, 0, bytes[k], host[k], 0, NULL, k == last ? &s->up : NULL),
+          pb_names[k]);
   return st;
 }
 
@@ -765,17 +811,19 @@ static sls_status_t enqueue(sls_cl_run_t *r, proj_set_t *s, cl_kernel k, size_t 
  * clamped tail over [nmain, nseg); args[0] points at *seg0, the first
  * segment of a launch. */
 static sls_status_t enqueue_segments(sls_cl_run_t *r, proj_set_t *s, cl_kernel main, cl_kernel tail, size_t nmain,
-                                     size_t nseg, cl_uint lanes, cl_uint *seg0, const sls_cl_arg_t *args,
-                                     size_t nargs, cl_event *ev, size_t *nev, const char *what)
+                                     size_t nseg, cl_uint lanes, cl_uint *seg0, const sls_cl_arg_t *args, size_t nargs,
+                                     cl_event *ev, size_t *nev, const char *what)
 {
   sls_status_t st;
   *seg0 = 0;
-  if (nmain && ((st = sls_cl_set_args(r->cl, main, args, nargs, what)) != SLS_OK ||
-                (st = enqueue(r, s, main, nmain * lanes, lanes, ev, nev, what)) != SLS_OK))
+  if (nmain &&
+      ((st = sls_cl_set_args(r->cl, main, args, nargs, what)) != SLS_OK ||
+       (st = enqueue(r, s, main, nmain * lanes, lanes, ev, nev, what)) != SLS_OK))
     return st;
   *seg0 = (cl_uint)nmain;
-  if (nseg > nmain && ((st = sls_cl_set_args(r->cl, tail, args, nargs, what)) != SLS_OK ||
-                       (st = enqueue(r, s, tail, (nseg - nmain) * lanes, lanes, ev, nev, what)) != SLS_OK))
+  if (nseg > nmain &&
+      ((st = sls_cl_set_args(r->cl, tail, args, nargs, what)) != SLS_OK ||
+       (st = enqueue(r, s, tail, (nseg - nmain) * lanes, lanes, ev, nev, what)) != SLS_OK))
     return st;
   return SLS_OK;
 }
@@ -786,17 +834,34 @@ static sls_status_t launch_moments(sls_cl_run_t *r, const proj_chunk_t *c, proj_
   const cl_uint stride = (cl_uint)c->npad, lanes = r->lanes;
   const cl_mem *d = s->dev;
   cl_uint seg0 = 0;
-  const sls_cl_arg_t seg[] = {SLS_CL_ARG(seg0), SLS_CL_ARG(nseg), SLS_CL_ARG(npairs), SLS_CL_ARG(d[PB_SEG_PROB]),
-                        SLS_CL_ARG(d[PB_SEG_FIRST]), SLS_CL_ARG(d[PB_PROB_LOOP]), SLS_CL_ARG(d[PB_LOOP_PAIR]),
-                        SLS_CL_ARG(d[PB_X]), SLS_CL_ARG(d[PB_Y]), SLS_CL_ARG(d[PB_PART]),
-                        /* local memory: see kernels/moments.cl */
-                        {22 * SLS_SEG_MAX_LANES * r->rs, NULL}, {8 * r->rs, NULL},
-                        {3 * (SLS_SEG_K * SLS_SEG_MAX_LANES + 1) * r->rs, NULL},
-                        {3 * (SLS_SEG_K * SLS_SEG_MAX_LANES + 1) * r->rs, NULL}};
-  const sls_cl_arg_t comb[] = {SLS_CL_ARG(np), SLS_CL_ARG(stride), SLS_CL_ARG(nseg), SLS_CL_ARG(lanes),
-                               SLS_CL_ARG(d[PB_PROB_LOOP]), SLS_CL_ARG(d[PB_LOOP_PAIR]), SLS_CL_ARG(d[PB_PROB_SEG]),
-                               SLS_CL_ARG(d[PB_SEG_FIRST]), SLS_CL_ARG(d[PB_X]), SLS_CL_ARG(d[PB_Y]),
-                               SLS_CL_ARG(d[PB_PART]), SLS_CL_ARG(d[PB_MOM]), SLS_CL_ARG(d[PB_STATUS])};
+  const sls_cl_arg_t seg[] = {SLS_CL_ARG(seg0),
+                              SLS_CL_ARG(nseg),
+                              SLS_CL_ARG(npairs),
+                              SLS_CL_ARG(d[PB_SEG_PROB]),
+                              SLS_CL_ARG(d[PB_SEG_FIRST]),
+                              SLS_CL_ARG(d[PB_PROB_LOOP]),
+                              SLS_CL_ARG(d[PB_LOOP_PAIR]),
+                              SLS_CL_ARG(d[PB_X]),
+                              SLS_CL_ARG(d[PB_Y]),
+                              SLS_CL_ARG(d[PB_PART]),
+                              /* local memory: see kernels/moments.cl */
+                              {22 * SLS_SEG_MAX_LANES * r->rs, NULL},
+                              {8 * r->rs, NULL},
+                              {3 * (SLS_SEG_K * SLS_SEG_MAX_LANES + 1) * r->rs, NULL},
+                              {3 * (SLS_SEG_K * SLS_SEG_MAX_LANES + 1) * r->rs, NULL}};
+  const sls_cl_arg_t comb[] = {SLS_CL_ARG(np),
+                               SLS_CL_ARG(stride),
+                               SLS_CL_ARG(nseg),
+                               SLS_CL_ARG(lanes),
+                               SLS_CL_ARG(d[PB_PROB_LOOP]),
+                               SLS_CL_ARG(d[PB_LOOP_PAIR]),
+                               SLS_CL_ARG(d[PB_PROB_SEG]),
+                               SLS_CL_ARG(d[PB_SEG_FIRST]),
+                               SLS_CL_ARG(d[PB_X]),
+                               SLS_CL_ARG(d[PB_Y]),
+                               SLS_CL_ARG(d[PB_PART]),
+                               SLS_CL_ARG(d[PB_MOM]),
+                               SLS_CL_ARG(d[PB_STATUS])};
   cl_kernel k = r->prog->k[SLS_CLK_COMBINE];
   sls_status_t st = enqueue_segments(r, s, r->prog->k[SLS_CLK_MOMENTS], r->prog->k[SLS_CLK_MOMENTS_TAIL], c->nmain,
                                      c->nseg, lanes, &seg0, seg, sizeof seg / sizeof seg[0], ev, nev, "sls_moments");
@@ -812,25 +877,37 @@ static sls_status_t launch_solve(sls_cl_run_t *r, const proj_chunk_t *c, proj_se
   const float tau_f = (float)r->tau;
   const cl_mem *d = s->dev;
   cl_kernel k = r->prog->k[SLS_CLK_SOLVE_H + r->fn];
-  const sls_cl_arg_t args[] = {SLS_CL_ARG(stride), r->rs == sizeof(double) ? (sls_cl_arg_t)SLS_CL_ARG(tau_d)
-                                                                            : (sls_cl_arg_t)SLS_CL_ARG(tau_f),
-                               SLS_CL_ARG(d[PB_MOM]), SLS_CL_ARG(d[PB_U]), SLS_CL_ARG(d[PB_STATUS]),
-                               SLS_CL_ARG(d[PB_CASE]), SLS_CL_ARG(d[PB_MAP])};
+  const sls_cl_arg_t args[] = {
+      SLS_CL_ARG(stride),
+      r->rs == sizeof(double) ? (sls_cl_arg_t)SLS_CL_ARG(tau_d) : (sls_cl_arg_t)SLS_CL_ARG(tau_f),
+      SLS_CL_ARG(d[PB_MOM]),
+      SLS_CL_ARG(d[PB_U]),
+      SLS_CL_ARG(d[PB_STATUS]),
+      SLS_CL_ARG(d[PB_CASE]),
+      SLS_CL_ARG(d[PB_MAP])};
   sls_status_t st = sls_cl_set_args(r->cl, k, args, sizeof args / sizeof args[0], "sls_solve");
   /* the solve runs unguarded over the padded range (records are padded) */
   return st != SLS_OK ? st : enqueue(r, s, k, c->npad, sls_cl_local_size(k, r->cl->dev, 64), ev, nev, "sls_solve");
 }
 
-static sls_status_t launch_residual(sls_cl_run_t *r, const proj_chunk_t *c, proj_set_t *s, cl_event *ev,
-                                    size_t *nev)
+static sls_status_t launch_residual(sls_cl_run_t *r, const proj_chunk_t *c, proj_set_t *s, cl_event *ev, size_t *nev)
 {
   const cl_uint nseg = (cl_uint)c->nseg, npairs = (cl_uint)c->npairs, stride = (cl_uint)c->npad;
   const cl_mem *d = s->dev;
   cl_uint seg0 = 0;
-  const sls_cl_arg_t args[] = {SLS_CL_ARG(seg0), SLS_CL_ARG(nseg), SLS_CL_ARG(npairs), SLS_CL_ARG(stride),
-                         SLS_CL_ARG(d[PB_SEG_PROB]), SLS_CL_ARG(d[PB_SEG_FIRST]), SLS_CL_ARG(d[PB_PROB_LOOP]),
-                         SLS_CL_ARG(d[PB_LOOP_PAIR]), SLS_CL_ARG(d[PB_X]), SLS_CL_ARG(d[PB_Y]), SLS_CL_ARG(d[PB_MAP]),
-                         SLS_CL_ARG(d[PB_RPART]), {SLS_SEG_MAX_LANES * r->rs, NULL}};
+  const sls_cl_arg_t args[] = {SLS_CL_ARG(seg0),
+                               SLS_CL_ARG(nseg),
+                               SLS_CL_ARG(npairs),
+                               SLS_CL_ARG(stride),
+                               SLS_CL_ARG(d[PB_SEG_PROB]),
+                               SLS_CL_ARG(d[PB_SEG_FIRST]),
+                               SLS_CL_ARG(d[PB_PROB_LOOP]),
+                               SLS_CL_ARG(d[PB_LOOP_PAIR]),
+                               SLS_CL_ARG(d[PB_X]),
+                               SLS_CL_ARG(d[PB_Y]),
+                               SLS_CL_ARG(d[PB_MAP]),
+                               SLS_CL_ARG(d[PB_RPART]),
+                               {SLS_SEG_MAX_LANES * r->rs, NULL}};
   return enqueue_segments(r, s, r->prog->k[SLS_CLK_RESIDUAL], r->prog->k[SLS_CLK_RESIDUAL_TAIL], c->nmain, c->nseg,
                           r->lanes, &seg0, args, sizeof args / sizeof args[0], ev, nev, "sls_residual");
 }
@@ -842,15 +919,17 @@ static sls_status_t launch_apply(sls_cl_run_t *r, const proj_chunk_t *c, proj_se
   const cl_int zero = 0;
   const cl_mem *d = s->dev;
   cl_kernel k = r->prog->k[SLS_CLK_APPLY];
-  const sls_cl_arg_t args[] = {SLS_CL_ARG(ninner), SLS_CL_ARG(stride), SLS_CL_ARG(d[PB_TILE_PROB]),
+  const sls_cl_arg_t args[] = {SLS_CL_ARG(ninner),          SLS_CL_ARG(stride),          SLS_CL_ARG(d[PB_TILE_PROB]),
                                SLS_CL_ARG(d[PB_PROB_LOOP]), SLS_CL_ARG(d[PB_LOOP_PAIR]), SLS_CL_ARG(d[PB_PROB_INNER]),
-                               SLS_CL_ARG(d[PB_X]), SLS_CL_ARG(d[PB_Y]), SLS_CL_ARG(d[PB_Z]), SLS_CL_ARG(d[PB_STATUS]),
-                               SLS_CL_ARG(d[PB_MAP]), SLS_CL_ARG(d[PB_OUT]), SLS_CL_ARG(d[PB_ZBAD])};
+                               SLS_CL_ARG(d[PB_X]),         SLS_CL_ARG(d[PB_Y]),         SLS_CL_ARG(d[PB_Z]),
+                               SLS_CL_ARG(d[PB_STATUS]),    SLS_CL_ARG(d[PB_MAP]),       SLS_CL_ARG(d[PB_OUT]),
+                               SLS_CL_ARG(d[PB_ZBAD])};
   sls_status_t st = sls_cl_check(r->cl,
                                  clEnqueueFillBuffer(r->cl->queue, d[PB_ZBAD], &zero, sizeof zero, 0,
                                                      c->npad * sizeof zero, s->up ? 1 : 0, &s->up, NULL),
                                  "clearing the inner point checks");
-  if (st != SLS_OK || !c->ntiles || (st = sls_cl_set_args(r->cl, k, args, sizeof args / sizeof args[0], "sls_apply")) != SLS_OK)
+  if (st != SLS_OK || !c->ntiles ||
+      (st = sls_cl_set_args(r->cl, k, args, sizeof args / sizeof args[0], "sls_apply")) != SLS_OK)
     return st;
   return enqueue(r, s, k, c->ntiles * r->alanes, r->alanes, ev, nev, "sls_apply");
 }
@@ -884,8 +963,9 @@ sls_status_t sls_cl_run_launch(sls_cl_run_t *r, size_t c, sls_cl_stage_t stage, 
  * copy on host memory) and the last step blocks. */
 static sls_status_t read_results(sls_cl_run_t *r, const proj_chunk_t *c, proj_set_t *s, cl_command_queue q)
 {
-  const size_t bytes[] = {6 * c->npad * r->rs, SLS_PF_COUNT * c->npad * r->rs, c->np * sizeof(cl_int),
-                          c->np * sizeof(cl_int), c->nseg * r->rs, c->np * sizeof(cl_int), 3 * c->ninner * r->ins};
+  const size_t bytes[] = {
+      6 * c->npad * r->rs, SLS_PF_COUNT * c->npad * r->rs, c->np * sizeof(cl_int), c->np * sizeof(cl_int),
+      c->nseg * r->rs,     c->np * sizeof(cl_int),         3 * c->ninner * r->ins};
   const int dev[] = {PB_MOM, PB_MAP, PB_STATUS, PB_CASE, PB_RPART, PB_ZBAD, PB_OUT};
   void *host[] = {s->mom, s->map, s->status, s->kase, s->rpart, s->zbad, s->stage[ST_OUT]};
   const int nread = r->pipelined ? 7 : 6;
@@ -911,8 +991,8 @@ static sls_status_t sync_wrapped_output(sls_cl_run_t *r, const proj_chunk_t *c, 
   sls_status_t st;
   if (!s->wrap[ST_OUT])
     return sls_cl_check(r->cl, clFinish(r->cl->queue), "clFinish");
-  m = clEnqueueMapBuffer(r->cl->queue, s->wrap[ST_OUT], CL_TRUE, CL_MAP_READ, 0, 3 * c->ninner * r->ins, 0, NULL,
-                         NULL, &err);
+  m = clEnqueueMapBuffer(r->cl->queue, s->wrap[ST_OUT], CL_TRUE, CL_MAP_READ, 0, 3 * c->ninner * r->ins, 0, NULL, NULL,
+                         &err);
   if ((st = sls_cl_check(r->cl, m ? err : CL_MAP_FAILURE, "mapping the mapped points")) != SLS_OK)
     return st;
   st = sls_cl_check(r->cl, clEnqueueUnmapMemObject(r->cl->queue, s->wrap[ST_OUT], m, 0, NULL, NULL),
@@ -947,9 +1027,9 @@ static void frames_of(const sls_cl_run_t *r, size_t P, double fx[3], double fy[3
   int a;
   for (a = 0; a < 3; a++) {
     fx[a] = b->x[3 * q0 + a];
-    fy[a] = r->host_shift && r->fn == SLS_FUNCTIONAL_G ? b->x[3 * q0 + a] + (double)(float)(b->y[3 * q0 + a] -
-                                                                                              b->x[3 * q0 + a])
-                                                        : b->y[3 * q0 + a];
+    fy[a] = r->host_shift && r->fn == SLS_FUNCTIONAL_G
+        ? b->x[3 * q0 + a] + (double)(float)(b->y[3 * q0 + a] - b->x[3 * q0 + a])
+        : b->y[3 * q0 + a];
   }
 }
 
@@ -1061,8 +1141,9 @@ static sls_status_t run_all(sls_cl_run_t *r)
   size_t c;
   sls_status_t st = SLS_OK;
   for (c = 0; c < r->nchunks && st == SLS_OK; c++) {
-    if ((st = sls_cl_run_upload(r, c)) != SLS_OK || (st = sls_cl_run_launch(r, c, SLS_CL_STAGE_ALL, NULL, NULL)) !=
-        SLS_OK || (st = sls_cl_run_download(r, c)) != SLS_OK)
+    if ((st = sls_cl_run_upload(r, c)) != SLS_OK ||
+        (st = sls_cl_run_launch(r, c, SLS_CL_STAGE_ALL, NULL, NULL)) != SLS_OK ||
+        (st = sls_cl_run_download(r, c)) != SLS_OK)
       break;
     if (r->nsets == 1)
       st = sls_cl_run_finish(r, c);

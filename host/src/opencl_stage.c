@@ -97,8 +97,7 @@ sls_status_t sls_opencl_stage_upload(sls_opencl_t *cl, const sls_batch_view_t *b
     return SLS_ERR_NO_MEMORY;
   }
   if ((st = sls_cl_run_new(cl, b, opt, s->results, s->mapped, 1, &s->run)) != SLS_OK ||
-      (st = sls_cl_run_upload(s->run, 0)) != SLS_OK ||
-      (st = sls_cl_run_sync(s->run)) != SLS_OK) {
+      (st = sls_cl_run_upload(s->run, 0)) != SLS_OK || (st = sls_cl_run_sync(s->run)) != SLS_OK) {
     unstage(s);
     return st;
   }
@@ -176,7 +175,10 @@ sls_status_t sls_opencl_svd3_upload(sls_opencl_t *cl, sls_precision_t precision,
   for (k = 0; k < 4 && st == SLS_OK; k++) {
     sls_cl_release(&s->svd[k]);
     st = sls_cl_buffer(cl, k ? CL_MEM_WRITE_ONLY : CL_MEM_READ_ONLY, nb[k],
-                       k ? NULL : s->svd_double ? (const void *)a : (const void *)h, &s->svd[k], "svd3 arrays");
+                       k                   ? NULL
+                           : s->svd_double ? (const void *)a
+                                           : (const void *)h,
+                       &s->svd[k], "svd3 arrays");
   }
   free(h);
   if (st == SLS_OK)

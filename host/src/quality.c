@@ -9,8 +9,7 @@
 
 /* Corner table of ALGORITHM.md 3: corner k, then the nodes ending a, b, c. */
 static const int corner_tab[8][4] = {
-  {0, 1, 3, 4}, {1, 2, 0, 5}, {2, 3, 1, 6}, {3, 0, 2, 7},
-  {4, 7, 5, 0}, {5, 4, 6, 1}, {6, 5, 7, 2}, {7, 6, 4, 3},
+    {0, 1, 3, 4}, {1, 2, 0, 5}, {2, 3, 1, 6}, {3, 0, 2, 7}, {4, 7, 5, 0}, {5, 4, 6, 1}, {6, 5, 7, 2}, {7, 6, 4, 3},
 };
 
 static void corner(const double *p, int k, double *alpha, double *norm2)
@@ -26,10 +25,9 @@ static void corner(const double *p, int k, double *alpha, double *norm2)
     b[i] = pb[i] - o[i];
     c[i] = pc[i] - o[i];
   }
-  *alpha = a[0] * (b[1] * c[2] - b[2] * c[1]) - a[1] * (b[0] * c[2] - b[2] * c[0]) +
-           a[2] * (b[0] * c[1] - b[1] * c[0]);
-  *norm2 = a[0] * a[0] + a[1] * a[1] + a[2] * a[2] + b[0] * b[0] + b[1] * b[1] + b[2] * b[2] +
-           c[0] * c[0] + c[1] * c[1] + c[2] * c[2];
+  *alpha = a[0] * (b[1] * c[2] - b[2] * c[1]) - a[1] * (b[0] * c[2] - b[2] * c[0]) + a[2] * (b[0] * c[1] - b[1] * c[0]);
+  *norm2 = a[0] * a[0] + a[1] * a[1] + a[2] * a[2] + b[0] * b[0] + b[1] * b[1] + b[2] * b[2] + c[0] * c[0] +
+      c[1] * c[1] + c[2] * c[2];
 }
 
 double sls_hex_fshape(const double p[24])
@@ -60,8 +58,7 @@ double sls_hex_shape(const double p[24])
       if (p[3 * k + i] > hi[i])
         hi[i] = p[3 * k + i];
     }
-  diag2 = (hi[0] - lo[0]) * (hi[0] - lo[0]) + (hi[1] - lo[1]) * (hi[1] - lo[1]) +
-          (hi[2] - lo[2]) * (hi[2] - lo[2]);
+  diag2 = (hi[0] - lo[0]) * (hi[0] - lo[0]) + (hi[1] - lo[1]) * (hi[1] - lo[1]) + (hi[2] - lo[2]) * (hi[2] - lo[2]);
   if (!(diag2 > 0.0) || !isfinite(diag2))
     return 0.0;
   s = 1.0 / sqrt(diag2);
@@ -78,8 +75,8 @@ double sls_hex_shape(const double p[24])
   return best;
 }
 
-sls_status_t sls_hex_quality_reference(const double *nodes, size_t nnodes, const size_t *hex,
-                                       size_t nhex, double *f_shape, double *shape)
+sls_status_t sls_hex_quality_reference(const double *nodes, size_t nnodes, const size_t *hex, size_t nhex,
+                                       double *f_shape, double *shape)
 {
   size_t e;
   int k, i;
@@ -112,7 +109,7 @@ void sls_xsum_normalize(sls_xsum_t *s)
 {
   int i;
   for (i = 0; i + 1 < SLS_XSUM_DIGITS; i++) {
-    int64_t low = s->digit[i] & 0xffffffff;        /* two's complement: the digit mod 2^32 */
+    int64_t low = s->digit[i] & 0xffffffff;              /* two's complement: the digit mod 2^32 */
     s->digit[i + 1] += (s->digit[i] - low) / 4294967296; /* exact: a multiple of 2^32 */
     s->digit[i] = low;
   }
@@ -338,8 +335,7 @@ void sls_quality_acc_finish(const sls_quality_acc_t *a, sls_quality_summary_t *o
   }
 }
 
-sls_status_t sls_quality_summarize(const double *f_shape, const double *shape, size_t n,
-                                   sls_quality_summary_t *out)
+sls_status_t sls_quality_summarize(const double *f_shape, const double *shape, size_t n, sls_quality_summary_t *out)
 {
   sls_quality_acc_t a;
   if (!out || (n && !f_shape))
@@ -385,8 +381,8 @@ sls_status_t sls_quality_write_json(FILE *f, const sls_quality_summary_t *q)
   return ferror(f) ? SLS_ERR_IO : SLS_OK;
 }
 
-sls_status_t sls_quality_write_json_file(const char *path, const sls_quality_summary_t *q,
-                                         sls_log_fn log, void *log_user)
+sls_status_t sls_quality_write_json_file(const char *path, const sls_quality_summary_t *q, sls_log_fn log,
+                                         void *log_user)
 {
   sls_atomic_file_t a;
   sls_status_t st;
@@ -406,10 +402,8 @@ sls_status_t sls_quality_print(FILE *f, const sls_quality_summary_t *q)
   if (!f || !q)
     return SLS_ERR_INVALID_ARGUMENT;
   fprintf(f, "elements %zu, inverted (f_shape = 0) %zu\n", q->elements, q->inverted);
-  fprintf(f, "f_shape  min %.6f  max %.6f  mean %.6f  std %.6f\n", q->f_min, q->f_max, q->f_mean,
-          q->f_std);
-  fprintf(f, "shape    min %.6f  max %.6f  mean %.6f  (Verdict min-corner)\n", q->s_min, q->s_max,
-          q->s_mean);
+  fprintf(f, "f_shape  min %.6f  max %.6f  mean %.6f  std %.6f\n", q->f_min, q->f_max, q->f_mean, q->f_std);
+  fprintf(f, "shape    min %.6f  max %.6f  mean %.6f  (Verdict min-corner)\n", q->s_min, q->s_max, q->s_mean);
   fputs("f_shape histogram:\n", f);
   for (b = 0; b < SLS_QUALITY_BINS; b++)
     if (q->histogram[b] > peak)
@@ -418,8 +412,7 @@ sls_status_t sls_quality_print(FILE *f, const sls_quality_summary_t *q)
     size_t c = q->histogram[b];
     /* bars up to 50 characters; a non-empty bin shows at least one mark */
     width = peak ? (int)((c * 50 + peak - 1) / peak) : 0;
-    fprintf(f, "  [%.2f, %.2f%c %10zu |", b / 20.0, (b + 1) / 20.0, b == SLS_QUALITY_BINS - 1 ? ']' : ')',
-            c);
+    fprintf(f, "  [%.2f, %.2f%c %10zu |", b / 20.0, (b + 1) / 20.0, b == SLS_QUALITY_BINS - 1 ? ']' : ')', c);
     for (j = 0; j < width; j++)
       fputc('#', f);
     fputc('\n', f);

@@ -25,8 +25,8 @@ struct sls_quality_cl {
   void *log_user;
 };
 
-sls_status_t sls_quality_cl_new(sls_opencl_t *cl, sls_precision_t precision, sls_log_fn log,
-                                void *log_user, sls_quality_cl_t **out)
+sls_status_t sls_quality_cl_new(sls_opencl_t *cl, sls_precision_t precision, sls_log_fn log, void *log_user,
+                                sls_quality_cl_t **out)
 {
   sls_quality_cl_t *q;
   sls_cl_log_scope_t scope;
@@ -76,8 +76,8 @@ static sls_status_t map_new(sls_opencl_t *cl, size_t bytes, cl_mem *buf, void **
   sls_status_t st = sls_cl_buffer(cl, CL_MEM_READ_ONLY | CL_MEM_ALLOC_HOST_PTR, bytes, NULL, buf, what);
   if (st != SLS_OK)
     return st;
-  *host = clEnqueueMapBuffer(cl->queue, *buf, CL_TRUE, CL_MAP_WRITE_INVALIDATE_REGION, 0, bytes < 8 ? 8 : bytes,
-                             0, NULL, NULL, &err);
+  *host = clEnqueueMapBuffer(cl->queue, *buf, CL_TRUE, CL_MAP_WRITE_INVALIDATE_REGION, 0, bytes < 8 ? 8 : bytes, 0,
+                             NULL, NULL, &err);
   return sls_cl_check(cl, *host ? err : CL_MAP_FAILURE, what);
 }
 
@@ -159,8 +159,8 @@ static sls_status_t launch(sls_quality_cl_t *q, qchunk_t *c)
   /* an explicit work-group size: PoCL would otherwise run up to 4096
    * work-items (32768 hexes) as one work-group on one core; the global
    * size is a multiple of 64 */
-  return sls_cl_launch(cl, k, sls_cl_round_up(nblk, 64), sls_cl_local_size(k, cl->dev, 64), 0, NULL,
-                       NULL, "sls_hex_quality");
+  return sls_cl_launch(cl, k, sls_cl_round_up(nblk, 64), sls_cl_local_size(k, cl->dev, 64), 0, NULL, NULL,
+                       "sls_hex_quality");
 }
 
 /* One result array of the chunk through a mapping into out (when not
@@ -204,7 +204,7 @@ static sls_status_t run_chunk(sls_quality_cl_t *q, const double *nodes, size_t n
 release_buffers:
   if (st != SLS_OK)
     clFinish(q->cl->queue); /* nothing may still use the caller's nodes */
-  if (map) /* the renumbering is local to the chunk */
+  if (map)                  /* the renumbering is local to the chunk */
     for (i = 0; i < c.nx; i++)
       map[used[i]] = SIZE_MAX;
   sls_cl_release(&c.xyz);
@@ -228,8 +228,8 @@ static size_t chunk_hexes(const sls_quality_cl_t *q)
   return chunk < 1 ? 1 : chunk;
 }
 
-sls_status_t sls_quality_cl_run(sls_quality_cl_t *q, const double *nodes, size_t nnodes,
-                                const size_t *hex, size_t nhex, double *f_shape, double *shape)
+sls_status_t sls_quality_cl_run(sls_quality_cl_t *q, const double *nodes, size_t nnodes, const size_t *hex, size_t nhex,
+                                double *f_shape, double *shape)
 {
   sls_cl_log_scope_t scope;
   sls_status_t st = SLS_OK;

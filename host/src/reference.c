@@ -137,8 +137,8 @@ static int rank_of(const double w[3], double tau)
  * minimising sum |t_i - A s_i|^2, eq. 12: A = T U W+ V^T = sum_k (T b_k / w_k^2) v_k^T
  * with b_k = S v_k.  Singular values of S go to w; its rank (rule tau) is
  * returned. */
-static int lsq_fit(double *col, size_t n, size_t stride, const double *T, const double *toff,
-                   const double *textra, double tau, double A[9], double w[3])
+static int lsq_fit(double *col, size_t n, size_t stride, const double *T, const double *toff, const double *textra,
+                   double tau, double A[9], double w[3])
 {
   double V[9];
   int r, k, a, c;
@@ -216,8 +216,7 @@ static int all_finite(const double *v, size_t n)
 
 /* Pseudo-area (Definition 3) of the multi-loop from centred points, and the
  * loop scale (1/m) sum |p_i|^2 that the zero test is measured against. */
-static void pseudo_area(const sls_batch_view_t *b, size_t p, const double *ph, size_t first, double a[3],
-                        double *scale)
+static void pseudo_area(const sls_batch_view_t *b, size_t p, const double *ph, size_t first, double a[3], double *scale)
 {
   size_t l, i, m = 0;
   double s = 0;
@@ -415,8 +414,8 @@ static sls_status_t fit_hu(const sls_batch_view_t *b, size_t p, ref_ws_t *ws, co
 }
 
 /* t, the RMS residual and the mapped inner points of a map. */
-static void finish(const sls_batch_view_t *b, size_t p, const ref_ws_t *ws, const ref_frame_t *f,
-                   const ref_map_t *mp, sls_result_t *r, double *mapped)
+static void finish(const sls_batch_view_t *b, size_t p, const ref_ws_t *ws, const ref_frame_t *f, const ref_map_t *mp,
+                   sls_result_t *r, double *mapped)
 {
   const size_t nz = b->inner_ptr[p + 1] - b->inner_ptr[p];
   double Ac[3], sum = 0;
@@ -452,8 +451,8 @@ static void finish(const sls_batch_view_t *b, size_t p, const ref_ws_t *ws, cons
 }
 
 /* One problem.  Returns -1 on allocation failure, else 0 (outcome in r). */
-static int project_one(const sls_batch_view_t *b, const sls_options_t *opt, double tau, size_t p,
-                       ref_ws_t *ws, sls_result_t *r, double *mapped)
+static int project_one(const sls_batch_view_t *b, const sls_options_t *opt, double tau, size_t p, ref_ws_t *ws,
+                       sls_result_t *r, double *mapped)
 {
   ref_frame_t f;
   ref_map_t mp;
@@ -493,17 +492,10 @@ static int project_one(const sls_batch_view_t *b, const sls_options_t *opt, doub
     r->kase = SLS_CASE_F;
     st = rF <= 1 ? SLS_DEGENERATE : SLS_OK;
     break;
-  case SLS_FUNCTIONAL_H:
-    st = fit_h(b, p, ws, &f, tau, AF, UF, VF, rF, r, &mp);
-    break;
-  case SLS_FUNCTIONAL_G:
-    st = fit_g(ws, &f, tau, r, &mp);
-    break;
-  case SLS_FUNCTIONAL_H_USER:
-    st = fit_hu(b, p, ws, &f, tau, r, &mp);
-    break;
-  default:
-    st = SLS_ERR_INVALID_ARGUMENT;
+  case SLS_FUNCTIONAL_H: st = fit_h(b, p, ws, &f, tau, AF, UF, VF, rF, r, &mp); break;
+  case SLS_FUNCTIONAL_G: st = fit_g(ws, &f, tau, r, &mp); break;
+  case SLS_FUNCTIONAL_H_USER: st = fit_hu(b, p, ws, &f, tau, r, &mp); break;
+  default: st = SLS_ERR_INVALID_ARGUMENT;
   }
   if (st != SLS_OK)
     fail(r, st);
@@ -512,8 +504,8 @@ static int project_one(const sls_batch_view_t *b, const sls_options_t *opt, doub
   return 0;
 }
 
-sls_status_t sls_project_reference(const sls_batch_view_t *b, const sls_options_t *opt,
-                                   sls_result_t *results, double *mapped)
+sls_status_t sls_project_reference(const sls_batch_view_t *b, const sls_options_t *opt, sls_result_t *results,
+                                   double *mapped)
 {
   sls_options_t defaults;
   ref_ws_t ws = {0, NULL, NULL, NULL};

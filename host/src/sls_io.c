@@ -219,8 +219,7 @@ sls_status_t sls_atomic_open(sls_atomic_file_t *a, const char *path, sls_log_fn 
     a->f = fopen(a->tmp, "wx");
   }
   if (!a->f) {
-    sls_io_logf(log, user, SLS_LOG_ERROR, "%s: cannot create a temporary file next to it: %s", path,
-                strerror(errno));
+    sls_io_logf(log, user, SLS_LOG_ERROR, "%s: cannot create a temporary file next to it: %s", path, strerror(errno));
     free(a->path);
     free(a->tmp);
     a->path = a->tmp = NULL;
@@ -244,8 +243,7 @@ sls_status_t sls_atomic_close(sls_atomic_file_t *a, int ok, sls_log_fn log, void
   }
   a->f = NULL;
   if (ok && rename(a->tmp, a->path) != 0) {
-    sls_io_logf(log, user, SLS_LOG_ERROR, "%s: cannot rename %s onto it: %s", a->path, a->tmp,
-                strerror(errno));
+    sls_io_logf(log, user, SLS_LOG_ERROR, "%s: cannot rename %s onto it: %s", a->path, a->tmp, strerror(errno));
     ok = 0;
   }
   if (!ok) {

@@ -12,20 +12,20 @@
 /* printf-style message through the callback (nothing when log is NULL). */
 void sls_io_logf(sls_log_fn log, void *user, sls_log_level_t level, const char *fmt, ...)
 #if defined(__GNUC__)
-  __attribute__((format(printf, 4, 5)))
+    __attribute__((format(printf, 4, 5)))
 #endif
-  ;
+    ;
 
 /* ---- reading ------------------------------------------------------- */
 typedef struct sls_reader {
   FILE *f;
-  const char *name;  /* file name for messages */
-  char *buf;         /* current line, NUL-terminated, newline stripped */
+  const char *name; /* file name for messages */
+  char *buf;        /* current line, NUL-terminated, newline stripped */
   size_t cap;
-  size_t line;       /* number of the current line (1-based), 0 before the first */
-  char *pos;         /* tokenizer position inside buf */
+  size_t line; /* number of the current line (1-based), 0 before the first */
+  char *pos;   /* tokenizer position inside buf */
   int eof;
-  int oom;           /* a line could not be stored */
+  int oom; /* a line could not be stored */
 } sls_reader_t;
 
 void sls_reader_init(sls_reader_t *r, FILE *f, const char *name);
@@ -44,7 +44,7 @@ void sls_reader_skip_line(sls_reader_t *r);
 
 /* Strict number parsing of a whole token. */
 int sls_parse_double(const char *s, double *out);
-int sls_parse_size(const char *s, size_t *out);   /* non-negative integer */
+int sls_parse_size(const char *s, size_t *out); /* non-negative integer */
 int sls_parse_long(const char *s, long long *out);
 
 /* Growable array: make room for need elements of elem bytes. 0 on success. */

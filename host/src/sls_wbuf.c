@@ -163,7 +163,8 @@ size_t sls_fmt_double(char *o, double x, const sls_fmt_tab_t *t)
 #if LDBL_MANT_DIG < 64 || !defined(__SIZEOF_INT128__)
   /* no 64-bit long double or 128-bit integers: the error bound above
    * does not hold */
-  (void)t, (void)e16, (void)e17, (void)dig, (void)D, (void)e2, (void)E, (void)nd, (void)i, (void)ex, (void)mx, (void)bits;
+  (void)t, (void)e16, (void)e17, (void)dig, (void)D, (void)e2, (void)E, (void)nd, (void)i, (void)ex, (void)mx,
+      (void)bits;
   return (size_t)snprintf(o, 26, "%.17g", x);
 #else
   memcpy(&bits, &x, sizeof bits);

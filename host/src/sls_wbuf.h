@@ -42,9 +42,9 @@ char *sls_wb_room(sls_wbuf_t *w);
 void sls_wb_puts(sls_wbuf_t *w, const char *s);
 void sls_wb_printf(sls_wbuf_t *w, const char *fmt, ...)
 #if defined(__GNUC__)
-  __attribute__((format(printf, 2, 3)))
+    __attribute__((format(printf, 2, 3)))
 #endif
-  ;
+    ;
 /* n values of a, sep[0] after each but the last, then a newline. */
 void sls_wb_doubles(sls_wbuf_t *w, const double *a, size_t n, const char *sep);
 

@@ -4,22 +4,22 @@
 #include <stddef.h>
 
 static const char *const status_names[SLS_STATUS_COUNT] = {
-  [SLS_OK] = "ok",
-  [SLS_TOO_FEW_POINTS] = "too_few_points",
-  [SLS_BAD_VALUE] = "bad_value",
-  [SLS_DEGENERATE] = "degenerate",
-  [SLS_NO_PSEUDO_NORMAL] = "no_pseudo_normal",
-  [SLS_NO_ORIENTATION] = "no_orientation",
-  [SLS_SINGULAR] = "singular",
-  [SLS_ERR_INVALID_ARGUMENT] = "invalid_argument",
-  [SLS_ERR_NO_MEMORY] = "no_memory",
-  [SLS_ERR_PARSE] = "parse_error",
-  [SLS_ERR_IO] = "io_error",
-  [SLS_ERR_NO_PLATFORM] = "no_platform",
-  [SLS_ERR_BUILD] = "build_failed",
-  [SLS_ERR_DEVICE_MEMORY] = "device_memory",
-  [SLS_ERR_OPENCL] = "opencl_error",
-  [SLS_ERR_UNSUPPORTED] = "unsupported",
+    [SLS_OK] = "ok",
+    [SLS_TOO_FEW_POINTS] = "too_few_points",
+    [SLS_BAD_VALUE] = "bad_value",
+    [SLS_DEGENERATE] = "degenerate",
+    [SLS_NO_PSEUDO_NORMAL] = "no_pseudo_normal",
+    [SLS_NO_ORIENTATION] = "no_orientation",
+    [SLS_SINGULAR] = "singular",
+    [SLS_ERR_INVALID_ARGUMENT] = "invalid_argument",
+    [SLS_ERR_NO_MEMORY] = "no_memory",
+    [SLS_ERR_PARSE] = "parse_error",
+    [SLS_ERR_IO] = "io_error",
+    [SLS_ERR_NO_PLATFORM] = "no_platform",
+    [SLS_ERR_BUILD] = "build_failed",
+    [SLS_ERR_DEVICE_MEMORY] = "device_memory",
+    [SLS_ERR_OPENCL] = "opencl_error",
+    [SLS_ERR_UNSUPPORTED] = "unsupported",
 };
 
 const char *sls_version(void) { return SLS_VERSION_STRING; }

@@ -71,10 +71,10 @@ size_t sls_sweep_estimate_bytes(const sls_volume_t *v, int opencl)
   hexes = L * F;
   slots = v->nlayers > 1 ? 2 * (L - 1) : 0;
   bytes = 56 * N + 32 * F + 24 * (L - 1) * B + 24 * (N + B) /* the volume and its topology */
-          + slots * (48 * B + 24 * B + 400)                 /* pairs, residuals, fit results and maps */
-          + 24 * (L - 1) * Q                                /* inner nodes */
-          + 24 * nodes + 64 * hexes                         /* the mesh */
-          + 16 * hexes;                                     /* f_shape, shape */
+      + slots * (48 * B + 24 * B + 400)                     /* pairs, residuals, fit results and maps */
+      + 24 * (L - 1) * Q                                    /* inner nodes */
+      + 24 * nodes + 64 * hexes                             /* the mesh */
+      + 16 * hexes;                                         /* f_shape, shape */
   if (opencl) /* the device's copies: the batch, the inner pass, the quality kernel's nodes and hexes */
     bytes += slots * 56 * B + 48 * (L - 1) * Q + 24 * nodes + 48 * hexes;
   return bytes > 1e18 ? (size_t)1e18 : (size_t)bytes;
@@ -129,8 +129,8 @@ static void anchored_map(const sls_result_t *r, double *m15)
   for (a = 0; a < 3; a++) {
     m15[9 + a] = r->cX[a];
     m15[12 + a] = r->kase == SLS_CASE_G
-                      ? r->A[3 * a] * r->cX[0] + r->A[3 * a + 1] * r->cX[1] + r->A[3 * a + 2] * r->cX[2] + r->t[a]
-                      : r->cY[a];
+        ? r->A[3 * a] * r->cX[0] + r->A[3 * a + 1] * r->cX[1] + r->A[3 * a + 2] * r->cX[2] + r->t[a]
+        : r->cY[a];
   }
 }
 
@@ -170,8 +170,8 @@ static void inner_reference(const sls_sweep_plan_t *pl, size_t v, double *out)
           for (k = 0; k < B; k++) {
             const double *bp = sls_volume_boundary_position(vol, from, k);
             const double *e = res + 3 * (sl * B + k);
-            double d2 = (z[0] - bp[0]) * (z[0] - bp[0]) + (z[1] - bp[1]) * (z[1] - bp[1]) +
-                        (z[2] - bp[2]) * (z[2] - bp[2]);
+            double d2 =
+                (z[0] - bp[0]) * (z[0] - bp[0]) + (z[1] - bp[1]) * (z[1] - bp[1]) + (z[2] - bp[2]) * (z[2] - bp[2]);
             double wt = 1.0 / (d2 > 1e-280 ? d2 : 1e-280);
             sw += wt;
             corr[0] += wt * e[0];
@@ -221,7 +221,8 @@ static int needs_reverse(const sls_volume_t *v, const double *nodes)
       b[i] = p3[i] - p0[i];
       c[i] = p4[i] - p0[i];
     }
-    total += a[0] * (b[1] * c[2] - b[2] * c[1]) - a[1] * (b[0] * c[2] - b[2] * c[0]) + a[2] * (b[0] * c[1] - b[1] * c[0]);
+    total +=
+        a[0] * (b[1] * c[2] - b[2] * c[1]) - a[1] * (b[0] * c[2] - b[2] * c[0]) + a[2] * (b[0] * c[1] - b[1] * c[0]);
   }
   return total < 0;
 }
@@ -241,8 +242,8 @@ void sls_sweep_result_destroy(sls_sweep_result_t *r)
   free(r);
 }
 
-sls_status_t sls_sweep(sls_volume_t *const *vols, size_t count, const sls_sweep_options_t *opt,
-                       sls_opencl_t *cl, sls_sweep_result_t **out)
+sls_status_t sls_sweep(sls_volume_t *const *vols, size_t count, const sls_sweep_options_t *opt, sls_opencl_t *cl,
+                       sls_sweep_result_t **out)
 {
   return sls_sweep_numbered(vols, count, 0, opt, cl, out);
 }
@@ -263,8 +264,8 @@ static sls_status_t layout(sls_volume_t *const *vols, size_t count, const sls_sw
   pl->res_off = calloc(count + 1, sizeof(size_t));
   pl->w_off = calloc(count + 1, sizeof(size_t));
   pl->out_off = calloc(count + 1, sizeof(size_t));
-  if (!r->node_off || !r->hex_off || !r->status || !r->failed_layer || !r->reversed || !pl->slot_off ||
-      !pl->res_off || !pl->w_off || !pl->out_off)
+  if (!r->node_off || !r->hex_off || !r->status || !r->failed_layer || !r->reversed || !pl->slot_off || !pl->res_off ||
+      !pl->w_off || !pl->out_off)
     return SLS_ERR_NO_MEMORY;
   *nout = 0;
   for (v = 0; v < count; v++) {
@@ -403,8 +404,8 @@ static void nodes_and_hexes(const sls_sweep_plan_t *pl, size_t v, const double *
     }
 }
 
-sls_status_t sls_sweep_numbered(sls_volume_t *const *vols, size_t count, size_t first,
-                                const sls_sweep_options_t *opt, sls_opencl_t *cl, sls_sweep_result_t **out)
+sls_status_t sls_sweep_numbered(sls_volume_t *const *vols, size_t count, size_t first, const sls_sweep_options_t *opt,
+                                sls_opencl_t *cl, sls_sweep_result_t **out)
 {
   sls_sweep_options_t defaults;
   sls_sweep_plan_t pl;

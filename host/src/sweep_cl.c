@@ -49,17 +49,17 @@ static void volume_size(const sls_volume_t *v, chunk_size_t *c)
 
 static size_t chunk_bytes(const chunk_size_t *c, size_t nvol, size_t real, int keep)
 {
-  return real * (3 * c->caps + 3 * c->bpos + SLS_SM_COUNT * c->slots + 3 * c->res + c->w + 3 * c->out +
-                 (keep ? c->scratch : 0)) +
-         sizeof(cl_uint) * (SLS_SD_COUNT * nvol + 2 * c->items + nvol + c->items);
+  return real *
+      (3 * c->caps + 3 * c->bpos + SLS_SM_COUNT * c->slots + 3 * c->res + c->w + 3 * c->out + (keep ? c->scratch : 0)) +
+      sizeof(cl_uint) * (SLS_SD_COUNT * nvol + 2 * c->items + nvol + c->items);
 }
 
 /* Every index the kernel forms stays a 32-bit value. */
 static int fits_uint(const chunk_size_t *c, int keep)
 {
   return c->items < UINT_MAX && c->caps < UINT_MAX / 3 && c->bpos < UINT_MAX / 3 &&
-         c->slots < UINT_MAX / SLS_SM_COUNT && c->res < UINT_MAX / 3 && c->out < UINT_MAX / 3 &&
-         (!keep || c->scratch < UINT_MAX);
+      c->slots < UINT_MAX / SLS_SM_COUNT && c->res < UINT_MAX / 3 && c->out < UINT_MAX / 3 &&
+      (!keep || c->scratch < UINT_MAX);
 }
 
 /* Grow the chunk from ch->v0 while it fits; without the kept weights when
@@ -75,8 +75,7 @@ static sls_status_t plan_chunk(sls_opencl_t *cl, const sls_sweep_plan_t *pl, siz
       chunk_size_t t = ch->cs;
       volume_size(pl->vols[ch->v1], &t);
       if (!fits_uint(&t, ch->keep) || chunk_bytes(&t, ch->v1 - ch->v0 + 1, ch->real, ch->keep) > budget ||
-          3 * ch->real * (t.res > t.out ? t.res : t.out) > max_alloc ||
-          (ch->keep && ch->real * t.scratch > max_alloc))
+          3 * ch->real * (t.res > t.out ? t.res : t.out) > max_alloc || (ch->keep && ch->real * t.scratch > max_alloc))
         break;
       ch->cs = t;
     }
@@ -85,8 +84,7 @@ static sls_status_t plan_chunk(sls_opencl_t *cl, const sls_sweep_plan_t *pl, siz
   }
   if (ch->v1 > ch->v0)
     return SLS_OK;
-  sls_cl_logf(cl, SLS_LOG_ERROR, "volume %zu does not fit the device memory budget of %zu bytes", ch->v0,
-              budget);
+  sls_cl_logf(cl, SLS_LOG_ERROR, "volume %zu does not fit the device memory budget of %zu bytes", ch->v0, budget);
   return SLS_ERR_DEVICE_MEMORY;
 }
 
@@ -142,8 +140,7 @@ typedef struct pack_at {
  * residuals and weights.  Coordinates are relative to the volume's first
  * source node: float keeps its digits for the volume's own extent, not for
  * its distance from 0. */
-static void pack_volume(sweep_pack_t *pk, const sweep_chunk_t *ch, const sls_sweep_plan_t *pl, size_t v,
-                        pack_at_t *at)
+static void pack_volume(sweep_pack_t *pk, const sweep_chunk_t *ch, const sls_sweep_plan_t *pl, size_t v, pack_at_t *at)
 {
   const sls_volume_t *vol = pl->vols[v];
   const size_t L = vol->nlayers, N = vol->nnodes, B = vol->nboundary, Q = vol->ninner;
@@ -218,15 +215,16 @@ static void pack_chunk(sweep_pack_t *pk, const sweep_chunk_t *ch, const sls_swee
  * mapping, so that the largest array needs no staging copy. */
 static sls_status_t upload(sls_opencl_t *cl, const sweep_pack_t *pk, cl_mem *bufs)
 {
-  static const char *const names[SLS_SB_COUNT] = {"item volumes", "item firsts", "descriptors", "inner nodes",
-                                                  "caps", "boundary blocks", "maps", "residuals",
-                                                  "layer weights", "sweep output", "kept weights"};
+  static const char *const names[SLS_SB_COUNT] = {"item volumes",  "item firsts",     "descriptors", "inner nodes",
+                                                  "caps",          "boundary blocks", "maps",        "residuals",
+                                                  "layer weights", "sweep output",    "kept weights"};
   sls_status_t st = SLS_OK;
   int b;
   for (b = 0; b < SLS_SB_COUNT && st == SLS_OK; b++) {
     const int in = b < SLS_SB_NODES;
     const cl_mem_flags fl = in ? CL_MEM_READ_ONLY
-                               : b == SLS_SB_NODES ? CL_MEM_READ_WRITE | CL_MEM_ALLOC_HOST_PTR : CL_MEM_READ_WRITE;
+        : b == SLS_SB_NODES    ? CL_MEM_READ_WRITE | CL_MEM_ALLOC_HOST_PTR
+                               : CL_MEM_READ_WRITE;
     st = sls_cl_buffer(cl, fl, pk->bytes[b], in ? pk->arr[b] : NULL, &bufs[b], names[b]);
   }
   return st;
@@ -265,8 +263,7 @@ static sls_status_t download(sls_opencl_t *cl, const sweep_chunk_t *ch, const sw
 {
   const cl_uint *desc = pk->arr[SLS_SB_DESC];
   cl_int err = CL_SUCCESS;
-  void *h = clEnqueueMapBuffer(cl->queue, nodes, CL_TRUE, CL_MAP_READ, 0, pk->bytes[SLS_SB_NODES], 0, NULL,
-                               NULL, &err);
+  void *h = clEnqueueMapBuffer(cl->queue, nodes, CL_TRUE, CL_MAP_READ, 0, pk->bytes[SLS_SB_NODES], 0, NULL, NULL, &err);
   sls_status_t st = sls_cl_check(cl, h ? err : CL_MAP_FAILURE, "mapping the sweep output");
   size_t v, i;
   int a;
@@ -278,8 +275,8 @@ static sls_status_t download(sls_opencl_t *cl, const sweep_chunk_t *ch, const sw
     double *ov = out + 3 * pl->out_off[v];
     for (i = 0; i < n; i += 3)
       for (a = 0; a < 3; a++)
-        ov[i + a] = (ch->dbl ? ((const double *)h)[base + i + a] : (double)((const float *)h)[base + i + a]) +
-                    vol->source[a];
+        ov[i + a] =
+            (ch->dbl ? ((const double *)h)[base + i + a] : (double)((const float *)h)[base + i + a]) + vol->source[a];
   }
   st = sls_cl_check(cl, clEnqueueUnmapMemObject(cl->queue, nodes, h, 0, NULL, NULL), "unmapping the sweep output");
   if (st == SLS_OK)
@@ -312,8 +309,7 @@ release_buffers:
   return st;
 }
 
-sls_status_t sls_sweep_inner_cl(sls_opencl_t *cl, const sls_sweep_plan_t *pl, const sls_options_t *opt,
-                                double *out)
+sls_status_t sls_sweep_inner_cl(sls_opencl_t *cl, const sls_sweep_plan_t *pl, const sls_options_t *opt, double *out)
 {
   const sls_cl_program_t *prog;
   sls_cl_log_scope_t scope;

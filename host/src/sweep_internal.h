@@ -21,7 +21,6 @@ typedef struct sls_sweep_plan {
 } sls_sweep_plan_t;
 
 /* The inner-node pass on the device: fills out (3 per inner output point). */
-sls_status_t sls_sweep_inner_cl(sls_opencl_t *cl, const sls_sweep_plan_t *pl, const sls_options_t *opt,
-                                double *out);
+sls_status_t sls_sweep_inner_cl(sls_opencl_t *cl, const sls_sweep_plan_t *pl, const sls_options_t *opt, double *out);
 
 #endif

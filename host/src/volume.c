@@ -53,8 +53,7 @@ static void free_topology(sls_volume_t *v)
   v->nboundary = v->nloops = v->ninner = 0;
 }
 
-sls_status_t sls_volume_new(const char *name, size_t nnodes, size_t nquads, size_t nlayers,
-                            sls_volume_t **out)
+sls_status_t sls_volume_new(const char *name, size_t nnodes, size_t nquads, size_t nlayers, sls_volume_t **out)
 {
   sls_volume_t *v;
   if (!out)
@@ -121,7 +120,7 @@ const double *sls_volume_boundary_position(const sls_volume_t *v, size_t k, size
 typedef struct half_edge {
   size_t lo, hi; /* node indices, lo < hi */
   size_t quad;
-  int fwd;       /* 1 when the quad runs lo -> hi */
+  int fwd; /* 1 when the quad runs lo -> hi */
 } half_edge_t;
 
 static int cmp_half_edge(const void *pa, const void *pb)
@@ -165,8 +164,8 @@ static void cap_area(const sls_volume_t *v, const double *xyz, double n[3], doub
     if (xyz[i] > hi[i % 3])
       hi[i % 3] = xyz[i];
   }
-  *scale = sqrt((hi[0] - lo[0]) * (hi[0] - lo[0]) + (hi[1] - lo[1]) * (hi[1] - lo[1]) +
-                (hi[2] - lo[2]) * (hi[2] - lo[2]));
+  *scale =
+      sqrt((hi[0] - lo[0]) * (hi[0] - lo[0]) + (hi[1] - lo[1]) * (hi[1] - lo[1]) + (hi[2] - lo[2]) * (hi[2] - lo[2]));
 }
 
 /* Signed pseudo-area of each loop along the unit vector nh, centred at
@@ -246,8 +245,8 @@ static sls_status_t quad_edges(const sls_volume_t *v, const msgctx_t *c, half_ed
     for (i = 0; i < 4; i++) {
       if (qq[i] >= v->nnodes) {
         where(c, c->quad_line, q, w, sizeof w);
-        sls_io_logf(c->log, c->user, SLS_LOG_ERROR, "%s: quad %zu uses node %zu, but there are %zu nodes", w, q,
-                    qq[i], v->nnodes);
+        sls_io_logf(c->log, c->user, SLS_LOG_ERROR, "%s: quad %zu uses node %zu, but there are %zu nodes", w, q, qq[i],
+                    v->nnodes);
         return SLS_ERR_INVALID_ARGUMENT;
       }
       for (j = 0; j < i; j++)
@@ -294,8 +293,9 @@ static sls_status_t boundary_edges(const sls_volume_t *v, const msgctx_t *c, con
     cnt = j - i;
     if (cnt > 2) {
       where(c, c->quad_line, he[i + 2].quad, w, sizeof w);
-      sls_io_logf(c->log, c->user, SLS_LOG_ERROR, "%s: non-manifold edge (%zu, %zu): used by %zu quads (%zu, %zu, %zu%s)",
-                  w, he[i].lo, he[i].hi, cnt, he[i].quad, he[i + 1].quad, he[i + 2].quad, cnt > 3 ? ", ..." : "");
+      sls_io_logf(c->log, c->user, SLS_LOG_ERROR,
+                  "%s: non-manifold edge (%zu, %zu): used by %zu quads (%zu, %zu, %zu%s)", w, he[i].lo, he[i].hi, cnt,
+                  he[i].quad, he[i + 1].quad, he[i + 2].quad, cnt > 3 ? ", ..." : "");
       return SLS_ERR_INVALID_ARGUMENT;
     }
     if (cnt == 2) {
@@ -314,7 +314,8 @@ static sls_status_t boundary_edges(const sls_volume_t *v, const msgctx_t *c, con
       where(c, c->node_line, a, w, sizeof w);
       sls_io_logf(c->log, c->user, SLS_LOG_ERROR,
                   "%s: boundary node %zu starts two boundary edges (to %zu and %zu): "
-                  "the cap is pinched there (non-manifold node)", w, a, next[a], b);
+                  "the cap is pinched there (non-manifold node)",
+                  w, a, next[a], b);
       return SLS_ERR_INVALID_ARGUMENT;
     }
     next[a] = b;
@@ -444,15 +445,16 @@ static sls_status_t classify_loops(const sls_volume_t *v, const msgctx_t *c, con
   if (is_target && o != 0) {
     size_t node = v->loop_nodes[v->loop_ptr[o < 0 ? bad : (size_t)o]];
     where(c, c->target_line, node, w, sizeof w);
-    sls_io_logf(c->log, c->user, SLS_LOG_ERROR, "%s: the target cap does not fit its boundary: its loop through node %zu is %s",
-                w, node, o < 0 ? "oriented unlike the source's" : "the outer one, on the source a hole");
+    sls_io_logf(c->log, c->user, SLS_LOG_ERROR,
+                "%s: the target cap does not fit its boundary: its loop through node %zu is %s", w, node,
+                o < 0 ? "oriented unlike the source's" : "the outer one, on the source a hole");
   } else if (o < 0) {
     size_t node = v->loop_nodes[v->loop_ptr[bad]];
     where(c, c->node_line, node, w, sizeof w);
     sls_io_logf(c->log, c->user, SLS_LOG_ERROR,
                 "%s: boundary loop through node %zu runs %s: the quads' orientation does not give one "
-                "outer loop with holes running the other way", w, node,
-                s[bad] > 0 ? "the same way as the outer loop" : "against the quads");
+                "outer loop with holes running the other way",
+                w, node, s[bad] > 0 ? "the same way as the outer loop" : "against the quads");
   }
   free(s);
   if (o < 0 || (is_target && o != 0))
@@ -523,9 +525,8 @@ sls_status_t sls_volume_check_layers(const sls_volume_t *v, sls_log_fn log, void
   for (i = 0; i < n; i++)
     if (!isfinite(v->layers[i])) {
       size_t b = (i / 3) % v->nboundary, k = (i / 3) / v->nboundary + 1;
-      sls_io_logf(log, log_user, SLS_LOG_ERROR,
-                  "%s: boundary node %zu on layer %zu has a non-finite coordinate", v->name,
-                  v->boundary[b], k);
+      sls_io_logf(log, log_user, SLS_LOG_ERROR, "%s: boundary node %zu on layer %zu has a non-finite coordinate",
+                  v->name, v->boundary[b], k);
       return SLS_ERR_INVALID_ARGUMENT;
     }
   return SLS_OK;
@@ -556,8 +557,7 @@ sls_status_t sls_volume_write(FILE *f, const sls_volume_t *v)
     fprintf(f, "%.17g %.17g %.17g\n", v->source[3 * i], v->source[3 * i + 1], v->source[3 * i + 2]);
   fprintf(f, "quads %zu\n", v->nquads);
   for (i = 0; i < v->nquads; i++)
-    fprintf(f, "%zu %zu %zu %zu\n", v->quads[4 * i], v->quads[4 * i + 1], v->quads[4 * i + 2],
-            v->quads[4 * i + 3]);
+    fprintf(f, "%zu %zu %zu %zu\n", v->quads[4 * i], v->quads[4 * i + 1], v->quads[4 * i + 2], v->quads[4 * i + 3]);
   fprintf(f, "target\n");
   for (i = 0; i < v->nnodes; i++)
     fprintf(f, "%.17g %.17g %.17g\n", v->target[3 * i], v->target[3 * i + 1], v->target[3 * i + 2]);
@@ -572,8 +572,8 @@ sls_status_t sls_volume_write(FILE *f, const sls_volume_t *v)
   return ferror(f) ? SLS_ERR_IO : SLS_OK;
 }
 
-sls_status_t sls_volume_write_file(const char *path, sls_volume_t *const *vols, size_t count,
-                                   sls_log_fn log, void *log_user)
+sls_status_t sls_volume_write_file(const char *path, sls_volume_t *const *vols, size_t count, sls_log_fn log,
+                                   void *log_user)
 {
   sls_atomic_file_t a;
   sls_status_t st;
@@ -600,8 +600,8 @@ typedef struct parser {
   const char *file;
   sls_log_fn log;
   void *user;
-  char *line;   /* current content line (NULL at end) */
-  int have;     /* line holds an unconsumed line */
+  char *line; /* current content line (NULL at end) */
+  int have;   /* line holds an unconsumed line */
 } parser_t;
 
 static int next_line(parser_t *p)
@@ -637,19 +637,23 @@ static int split(char *s, char **tok, int max)
   return n;
 }
 
-static int is_keyword_line(const char *s) { return isalpha((unsigned char)s[0]) && strncmp(s, "nan", 3) && strncmp(s, "inf", 3) && strncmp(s, "NaN", 3) && strncmp(s, "Inf", 3); }
+static int is_keyword_line(const char *s)
+{
+  return isalpha((unsigned char)s[0]) && strncmp(s, "nan", 3) && strncmp(s, "inf", 3) && strncmp(s, "NaN", 3) &&
+      strncmp(s, "Inf", 3);
+}
 
-#define PERR(...)                                                                                   \
-  do {                                                                                              \
-    char m_[768];                                                                                   \
-    snprintf(m_, sizeof m_, __VA_ARGS__);                                                           \
-    sls_io_logf(p->log, p->user, SLS_LOG_ERROR, "%s:%zu: %s", p->file, p->r.line, m_);              \
+#define PERR(...)                                                                                                      \
+  do {                                                                                                                 \
+    char m_[768];                                                                                                      \
+    snprintf(m_, sizeof m_, __VA_ARGS__);                                                                              \
+    sls_io_logf(p->log, p->user, SLS_LOG_ERROR, "%s:%zu: %s", p->file, p->r.line, m_);                                 \
   } while (0)
 
 /* Reads a block of count lines of 3 numbers into *xyz (grown), with line
  * numbers into *lines (grown) when lines != NULL. */
-static sls_status_t read_points(parser_t *p, const char *what, size_t header_line, size_t count,
-                                double **xyz, size_t *cap, size_t **lines, size_t *lcap)
+static sls_status_t read_points(parser_t *p, const char *what, size_t header_line, size_t count, double **xyz,
+                                size_t *cap, size_t **lines, size_t *lcap)
 {
   size_t i;
   for (i = 0; i < count; i++) {
@@ -660,8 +664,8 @@ static sls_status_t read_points(parser_t *p, const char *what, size_t header_lin
         PERR("the %s block (line %zu) has %zu lines, expected %zu", what, header_line, i, count);
       else
         sls_io_logf(p->log, p->user, SLS_LOG_ERROR,
-                    "%s:%zu: end of file: the %s block (line %zu) has %zu lines, its header says %zu",
-                    p->file, p->r.line, what, header_line, i, count);
+                    "%s:%zu: end of file: the %s block (line %zu) has %zu lines, its header says %zu", p->file,
+                    p->r.line, what, header_line, i, count);
       return p->r.oom ? SLS_ERR_NO_MEMORY : SLS_ERR_PARSE;
     }
     p->have = 0;
@@ -671,8 +675,7 @@ static sls_status_t read_points(parser_t *p, const char *what, size_t header_lin
       return SLS_ERR_NO_MEMORY;
     n = split(p->line, tok, 3);
     if (n != 3) {
-      PERR("%s line %zu: expected 3 numbers (x y z), got %s%d", what, i, n > 3 ? "more than " : "",
-           n > 3 ? 3 : n);
+      PERR("%s line %zu: expected 3 numbers (x y z), got %s%d", what, i, n > 3 ? "more than " : "", n > 3 ? 3 : n);
       return SLS_ERR_PARSE;
     }
     for (k = 0; k < 3; k++) {
@@ -694,14 +697,12 @@ static sls_status_t read_points(parser_t *p, const char *what, size_t header_lin
 }
 
 /* "KEY" or "KEY COUNT" header; returns 1 when matched. */
-static sls_status_t expect_header(parser_t *p, const char *key, int with_count, size_t *count,
-                                  size_t *line)
+static sls_status_t expect_header(parser_t *p, const char *key, int with_count, size_t *count, size_t *line)
 {
   char *tok[3];
   int n;
   if (!next_line(p)) {
-    sls_io_logf(p->log, p->user, SLS_LOG_ERROR, "%s:%zu: end of file where '%s' was expected", p->file,
-                p->r.line, key);
+    sls_io_logf(p->log, p->user, SLS_LOG_ERROR, "%s:%zu: end of file where '%s' was expected", p->file, p->r.line, key);
     return p->r.oom ? SLS_ERR_NO_MEMORY : SLS_ERR_PARSE;
   }
   if (!is_keyword_line(p->line)) {
@@ -910,7 +911,7 @@ cleanup:
 struct sls_volume_reader {
   parser_t p;
   FILE *f;
-  int own;      /* f opened here (closed with the reader) */
+  int own; /* f opened here (closed with the reader) */
   char *path;
   size_t index; /* the next volume's place in the file */
   int seeked;   /* started at an index entry: the file's start was not seen */
@@ -1045,11 +1046,11 @@ uint64_t sls_volume_reader_offset(const sls_volume_reader_t *r)
 typedef struct idx_state {
   sls_volume_index_entry_t *e;
   size_t n, cap;
-  size_t line;       /* lines seen */
-  uint64_t start;    /* offset of the current line */
+  size_t line;    /* lines seen */
+  uint64_t start; /* offset of the current line */
   char head[IDX_HEAD + 1];
   size_t headlen;
-  int any;           /* a content line was seen */
+  int any; /* a content line was seen */
 } idx_state_t;
 
 /* One whole line (its first IDX_HEAD bytes in s->head) starting at s->start. */
@@ -1088,8 +1089,8 @@ static int idx_line(idx_state_t *s)
   return 0;
 }
 
-sls_status_t sls_volume_index_file(const char *path, sls_log_fn log, void *log_user,
-                                   sls_volume_index_entry_t **entries, size_t *count)
+sls_status_t sls_volume_index_file(const char *path, sls_log_fn log, void *log_user, sls_volume_index_entry_t **entries,
+                                   size_t *count)
 {
   FILE *f;
   sls_status_t st;
@@ -1179,8 +1180,8 @@ sls_status_t sls_volume_index_stream(FILE *f, const char *path, sls_log_fn log, 
   return SLS_OK;
 }
 
-sls_status_t sls_volume_read_stream(FILE *f, const char *name, sls_log_fn log, void *log_user,
-                                    sls_volume_t ***vols, size_t *count)
+sls_status_t sls_volume_read_stream(FILE *f, const char *name, sls_log_fn log, void *log_user, sls_volume_t ***vols,
+                                    size_t *count)
 {
   parser_t p;
   sls_status_t st = SLS_OK;
@@ -1226,8 +1227,7 @@ sls_status_t sls_volume_read_stream(FILE *f, const char *name, sls_log_fn log, v
   return SLS_OK;
 }
 
-sls_status_t sls_volume_read_file(const char *path, sls_log_fn log, void *log_user,
-                                  sls_volume_t ***vols, size_t *count)
+sls_status_t sls_volume_read_file(const char *path, sls_log_fn log, void *log_user, sls_volume_t ***vols, size_t *count)
 {
   FILE *f;
   sls_status_t st;

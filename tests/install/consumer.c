@@ -25,8 +25,8 @@ int main(void)
   sls_options_init(&o);
   if (sls_project_reference(&v, &o, &r, m) != SLS_OK || r.status != SLS_OK)
     return 1;
-  printf("sweepls %s: %s %s inner -> %g %g %g\n", sls_version(), sls_status_string(r.status),
-         sls_case_string(r.kase), m[0], m[1], m[2]);
+  printf("sweepls %s: %s %s inner -> %g %g %g\n", sls_version(), sls_status_string(r.status), sls_case_string(r.kase),
+         m[0], m[1], m[2]);
   sls_batch_destroy(b);
   return fabs(m[0] - 1.5) + fabs(m[1] - 2.5) + fabs(m[2] - 3.1) < 1e-12 ? 0 : 1;
 }

@@ -57,8 +57,8 @@ enum {
  * Returns SLS_OK, SLS_ERR_PARSE, SLS_ERR_IO (a read error) or
  * SLS_ERR_NO_MEMORY, each with its message; SLS_ERR_INVALID_ARGUMENT
  * when f or out is NULL (then nothing is written). */
-sls_status_t sls_batch_read_file(FILE *f, const char *filename, unsigned flags, sls_batch_t **out,
-                                 char *err, size_t errlen);
+sls_status_t sls_batch_read_file(FILE *f, const char *filename, unsigned flags, sls_batch_t **out, char *err,
+                                 size_t errlen);
 
 /* Same, from len bytes of memory (need not be NUL-terminated).
  *   data [in] [len] the bytes (may be NULL when len is 0)
@@ -66,16 +66,15 @@ sls_status_t sls_batch_read_file(FILE *f, const char *filename, unsigned flags, 
  * The other parameters and the returns are those of sls_batch_read_file
  * (SLS_ERR_INVALID_ARGUMENT when out is NULL, or data is NULL with
  * len > 0). */
-sls_status_t sls_batch_read_memory(const char *data, size_t len, const char *filename,
-                                   unsigned flags, sls_batch_t **out, char *err, size_t errlen);
+sls_status_t sls_batch_read_memory(const char *data, size_t len, const char *filename, unsigned flags,
+                                   sls_batch_t **out, char *err, size_t errlen);
 
 /* Open path ("-" = stdin) and read it.
  *   path [in] the file; also the name in messages ("<stdin>" for "-")
  * The other parameters and the returns are those of sls_batch_read_file;
  * SLS_ERR_IO also when the file cannot be opened (err says why), and
  * SLS_ERR_INVALID_ARGUMENT when path or out is NULL. */
-sls_status_t sls_batch_read_path(const char *path, unsigned flags, sls_batch_t **out, char *err,
-                                 size_t errlen);
+sls_status_t sls_batch_read_path(const char *path, unsigned flags, sls_batch_t **out, char *err, size_t errlen);
 
 /* Write a batch in the text format (doubles that read back exactly; NaN
  * and Inf as "nan", "inf").

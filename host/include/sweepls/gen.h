@@ -50,9 +50,9 @@ extern "C" {
 #endif
 
 typedef struct sls_gen_params {
-  int layers;  /* element layers L; 0 = the generator's default (10; paper2 16; bulk 25; rotated 100) */
-  int res;     /* cells across the cap; 0 = default (10; paper2 16; bulk 20; rotated 100) */
-  int count;   /* bulk only: number of volumes; 0 = 10 */
+  int layers;    /* element layers L; 0 = the generator's default (10; paper2 16; bulk 25; rotated 100) */
+  int res;       /* cells across the cap; 0 = default (10; paper2 16; bulk 20; rotated 100) */
+  int count;     /* bulk only: number of volumes; 0 = 10 */
   unsigned seed; /* bulk only: variation of the amplitudes */
 } sls_gen_params_t;
 
@@ -79,8 +79,8 @@ const char *const *sls_gen_names(void);
  * count < 1, res above 10^4, layers above 10^5, or sizes beyond 10^8
  * nodes); SLS_ERR_NO_MEMORY, or the error of analysing a volume
  * (logged). */
-sls_status_t sls_gen(const char *name, const sls_gen_params_t *p, sls_log_fn log, void *log_user,
-                     sls_volume_t ***vols, size_t *count);
+sls_status_t sls_gen(const char *name, const sls_gen_params_t *p, sls_log_fn log, void *log_user, sls_volume_t ***vols,
+                     size_t *count);
 
 #ifdef __cplusplus
 }

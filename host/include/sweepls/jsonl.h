@@ -56,8 +56,8 @@ const char *sls_jsonl_status_message(sls_status_t s);
  *   inner  [in]     the problem's 3*ninner mapped inner points (may be NULL
  *                   when ninner is 0; not written for a non-ok status)
  *   ninner [in]     their number */
-sls_status_t sls_jsonl_write_result(FILE *f, const char *name, const sls_result_t *r,
-                                    const double *inner, size_t ninner);
+sls_status_t sls_jsonl_write_result(FILE *f, const char *name, const sls_result_t *r, const double *inner,
+                                    size_t ninner);
 
 /* Write the lines of a whole batch, in input order.
  *   f       [in,out] the stream
@@ -66,8 +66,7 @@ sls_status_t sls_jsonl_write_result(FILE *f, const char *name, const sls_result_
  *   mapped  [in]     the 3 * ninner mapped inner points of the batch, as
  *                    the backends fill them (may be NULL when it has none)
  * On SLS_ERR_IO the lines stop after the problem that failed. */
-sls_status_t sls_jsonl_write_batch(FILE *f, const sls_batch_t *b, const sls_result_t *results,
-                                   const double *mapped);
+sls_status_t sls_jsonl_write_batch(FILE *f, const sls_batch_t *b, const sls_result_t *results, const double *mapped);
 
 #ifdef __cplusplus
 }

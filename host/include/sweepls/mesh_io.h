@@ -38,11 +38,11 @@ extern "C" {
 
 typedef struct sls_hexmesh {
   size_t nnodes;
-  double *nodes;   /* [3 * nnodes] */
+  double *nodes; /* [3 * nnodes] */
   size_t nhex;
-  size_t *hex;     /* [8 * nhex], 0-based */
-  double *f_shape; /* [nhex] or NULL */
-  double *shape;   /* [nhex] or NULL */
+  size_t *hex;      /* [8 * nhex], 0-based */
+  double *f_shape;  /* [nhex] or NULL */
+  double *shape;    /* [nhex] or NULL */
   int *cell_volume; /* [nhex] or NULL: the volume (entity tag) of each hex,
                      * written by the VTK writers as cell data "volume" */
   int *cell_layer;  /* [nhex] or NULL: the element layer of each hex (0 at the

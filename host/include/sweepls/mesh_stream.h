@@ -101,8 +101,8 @@ sls_status_t sls_hexstream_quality_dev(sls_hexstream_t *s, sls_quality_acc_t *a,
  *   part         [in]     NULL, or the piece of a partitioned .msh
  * Returns SLS_OK, SLS_ERR_IO, SLS_ERR_UNSUPPORTED (another extension),
  * each logged. */
-sls_status_t sls_hexstream_write(sls_hexstream_t *s, const char *path, int with_quality,
-                                 const sls_msh_part_t *part, sls_log_fn log, void *log_user);
+sls_status_t sls_hexstream_write(sls_hexstream_t *s, const char *path, int with_quality, const sls_msh_part_t *part,
+                                 sls_log_fn log, void *log_user);
 
 /* The same to an open stream f (not closed; the caller checks it), in the
  * format of name's extension; name is used in messages.  For a writer that

@@ -61,16 +61,16 @@ typedef struct sls_model_volume {
   int target_made;     /* 1 when the target cap was made */
   int *source_surf;    /* [nsource] its source surfaces' tags */
   size_t nsource;
-  int *target_surf;    /* [ntarget] */
+  int *target_surf; /* [ntarget] */
   size_t ntarget;
 } sls_model_volume_t;
 
 typedef struct sls_model {
-  sls_msh_t *msh;            /* the model, grown by the made caps */
+  sls_msh_t *msh; /* the model, grown by the made caps */
   size_t nvolumes;
-  sls_model_volume_t *vols;  /* in the order of the model's 3-D entities */
-  size_t nmade;              /* target caps made */
-  size_t nbatches;           /* projection batches those took (one per level of the dependency order) */
+  sls_model_volume_t *vols; /* in the order of the model's 3-D entities */
+  size_t nmade;             /* target caps made */
+  size_t nbatches;          /* projection batches those took (one per level of the dependency order) */
 } sls_model_t;
 
 /* Prepare every volume of a model for the sweep.

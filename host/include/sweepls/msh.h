@@ -39,46 +39,46 @@ extern "C" {
 
 typedef struct sls_msh_entity {
   int tag;
-  double box[6];  /* min x y z, max x y z (a point: its x y z twice) */
+  double box[6]; /* min x y z, max x y z (a point: its x y z twice) */
   size_t nphys;
-  int *phys;      /* [nphys] physical tags */
+  int *phys; /* [nphys] physical tags */
   size_t nbound;
-  int *bound;     /* [nbound] signed tags of the bounding entities (dimension - 1) */
+  int *bound; /* [nbound] signed tags of the bounding entities (dimension - 1) */
 } sls_msh_entity_t;
 
 typedef struct sls_msh_physical {
   int dim;
   int tag;
-  char *name;     /* never NULL ("" when the file gives none) */
+  char *name; /* never NULL ("" when the file gives none) */
 } sls_msh_physical_t;
 
 typedef struct sls_msh_block {
-  int dim, tag;   /* the entity the elements are on */
-  int type;       /* gmsh element type */
-  size_t nper;    /* nodes per element */
+  int dim, tag; /* the entity the elements are on */
+  int type;     /* gmsh element type */
+  size_t nper;  /* nodes per element */
   size_t count;
-  size_t *etag;   /* [count] element tags */
-  size_t *nodes;  /* [count * nper] node indices (0-based, into the node arrays) */
-  size_t where;   /* line (ASCII) or byte offset (binary) of the block, for messages */
+  size_t *etag;       /* [count] element tags */
+  size_t *nodes;      /* [count * nper] node indices (0-based, into the node arrays) */
+  size_t where;       /* line (ASCII) or byte offset (binary) of the block, for messages */
   size_t layer_quads; /* a swept volume's hexes: hex i is on element layer i / layer_quads; 0 otherwise */
 } sls_msh_block_t;
 
 typedef struct sls_msh_periodic {
   int dim, tag, master;
   size_t npairs;
-  size_t *pairs;  /* [2 npairs] node indices: node, its master's node */
+  size_t *pairs; /* [2 npairs] node indices: node, its master's node */
 } sls_msh_periodic_t;
 
 typedef struct sls_msh {
-  char *name;            /* the file's name, for messages */
-  double version;        /* 4.1 or 2.2 */
+  char *name;     /* the file's name, for messages */
+  double version; /* 4.1 or 2.2 */
   int binary;
-  int has_entities;      /* 0 for 2.2: entities made from the elements */
+  int has_entities; /* 0 for 2.2: entities made from the elements */
   size_t nnodes;
-  size_t *node_tag;      /* [nnodes] */
-  double *xyz;           /* [3 nnodes] */
-  int *node_dim;         /* [nnodes] entity of each node: dimension (-1: none) */
-  int *node_ent;         /* [nnodes] and tag */
+  size_t *node_tag; /* [nnodes] */
+  double *xyz;      /* [3 nnodes] */
+  int *node_dim;    /* [nnodes] entity of each node: dimension (-1: none) */
+  int *node_ent;    /* [nnodes] and tag */
   size_t nent[4];
   sls_msh_entity_t *ent[4]; /* entities by dimension, in file order */
   size_t nphys;
@@ -177,8 +177,8 @@ sls_status_t sls_msh_take_block(sls_msh_t *m, int dim, int tag, int type, size_t
  *   dim .. count  [in]     as for sls_msh_take_block
  *   etag, nodes   [in]     [count] and [count nper], copied (may be NULL
  *                          when count is 0) */
-sls_status_t sls_msh_add_block(sls_msh_t *m, int dim, int tag, int type, size_t nper, size_t count,
-                               const size_t *etag, const size_t *nodes);
+sls_status_t sls_msh_add_block(sls_msh_t *m, int dim, int tag, int type, size_t nper, size_t count, const size_t *etag,
+                               const size_t *nodes);
 /* Remove block b (the later ones move down by one).
  *   m [in,out] the model (may be NULL)
  *   b [in]     the block's index; one out of range does nothing */

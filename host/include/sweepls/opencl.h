@@ -29,8 +29,8 @@ typedef struct sls_opencl sls_opencl_t;
  * Returns SLS_OK, SLS_ERR_INVALID_ARGUMENT (a NULL argument),
  * SLS_ERR_NO_MEMORY, or SLS_ERR_OPENCL when ctx or queue cannot be
  * retained. */
-sls_status_t sls_opencl_new(cl_context ctx, cl_device_id dev, cl_command_queue queue,
-                            sls_log_fn log, void *log_user, sls_opencl_t **out);
+sls_status_t sls_opencl_new(cl_context ctx, cl_device_id dev, cl_command_queue queue, sls_log_fn log, void *log_user,
+                            sls_opencl_t **out);
 
 /* Pick a device itself: device_index counts all devices of all platforms in
  * the order sls_opencl_list_devices() reports them; -1 = first GPU, else
@@ -42,8 +42,7 @@ sls_status_t sls_opencl_new(cl_context ctx, cl_device_id dev, cl_command_queue q
  * SLS_ERR_INVALID_ARGUMENT (out is NULL, or no device of that index),
  * SLS_ERR_OPENCL (the context or queue could not be made) or
  * SLS_ERR_NO_MEMORY.  A missing device and an OpenCL failure are logged. */
-sls_status_t sls_opencl_new_auto(int device_index, sls_log_fn log, void *log_user,
-                                 sls_opencl_t **out);
+sls_status_t sls_opencl_new_auto(int device_index, sls_log_fn log, void *log_user, sls_opencl_t **out);
 
 /* Release the programs, buffers, queue and context the backend holds.
  *   cl [in] the backend; NULL does nothing.  Quality launchers made on
@@ -89,9 +88,8 @@ const char *sls_opencl_device_name(const sls_opencl_t *cl);
  * failed), SLS_ERR_BUILD, SLS_ERR_OPENCL or SLS_ERR_NO_MEMORY, logged.
  * After an error results and mapped may be partly written: do not use
  * them. */
-sls_status_t sls_project_opencl(sls_opencl_t *cl, const sls_batch_view_t *b,
-                                const sls_options_t *opt, sls_result_t *results,
-                                double *mapped);
+sls_status_t sls_project_opencl(sls_opencl_t *cl, const sls_batch_view_t *b, const sls_options_t *opt,
+                                sls_result_t *results, double *mapped);
 
 /* Device listing for the CLI. */
 typedef struct sls_device_info {

@@ -45,12 +45,12 @@ double sls_hex_shape(const double p[24]);
  *   f_shape, shape  [out] nhex doubles each; either may be NULL
  * Returns SLS_OK or SLS_ERR_INVALID_ARGUMENT when an index is >= nnodes
  * (the outputs are then partly written). */
-sls_status_t sls_hex_quality_reference(const double *nodes, size_t nnodes, const size_t *hex,
-                                       size_t nhex, double *f_shape, double *shape);
+sls_status_t sls_hex_quality_reference(const double *nodes, size_t nnodes, const size_t *hex, size_t nhex,
+                                       double *f_shape, double *shape);
 
 typedef struct sls_quality_summary {
   size_t elements;
-  size_t inverted; /* hexes with f_shape == 0 */
+  size_t inverted;                    /* hexes with f_shape == 0 */
   double f_min, f_max, f_mean, f_std; /* std: population (divide by n) */
   double s_min, s_max, s_mean;        /* Verdict shape */
   /* f_shape histogram: bin b counts b/20 <= f < (b+1)/20; f = 1 is in bin 19 */
@@ -66,8 +66,7 @@ typedef struct sls_quality_summary {
  * the summary does not depend on the order of the hexes: a mesh summarised
  * in parts (sls_quality_acc_t, streamed groups, MPI ranks) gives the same
  * bits.  std = sqrt(sum (f - mean)^2 / n), the terms rounded one by one. */
-sls_status_t sls_quality_summarize(const double *f_shape, const double *shape, size_t n,
-                                   sls_quality_summary_t *out);
+sls_status_t sls_quality_summarize(const double *f_shape, const double *shape, size_t n, sls_quality_summary_t *out);
 
 /* ---- exact sums ---------------------------------------------------------
  * A superaccumulator: the sum held exactly as a fixed-point number of 32-bit
@@ -134,8 +133,8 @@ void sls_quality_acc_finish(const sls_quality_acc_t *a, sls_quality_summary_t *o
 sls_status_t sls_quality_write_json(FILE *f, const sls_quality_summary_t *q);
 /* The same into a file, written under a temp name and renamed.
  *   path [in] the file (left as it was on failure; the error logged) */
-sls_status_t sls_quality_write_json_file(const char *path, const sls_quality_summary_t *q,
-                                         sls_log_fn log, void *log_user);
+sls_status_t sls_quality_write_json_file(const char *path, const sls_quality_summary_t *q, sls_log_fn log,
+                                         void *log_user);
 /* Human-readable summary with a 20-bin text histogram.
  *   f [in] the caller's stream;  q [in] the summary
  * Returns SLS_OK, SLS_ERR_INVALID_ARGUMENT or SLS_ERR_IO. */

@@ -33,8 +33,8 @@ typedef struct sls_quality_cl sls_quality_cl_t;
  * Returns SLS_OK; SLS_ERR_BUILD (with the build log through log) when it
  * does not build; SLS_ERR_INVALID_ARGUMENT (cl or out is NULL),
  * SLS_ERR_NO_MEMORY, or the status of a failed OpenCL call. */
-sls_status_t sls_quality_cl_new(sls_opencl_t *cl, sls_precision_t precision, sls_log_fn log,
-                                void *log_user, sls_quality_cl_t **out);
+sls_status_t sls_quality_cl_new(sls_opencl_t *cl, sls_precision_t precision, sls_log_fn log, void *log_user,
+                                sls_quality_cl_t **out);
 /* Free a launcher (the program stays in cl's cache).
  *   q [in] the launcher; NULL does nothing */
 void sls_quality_cl_destroy(sls_quality_cl_t *q);
@@ -59,8 +59,8 @@ sls_precision_t sls_quality_cl_precision(const sls_quality_cl_t *q);
  * q, nodes or hex is NULL; nothing written); SLS_ERR_DEVICE_MEMORY,
  * SLS_ERR_OPENCL or SLS_ERR_NO_MEMORY, logged, with f_shape and shape
  * then partly written. */
-sls_status_t sls_quality_cl_run(sls_quality_cl_t *q, const double *nodes, size_t nnodes,
-                                const size_t *hex, size_t nhex, double *f_shape, double *shape);
+sls_status_t sls_quality_cl_run(sls_quality_cl_t *q, const double *nodes, size_t nnodes, const size_t *hex, size_t nhex,
+                                double *f_shape, double *shape);
 
 #ifdef __cplusplus
 }

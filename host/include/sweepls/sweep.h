@@ -27,9 +27,9 @@ typedef enum sls_sweep_mode {
 typedef void (*sls_progress_fn)(void *user, const char *stage, double fraction);
 
 typedef struct sls_sweep_options {
-  sls_options_t proj;     /* functional, tau, precision, log, device_mem_cap */
-  sls_sweep_mode_t mode;  /* default SLS_SWEEP_CAPS */
-  int correction;         /* boundary error correction, default 1 */
+  sls_options_t proj;       /* functional, tau, precision, log, device_mem_cap */
+  sls_sweep_mode_t mode;    /* default SLS_SWEEP_CAPS */
+  int correction;           /* boundary error correction, default 1 */
   sls_progress_fn progress; /* may be NULL */
   void *progress_user;
 } sls_sweep_options_t;
@@ -45,16 +45,16 @@ void sls_sweep_options_init(sls_sweep_options_t *opt);
 typedef struct sls_sweep_result {
   size_t nvolumes;
   size_t nnodes;
-  double *nodes;          /* [3 nnodes] */
+  double *nodes; /* [3 nnodes] */
   size_t nhexes;
-  size_t *hexes;          /* [8 nhexes] */
-  size_t *node_off;       /* [nvolumes + 1] */
-  size_t *hex_off;        /* [nvolumes + 1] */
-  sls_status_t *status;   /* [nvolumes]: SLS_OK, or the status of the first failed layer fit */
-  size_t *failed_layer;   /* [nvolumes]: the layer k of that fit (0 when ok) */
-  int *reversed;          /* [nvolumes]: 1 when the quads were reversed for positive volumes */
-  double *weights;        /* arc-length layer weights w_k, [sum over volumes of L+1] */
-  size_t nproblems;       /* layer fits made */
+  size_t *hexes;        /* [8 nhexes] */
+  size_t *node_off;     /* [nvolumes + 1] */
+  size_t *hex_off;      /* [nvolumes + 1] */
+  sls_status_t *status; /* [nvolumes]: SLS_OK, or the status of the first failed layer fit */
+  size_t *failed_layer; /* [nvolumes]: the layer k of that fit (0 when ok) */
+  int *reversed;        /* [nvolumes]: 1 when the quads were reversed for positive volumes */
+  double *weights;      /* arc-length layer weights w_k, [sum over volumes of L+1] */
+  size_t nproblems;     /* layer fits made */
 } sls_sweep_result_t;
 
 /* Sweep count volumes.
@@ -70,15 +70,15 @@ typedef struct sls_sweep_result {
  * SLS_ERR_INVALID_ARGUMENT (out NULL, a NULL or unanalysed volume, L < 1,
  * missing layers), SLS_ERR_NO_MEMORY, or the device's SLS_ERR_BUILD,
  * SLS_ERR_OPENCL or SLS_ERR_DEVICE_MEMORY (logged through opt->proj.log). */
-sls_status_t sls_sweep(sls_volume_t *const *vols, size_t count, const sls_sweep_options_t *opt,
-                       sls_opencl_t *cl, sls_sweep_result_t **out);
+sls_status_t sls_sweep(sls_volume_t *const *vols, size_t count, const sls_sweep_options_t *opt, sls_opencl_t *cl,
+                       sls_sweep_result_t **out);
 /* [in] r: the result and all its arrays freed; NULL does nothing. */
 void sls_sweep_result_destroy(sls_sweep_result_t *r);
 /* The same as sls_sweep, its messages numbering vols[v] as first + v (a
  * long list swept in groups names each volume by its place in the list).
  *   first [in] the place of vols[0] in the caller's list (0-based) */
-sls_status_t sls_sweep_numbered(sls_volume_t *const *vols, size_t count, size_t first,
-                                const sls_sweep_options_t *opt, sls_opencl_t *cl, sls_sweep_result_t **out);
+sls_status_t sls_sweep_numbered(sls_volume_t *const *vols, size_t count, size_t first, const sls_sweep_options_t *opt,
+                                sls_opencl_t *cl, sls_sweep_result_t **out);
 
 /* About how many bytes sweeping v takes at its peak, with its mesh and
  * qualities: the volume, the batch of its layer fits and their results,

@@ -90,10 +90,7 @@ typedef enum sls_functional {
   SLS_FUNCTIONAL_H_USER /* eq. 8 with the batch's per-problem uX, uY */
 } sls_functional_t;
 
-typedef enum sls_precision {
-  SLS_PRECISION_DOUBLE = 0,
-  SLS_PRECISION_FLOAT
-} sls_precision_t;
+typedef enum sls_precision { SLS_PRECISION_DOUBLE = 0, SLS_PRECISION_FLOAT } sls_precision_t;
 
 /* Rank threshold floor used in single precision (ALGORITHM.md 1). */
 #define SLS_FLOAT_TAU_FLOOR 1e-3
@@ -237,7 +234,7 @@ const char *sls_case_string(sls_case_t c);
 typedef struct sls_result {
   sls_status_t status;
   sls_case_t kase;
-  double A[9];     /* row-major: A[3*r + c]; phi(z) = A z + t */
+  double A[9]; /* row-major: A[3*r + c]; phi(z) = A z + t */
   double t[3];
   double cX[3], cY[3];
   double uX[3], uY[3]; /* zero for F and G */
@@ -262,8 +259,8 @@ typedef struct sls_result {
  * u; nothing written), SLS_ERR_NO_MEMORY (results and mapped partly
  * written: do not use them).
  */
-sls_status_t sls_project_reference(const sls_batch_view_t *b, const sls_options_t *opt,
-                                   sls_result_t *results, double *mapped);
+sls_status_t sls_project_reference(const sls_batch_view_t *b, const sls_options_t *opt, sls_result_t *results,
+                                   double *mapped);
 
 /* Helpers to read results. */
 /* How many problems failed.

@@ -52,13 +52,13 @@ extern "C" {
 #define SLS_NOT_BOUNDARY ((size_t)-1)
 
 typedef struct sls_volume {
-  char *name;        /* never NULL after _new; owned */
-  size_t nnodes;     /* N: nodes of a cap */
-  size_t nquads;     /* F */
-  size_t nlayers;    /* L >= 1 element layers (L+1 node layers, 0 = source, L = target) */
-  double *source;    /* [3N] */
-  size_t *quads;     /* [4F], 0-based */
-  double *target;    /* [3N] */
+  char *name;     /* never NULL after _new; owned */
+  size_t nnodes;  /* N: nodes of a cap */
+  size_t nquads;  /* F */
+  size_t nlayers; /* L >= 1 element layers (L+1 node layers, 0 = source, L = target) */
+  double *source; /* [3N] */
+  size_t *quads;  /* [4F], 0-based */
+  double *target; /* [3N] */
   /* Inner layers' boundary nodes: layer k (1 <= k <= L-1), boundary node b
    * (position in boundary[]) at layers[3 * ((k - 1) * nboundary + b)].
    * NULL until sls_volume_analyse, which allocates it (zeroed) if needed. */
@@ -81,8 +81,7 @@ typedef struct sls_volume {
  *   nnodes, nquads, nlayers  [in]  N, F, L
  *   out                      [out] the volume (sls_volume_destroy)
  * Returns SLS_OK, SLS_ERR_INVALID_ARGUMENT (out NULL) or SLS_ERR_NO_MEMORY. */
-sls_status_t sls_volume_new(const char *name, size_t nnodes, size_t nquads, size_t nlayers,
-                            sls_volume_t **out);
+sls_status_t sls_volume_new(const char *name, size_t nnodes, size_t nquads, size_t nlayers, sls_volume_t **out);
 /* [in] v: the volume and its arrays freed; NULL does nothing. */
 void sls_volume_destroy(sls_volume_t *v);
 /* [in] vols, count: destroys count volumes and the array (from the reader
@@ -121,13 +120,13 @@ const double *sls_volume_boundary_position(const sls_volume_t *v, size_t k, size
  * Returns SLS_OK, SLS_ERR_IO (cannot open), SLS_ERR_PARSE (format or
  * topology, logged as "FILE:LINE: ..."; a file with no volume is one) or
  * SLS_ERR_NO_MEMORY. */
-sls_status_t sls_volume_read_file(const char *path, sls_log_fn log, void *log_user,
-                                  sls_volume_t ***vols, size_t *count);
+sls_status_t sls_volume_read_file(const char *path, sls_log_fn log, void *log_user, sls_volume_t ***vols,
+                                  size_t *count);
 /* The same from a stream.
  *   f    [in] read from where it is (not closed)
  *   name [in] used in messages ("FILE:LINE: ...") */
-sls_status_t sls_volume_read_stream(FILE *f, const char *name, sls_log_fn log, void *log_user,
-                                    sls_volume_t ***vols, size_t *count);
+sls_status_t sls_volume_read_stream(FILE *f, const char *name, sls_log_fn log, void *log_user, sls_volume_t ***vols,
+                                    size_t *count);
 
 /* ---- one volume at a time (bounded memory), and an index of a file ----
  * The reader gives the volumes of a file one by one, each analysed and
@@ -135,11 +134,11 @@ sls_status_t sls_volume_read_stream(FILE *f, const char *name, sls_log_fn log, v
  * where each volume starts, reading only the first bytes of every line, so
  * that a process can read just its own share of a big file. */
 typedef struct sls_volume_index_entry {
-  uint64_t offset;   /* byte offset of the volume's first line */
-  size_t line;       /* that line's number (1-based) */
-  size_t index;      /* the volume's place in the file (0-based; default names are FILE#index+1) */
+  uint64_t offset;                /* byte offset of the volume's first line */
+  size_t line;                    /* that line's number (1-based) */
+  size_t index;                   /* the volume's place in the file (0-based; default names are FILE#index+1) */
   size_t nnodes, nquads, nlayers; /* from its "nodes N", "quads F", "layers L" lines (0 when missing:
-                                     * reading it then says what is wrong) */
+                                   * reading it then says what is wrong) */
 } sls_volume_index_entry_t;
 
 typedef struct sls_volume_reader sls_volume_reader_t;
@@ -179,8 +178,8 @@ void sls_volume_reader_close(sls_volume_reader_t *r);
  *                 each "sweepls-volume" line
  * Returns SLS_OK, SLS_ERR_IO, SLS_ERR_NO_MEMORY, or SLS_ERR_PARSE for a
  * file with no content (logged).  The counts are only read, not checked. */
-sls_status_t sls_volume_index_file(const char *path, sls_log_fn log, void *log_user,
-                                   sls_volume_index_entry_t **entries, size_t *count);
+sls_status_t sls_volume_index_file(const char *path, sls_log_fn log, void *log_user, sls_volume_index_entry_t **entries,
+                                   size_t *count);
 /* The same from an open stream.
  *   f    [in] read from where it is to its end (offsets count from there)
  *   path [in] names it in messages */
@@ -198,8 +197,8 @@ sls_status_t sls_volume_write(FILE *f, const sls_volume_t *v);
  *   vols, count   [in] analysed volumes
  *   log, log_user [in] messages (log may be NULL)
  * Returns SLS_OK, SLS_ERR_INVALID_ARGUMENT or SLS_ERR_IO (logged). */
-sls_status_t sls_volume_write_file(const char *path, sls_volume_t *const *vols, size_t count,
-                                   sls_log_fn log, void *log_user);
+sls_status_t sls_volume_write_file(const char *path, sls_volume_t *const *vols, size_t count, sls_log_fn log,
+                                   void *log_user);
 
 #ifdef __cplusplus
 }
