@@ -17,8 +17,9 @@ JOBS=${SWEEPLS_JOBS:-$(nproc 2>/dev/null || echo 2)}
 # python3-gmsh builds the models of tests/model and test_sweep_models.py.
 # MPI (issue 10): Open MPI's compiler wrappers and mpirun, so that the CLI
 # is built with MPI (SWEEPLS_MPI=AUTO finds it) and test_mpi runs.
+# clang-format (14 in bookworm) checks the sources' format (test_format).
 "$ROOT/scripts/setup.sh" python3-numpy python3-meshio python3-vtk9 gmsh clang libclang-rt-14-dev valgrind oclgrind \
-  python3-pytest python3-matplotlib python3-venv git chromium python3-gmsh openmpi-bin libopenmpi-dev
+  python3-pytest python3-matplotlib python3-venv git chromium python3-gmsh openmpi-bin libopenmpi-dev clang-format
 "$ROOT/scripts/build.sh"
 if [ "${CI:-}" = "true" ]; then
   ndev=$(clinfo -l 2>/dev/null | grep -c 'Device #' || true)
@@ -45,9 +46,9 @@ if [ "$rc" -ne 0 ]; then
 fi
 if [ "${CI:-}" = "true" ]; then
   # The opencl-labelled tests exit 77 (skipped) without a device, the
-  # mpi-labelled ones without MPI (a CLI built without it, no mpirun): in CI
-  # they must have run.
-  for label in opencl mpi; do
+  # mpi-labelled ones without MPI (a CLI built without it, no mpirun), the
+  # format check without clang-format 14: in CI they must have run.
+  for label in opencl mpi format; do
     skipped=""
     for t in $(cd "$BUILD" && ctest -N -L "$label" | sed -n 's/^ *Test *#[0-9]*: *//p'); do
       if grep -q " $t \.* *\*\*\*Skipped" "$LOG"; then

@@ -184,3 +184,7 @@ endif()
 # --- install: the exported package and sweepls.pc work for a consumer -----
 add_test(NAME test_install COMMAND sh ${PROJECT_SOURCE_DIR}/tests/install/run.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 set_tests_properties(test_install PROPERTIES LABELS install)
+
+# --- the sources' format: clang-format 14 with .clang-format, no change ----
+add_test(NAME test_format COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/format/check_format.sh ${PROJECT_SOURCE_DIR})
+set_tests_properties(test_format PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120 LABELS format)
