@@ -144,7 +144,7 @@ set_tests_properties(bench_streaming_smoke PROPERTIES LABELS bench TIMEOUT 300)
 # (not in the sanitizer build: it has no shared library, and python cannot
 # load an ASan one without preloading the runtime)
 if(TARGET sweepls_shared AND NOT SWEEPLS_SANITIZE)
-  foreach(t project sweep sweep_models report pip_install)
+  foreach(t project sweep sweep_models report pip_install pyvista)
     add_test(NAME test_python_${t}
       COMMAND ${SWEEPLS_PYTHON} -m pytest -q -p no:cacheprovider --basetemp=${CMAKE_CURRENT_BINARY_DIR}/pytest_${t}
               ${CMAKE_CURRENT_SOURCE_DIR}/python/test_${t}.py)
