@@ -27,6 +27,15 @@ typedef struct mreader {
 
 #define NOT_HEX ((size_t)-1)
 
+/* A reader over f with nothing read yet; path names it in messages. */
+static void mreader_init(mreader_t *m, FILE *f, const char *path, sls_log_fn log, void *log_user)
+{
+  memset(m, 0, sizeof *m);
+  sls_reader_init(&m->r, f, path ? path : "<input>");
+  m->log = log;
+  m->user = log_user;
+}
+
 #define RERR(R, ...)                                                                                                   \
   do {                                                                                                                 \
     char m_[768];                                                                                                      \
@@ -540,13 +549,8 @@ sls_status_t sls_hexmesh_read_vtk_stream(FILE *f, const char *path, sls_log_fn l
   if (!f || !out)
     return SLS_ERR_INVALID_ARGUMENT;
   *out = NULL;
-  memset(&m, 0, sizeof m);
+  mreader_init(&m, f, path, log, log_user);
   memset(&c, 0, sizeof c);
-  if (!path)
-    path = "<input>";
-  sls_reader_init(&m.r, f, path);
-  m.log = log;
-  m.user = log_user;
   if ((st = vtk_header(&m)) != SLS_OK)
     goto cleanup;
   while (!(have_points && have_cells && have_types) && (t = pending ? pending : sls_reader_token(&m.r)) != NULL) {
@@ -860,13 +864,8 @@ sls_status_t sls_hexmesh_read_msh_stream(FILE *f, const char *path, sls_log_fn l
   if (!f || !out)
     return SLS_ERR_INVALID_ARGUMENT;
   *out = NULL;
-  memset(&m, 0, sizeof m);
+  mreader_init(&m, f, path, log, log_user);
   memset(&t, 0, sizeof t);
-  if (!path)
-    path = "<input>";
-  sls_reader_init(&m.r, f, path);
-  m.log = log;
-  m.user = log_user;
   if ((st = msh_format(&m, &v4)) != SLS_OK)
     goto cleanup;
   while ((s = sls_reader_token(&m.r)) != NULL) {
@@ -893,7 +892,7 @@ sls_status_t sls_hexmesh_read_msh_stream(FILE *f, const char *path, sls_log_fn l
     st = SLS_ERR_PARSE;
     goto cleanup;
   }
-  if ((st = msh_resolve(&m, &t, path)) == SLS_OK)
+  if ((st = msh_resolve(&m, &t, m.r.name)) == SLS_OK)
     st = finish(&m, out);
 cleanup:
   free(t.tags);
